@@ -167,6 +167,7 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
     m.Get("eigenvalue_threshold", &o->marginalization.eigenvalue_threshold);
   }
   r.GetEnum("jacobians", [&](const std::string& v) { o->jacobians = ParseJacobianMode(v); });
+  r.Get("stack_measurements", &o->stack_measurements);
   r.Get("use_uwb", &o->use_uwb);
   r.Get("init_uses_uwb", &o->init_uses_uwb);
   r.Get("use_detections", &o->use_detections);
@@ -215,6 +216,7 @@ EstimatorOptions PaperEstimatorOptions() {
   o.init.translation_trials = 8;
   o.init.ambiguity_ratio = 1.0;
   o.jacobians = JacobianMode::kAutoDiff;
+  o.stack_measurements = false;
   o.solver.reuse_problem = false;
   o.solver.max_iterations = 100;
   o.solver.max_time_s = 1.0;

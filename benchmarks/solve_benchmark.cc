@@ -9,11 +9,13 @@
 //
 // By default only a subset runs (see RegisterDefault); --full_grid registers
 // every combination, to be narrowed with --benchmark_filter. Names read
-//   Solve/config:C/n:N/m:M/pruning:P/start:S/jac:J/marg:G/solver:V
-// where config:paper is the paper-faithful configuration (its own keyframe
-// rules, losses, autodiff, drop, no pruning, rebuilt problem, 100 iterations)
-// and solver:paper is the proposed window solved with the paper's solver
-// settings (rebuilt problem, its iteration limit and tolerances).
+//   Solve/config:C/n:N/m:M/pruning:P/start:S/jac:J/marg:G/solver:V/blocks:B
+// The paper-faithful baseline is config:proposed with jac:autodiff,
+// marg:drop, pruning:off, solver:paper (rebuilt problem, its iteration limit
+// and tolerances) and blocks:single (one residual block per measurement): the
+// same log and measurements, the original's implementation choices.
+// config:paper additionally builds its window by the paper's own keyframe
+// rules, without intermediate measurements or robust losses.
 #include <benchmark/benchmark.h>
 #include <time.h>
 
@@ -56,6 +58,7 @@ struct SolveCase {
   JacobianMode jacobians = JacobianMode::kAnalytic;
   MarginalizationStrategy marginalization = MarginalizationStrategy::kSchur;
   bool paper_solver = false;
+  bool stacked = true;  // one block per variable pair (false: per measurement)
 
   std::string Name() const {
     return std::string("Solve/config:") + (paper ? "paper" : "proposed") +
@@ -63,17 +66,20 @@ struct SolveCase {
            "/pruning:" + (pruning ? "on" : "off") + "/start:" + (warm ? "warm" : "cold") +
            "/jac:" + JacobianModeName(jacobians) +
            "/marg:" + marginalization::ToString(marginalization) +
-           "/solver:" + (paper_solver ? "paper" : "proposed");
+           "/solver:" + (paper_solver ? "paper" : "proposed") +
+           "/blocks:" + (stacked ? "stacked" : "single");
   }
   // Everything that changes the window's contents: solves of one window
   // differ only in start values and solver settings.
   std::string WindowKey() const {
     return std::string(paper ? "paper" : "proposed") + (pruning ? "/prune" : "/noprune") + "/" +
-           JacobianModeName(jacobians) + "/" + marginalization::ToString(marginalization);
+           JacobianModeName(jacobians) + "/" + marginalization::ToString(marginalization) +
+           (stacked ? "/stacked" : "/single");
   }
   EstimatorOptions Options() const {
     if (paper) return apps::PaperEstimatorOptions();
     EstimatorOptions o;
+    o.stack_measurements = stacked;
     o.pruning.enabled = pruning;
     o.jacobians = jacobians;
     o.marginalization.strategy = marginalization;
@@ -91,6 +97,7 @@ SolveCase PaperCase(int n, int m, bool warm) {
   c.jacobians = JacobianMode::kAutoDiff;
   c.marginalization = MarginalizationStrategy::kDrop;
   c.paper_solver = true;
+  c.stacked = false;
   return c;
 }
 
@@ -354,6 +361,9 @@ void RegisterDefault() {
     c = base;
     c.paper_solver = true;
     AddSolve(c, &seen);
+    c = base;
+    c.stacked = false;
+    AddSolve(c, &seen);
   }
   // Paper-faithful, and the paper's settings on our window (same
   // measurements), along n at m = 100 and along m at n = 5.
@@ -365,6 +375,7 @@ void RegisterDefault() {
     c.jacobians = JacobianMode::kAutoDiff;
     c.marginalization = MarginalizationStrategy::kDrop;
     c.paper_solver = true;
+    c.stacked = false;
     return c;
   };
   for (int n : kDrones) {
@@ -390,15 +401,18 @@ void RegisterFull() {
             for (MarginalizationStrategy s :
                  {MarginalizationStrategy::kSchur, MarginalizationStrategy::kDrop}) {
               for (bool paper_solver : {false, true}) {
-                SolveCase c;
-                c.n = n;
-                c.m = m;
-                c.pruning = pruning;
-                c.warm = warm;
-                c.jacobians = j;
-                c.marginalization = s;
-                c.paper_solver = paper_solver;
-                AddSolve(c, &seen);
+                for (bool stacked : {true, false}) {
+                  SolveCase c;
+                  c.n = n;
+                  c.m = m;
+                  c.pruning = pruning;
+                  c.warm = warm;
+                  c.jacobians = j;
+                  c.marginalization = s;
+                  c.paper_solver = paper_solver;
+                  c.stacked = stacked;
+                  AddSolve(c, &seen);
+                }
               }
             }
           }

@@ -4,6 +4,7 @@ add_library(swarmfuse_factors
   jacobian_mode.cc
   loss.cc
   pose_prior_factor.cc
+  stacked_factor.cc
   uwb_range_factor.cc
   vio_motion_factor.cc
 )
@@ -16,6 +17,7 @@ swarmfuse_test(factors_test
     factors_solve_test.cc
     loss_test.cc
     pose_prior_factor_test.cc
+    stacked_factor_test.cc
     uwb_range_factor_test.cc
     vio_motion_factor_test.cc
   LIBS swarmfuse_factors)

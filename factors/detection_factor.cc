@@ -71,7 +71,8 @@ bool DetectionFactor::Evaluate(double const* const* parameters, double* residual
                                double** jacobians) const {
   const double* xi = parameters[0];
   const double* xj = parameters[1];
-  const double c = std::cos(xi[3]), s = std::sin(xi[3]);
+  double c, s;
+  internal::CosSin(xi[3], &c, &s);
   const Eigen::Vector3d d(xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
   const Eigen::Vector3d q = internal::UnrotateYaw(c, s, d);  // R(ψ_i)ᵀ·(p_j − p_i)
   const Eigen::Matrix3d& L = m_.sqrt_information;

@@ -6,6 +6,7 @@
 #include <ceres/jet.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/pose4.h"
 
@@ -25,6 +26,32 @@ template <typename T>
 T WrapYaw(const T& a) {
   const double s = ScalarPart(a);
   return a + (WrapAngle(s) - s);
+}
+
+// cos ψ and sin ψ through a two-entry per-thread cache. A measurement stack
+// evaluates several factors at the same two yaws in a row, and the
+// trigonometry was the largest single cost of a window's evaluation.
+inline void CosSin(double yaw, double* c, double* s) {
+  struct Entry {
+    double yaw = std::numeric_limits<double>::quiet_NaN();  // never equal: empty
+    double c = 1.0, s = 0.0;
+  };
+  thread_local Entry cache[2];
+  thread_local int next = 0;
+  for (const Entry& e : cache) {
+    if (e.yaw == yaw) {
+      *c = e.c;
+      *s = e.s;
+      return;
+    }
+  }
+  Entry& e = cache[next];
+  next ^= 1;
+  e.yaw = yaw;
+  e.c = std::cos(yaw);
+  e.s = std::sin(yaw);
+  *c = e.c;
+  *s = e.s;
 }
 
 // R(ψ)·v and R(ψ)ᵀ·v for a rotation about +z, given c = cos ψ, s = sin ψ.

@@ -37,8 +37,9 @@ bool UwbRangeFactor::Evaluate(double const* const* parameters, double* residuals
                               double** jacobians) const {
   const double* xi = parameters[0];
   const double* xj = parameters[1];
-  const double ci = std::cos(xi[3]), si = std::sin(xi[3]);
-  const double cj = std::cos(xj[3]), sj = std::sin(xj[3]);
+  double ci, si, cj, sj;
+  internal::CosSin(xi[3], &ci, &si);
+  internal::CosSin(xj[3], &cj, &sj);
   const Eigen::Vector3d ai = internal::RotateYaw(ci, si, m_.antenna_i);  // R(ψ_i)·a_i
   const Eigen::Vector3d aj = internal::RotateYaw(cj, sj, m_.antenna_j);
   const Eigen::Vector3d d(xi[0] + ai[0] - xj[0] - aj[0], xi[1] + ai[1] - xj[1] - aj[1],

@@ -361,6 +361,16 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
     return {Between(ToPose4(anchor), ToPose4(at)), YawAlignedFromBody(at.q)};
   };
 
+  // Blocks these measurements would make without pruning: one per
+  // measurement, or with stacking one per drone pair.
+  std::set<std::pair<DroneId, DroneId>> unpruned_pairs;
+  auto CountUnpruned = [&](DroneId a, DroneId b) {
+    if (options_.stack_measurements) {
+      unpruned_pairs.insert({std::min(a, b), std::max(a, b)});
+    } else {
+      ++kf.unpruned_residuals;
+    }
+  };
   for (const auto& r : ranges) {
     if (!kf.vio.count(r.from) || !kf.vio.count(r.to)) continue;
     RangeMeas m;
@@ -372,10 +382,18 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
     const auto [db, Rb] = motion_to(r.to, r.t);
     m.arm_a = da.TransformFrom(Ra * Antenna(r.from, r.from_antenna));
     m.arm_b = db.TransformFrom(Rb * Antenna(r.to, r.to_antenna));
-    ++kf.unpruned_residuals;
+    CountUnpruned(r.from, r.to);
     if (kf.hover.at(r.from) && kf.hover.at(r.to)) {
       // Both drones hover: the range adds (almost) nothing new.
-      if (pr.range_policy == HoverPruningOptions::RangePolicy::kMerge) MergeRange(kf, m);
+      if (pr.range_policy == HoverPruningOptions::RangePolicy::kMerge) {
+        // A stack between the two variables exists already: the range
+        // becomes one more row of it, not a new block.
+        if (options_.stack_measurements) {
+          kf.ranges.push_back(m);
+        } else {
+          MergeRange(kf, m);
+        }
+      }
       continue;
     }
     kf.ranges.push_back(m);
@@ -393,9 +411,10 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
     m.z = dobs.p() + R * d.p;
     m.cov = R * d.cov * R.transpose();
     m.offset.setZero();
-    ++kf.unpruned_residuals;
+    CountUnpruned(d.observer, d.target);
     kf.detections.push_back(m);
   }
+  kf.unpruned_residuals += static_cast<int>(unpruned_pairs.size());
 
   window_.push_back(std::move(kf));
   AddFactors(window_.back(), /*gate=*/true);
@@ -453,6 +472,79 @@ FactorId SwarmEstimator::AddGraphFactor(FactorKind kind, std::unique_ptr<ceres::
   return graph_.AddFactor(kind, std::move(cost), std::move(loss), std::move(keys));
 }
 
+FactorId SwarmEstimator::AddMeasurement(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
+                                        std::unique_ptr<ceres::LossFunction> loss,
+                                        const VariableKey& a, const VariableKey& b) {
+  if (!options_.stack_measurements) {
+    return AddGraphFactor(kind, std::move(cost), std::move(loss), {a, b});
+  }
+  const bool reversed = b < a;
+  const auto key = reversed ? std::make_pair(b, a) : std::make_pair(a, b);
+  StackedFactor::Part part{std::shared_ptr<const ceres::CostFunction>(std::move(cost)),
+                           std::shared_ptr<const ceres::LossFunction>(std::move(loss)), reversed};
+  auto it = stacks_.find(key);
+  if (it != stacks_.end() && !graph_.HasFactor(it->second.factor)) {
+    stacks_.erase(it);
+    it = stacks_.end();
+  }
+  if (it == stacks_.end()) {
+    Stack st;
+    st.parts.push_back(std::move(part));
+    st.factor =
+        AddGraphFactor(FactorKind::kMeasurementStack, std::make_unique<StackedFactor>(st.parts),
+                       nullptr, {key.first, key.second});
+    return stacks_.emplace(key, std::move(st)).first->second.factor;
+  }
+  Stack& st = it->second;
+  st.parts.push_back(std::move(part));
+  std::unique_ptr<ceres::CostFunction> stacked = std::make_unique<StackedFactor>(st.parts);
+  const std::vector<VariableKey> keys = {key.first, key.second};
+  if (Fej() && first_estimates_.AnyOf(keys)) {
+    stacked = std::make_unique<marginalization::FejCostFunction>(std::move(stacked),
+                                                                 first_estimates_.PointsFor(keys));
+  }
+  graph_.ReplaceCost(st.factor, std::move(stacked));
+  return st.factor;
+}
+
+void SwarmEstimator::PruneStacks() {
+  for (auto it = stacks_.begin(); it != stacks_.end();) {
+    it = graph_.HasFactor(it->second.factor) ? std::next(it) : stacks_.erase(it);
+  }
+}
+
+Eigen::Vector3d SwarmEstimator::DetectionZ(const DetMeas& m, const Pose4& observer,
+                                           const Pose4& target) const {
+  // m.z is the target at the detection's time; the factor's variable is the
+  // target at its keyframe, target_delta (its own yaw frame) earlier.
+  return m.z - YawRotation(target.yaw() - observer.yaw()) * m.target_delta;
+}
+
+std::pair<double, int> SwarmEstimator::RawErrors(DroneId d) const {
+  double sum = 0;
+  int n = 0;
+  for (const auto& kf : window_) {
+    for (const auto& m : kf.ranges) {
+      if (!m.factor || (m.a != d && m.b != d)) continue;
+      const double e = (UwbPredictedRange(graph_.Value(kf.var.at(m.a)),
+                                          graph_.Value(kf.var.at(m.b)), m.arm_a, m.arm_b) -
+                        (m.range_m - m.bias_m)) /
+                       m.sigma_m;
+      sum += e * e;
+      ++n;
+    }
+    for (const auto& m : kf.detections) {
+      if (!m.factor || (m.observer != d && m.target != d)) continue;
+      const Pose4 Po = graph_.Value(kf.var.at(m.observer));
+      const Pose4 Pt = graph_.Value(kf.var.at(m.target));
+      const Eigen::Vector3d e = PredictDetection(Po, Pt, m.offset) - DetectionZ(m, Po, Pt);
+      sum += e.dot(m.cov.ldlt().solve(e)) / 3.0;
+      ++n;
+    }
+  }
+  return {sum, n};
+}
+
 void SwarmEstimator::AddFactors(Keyframe& kf, bool gate) {
   for (const auto& [d, key] : kf.var) {
     if (Ready(d)) AddVioFactor(kf, d);
@@ -476,8 +568,8 @@ void SwarmEstimator::AddFactors(Keyframe& kf, bool gate) {
           continue;
         }
       }
-      m.factor = AddGraphFactor(FactorKind::kUwb, MakeUwbRangeCost(um, options_.jacobians),
-                                Loss(options_.uwb_loss), {ka, kb});
+      m.factor = AddMeasurement(FactorKind::kUwb, MakeUwbRangeCost(um, options_.jacobians),
+                                Loss(options_.uwb_loss), ka, kb);
     }
   }
   if (options_.use_detections) {
@@ -486,14 +578,14 @@ void SwarmEstimator::AddFactors(Keyframe& kf, bool gate) {
       const VariableKey ko = kf.var.at(m.observer), kt = kf.var.at(m.target);
       if (graph_.IsConstant(ko) && graph_.IsConstant(kt)) continue;
       const Pose4 Po = graph_.Value(ko), Pt = graph_.Value(kt);
-      const Eigen::Vector3d z = m.z - YawRotation(Pt.yaw() - Po.yaw()) * m.target_delta;
+      const Eigen::Vector3d z = DetectionZ(m, Po, Pt);
       DetectionMeasurement dm(z, m.cov, m.offset);
       if (gate && options_.detection_gate_chi2 > 0) {
         const Eigen::Vector3d e = PredictDetection(Po, Pt) - z;
         if (e.dot(m.cov.ldlt().solve(e)) > options_.detection_gate_chi2) continue;
       }
-      m.factor = AddGraphFactor(FactorKind::kDetection, MakeDetectionCost(dm, options_.jacobians),
-                                Loss(options_.detection_loss), {ko, kt});
+      m.factor = AddMeasurement(FactorKind::kDetection, MakeDetectionCost(dm, options_.jacobians),
+                                Loss(options_.detection_loss), ko, kt);
     }
   }
 }
@@ -677,28 +769,15 @@ void SwarmEstimator::UninstallDrone(DroneId drone) {
     }
   }
   if (prior_factor_ && !graph_.HasFactor(*prior_factor_)) prior_factor_.reset();
+  PruneStacks();
 }
 
 void SwarmEstimator::CheckHealth(Time t) {
   (void)t;
   for (auto& [d, st] : drones_) {
     if (!st.initialized) continue;
-    double sum = 0;
-    int n = 0;
-    for (const auto& kf : window_) {
-      for (const auto& m : kf.ranges) {
-        if (m.factor && (m.a == d || m.b == d)) {
-          sum += graph_.FactorResidual(*m.factor).squaredNorm();
-          ++n;
-        }
-      }
-      for (const auto& m : kf.detections) {
-        if (m.factor && (m.observer == d || m.target == d)) {
-          sum += graph_.FactorResidual(*m.factor).squaredNorm() / 3.0;
-          ++n;
-        }
-      }
-    }
+    // Raw errors, not robustified: a wrong alignment shows in all of them.
+    const auto [sum, n] = RawErrors(d);
     if (n >= 5 && sum / n > options_.init.reinit_normalized_cost) {
       if (++st.bad_solves >= options_.init.reinit_solves) UninstallDrone(d);
     } else {
@@ -838,6 +917,7 @@ void SwarmEstimator::Marginalize() {
   window_.pop_front();
   // Factor ids in the remaining window may point at factors folded away.
   if (prior_factor_ && !graph_.HasFactor(*prior_factor_)) prior_factor_.reset();
+  PruneStacks();
 }
 
 }  // namespace swarmfuse

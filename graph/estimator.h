@@ -33,6 +33,7 @@
 #include "factors/detection_factor.h"
 #include "factors/jacobian_mode.h"
 #include "factors/loss.h"
+#include "factors/stacked_factor.h"
 #include "factors/vio_motion_factor.h"
 #include "graph/sliding_window_graph.h"
 #include "graph/vio_buffer.h"
@@ -64,7 +65,9 @@ struct HoverPruningOptions {
   double max_displacement_m = 0.02;  // VIO displacement since the variable's keyframe
   double max_yaw_change_rad = 0.05;
   // A range between two hovering drones: kDrop discards it (default, the
-  // paper's behaviour); kMerge averages it into the existing factor.
+  // paper's behaviour); kMerge adds its information to the existing factor
+  // between the same two variables (a row of its measurement stack, or with
+  // stack_measurements off, a weighted mean into the newest such range).
   enum class RangePolicy { kDrop, kMerge };
   RangePolicy range_policy = RangePolicy::kDrop;
 };
@@ -108,6 +111,10 @@ struct EstimatorOptions {
   // Strategy (drop, schur, schur_fej) and its numerical settings.
   marginalization::MarginalizationOptions marginalization;
   JacobianMode jacobians = JacobianMode::kAnalytic;
+  // One Ceres residual block per pair of variables, holding all ranges and
+  // detections between them (factors/stacked_factor.h), each with its own
+  // robust loss. false: one block per measurement, as the original system.
+  bool stack_measurements = true;
 
   // Residual switches (ablations). With use_uwb off, ranges still serve the
   // initialization when init_uses_uwb is on: the paper's "Without UWB".
@@ -209,6 +216,19 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   void AddFactors(Keyframe& kf, bool gate);
   void AddVioFactor(Keyframe& kf, DroneId drone);
   void MergeRange(const Keyframe& kf, const RangeMeas& m);
+  // Adds one measurement's cost between `a` and `b` (the cost's own block
+  // order): its own factor, or with stack_measurements a part of the stack
+  // of that variable pair. Returns the factor holding it.
+  FactorId AddMeasurement(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
+                          std::unique_ptr<ceres::LossFunction> loss, const VariableKey& a,
+                          const VariableKey& b);
+  // Normalized squared errors (per scalar) of drone `d`'s measurements in
+  // the graph, without robust loss: (sum, count).
+  std::pair<double, int> RawErrors(DroneId d) const;
+  Eigen::Vector3d DetectionZ(const DetMeas& m, const Pose4& observer, const Pose4& target) const;
+  // Forgets stacks whose factor left the graph (marginalized or removed
+  // with a variable).
+  void PruneStacks();
   // Every factor enters the graph here, so schur_fej can wrap it.
   FactorId AddGraphFactor(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
                           std::unique_ptr<ceres::LossFunction> loss, std::vector<VariableKey> keys);
@@ -242,6 +262,12 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   std::set<DroneId> seen_;  // drones ever in the window
   std::map<DroneId, DroneState> drones_;
   std::optional<FactorId> prior_factor_;
+  struct Stack {
+    FactorId factor;
+    std::vector<StackedFactor::Part> parts;
+  };
+  // Measurement stacks by variable pair (smaller key first).
+  std::map<std::pair<VariableKey, VariableKey>, Stack> stacks_;
   KeyframeId next_keyframe_id_ = 0;
   Time next_frame_t_ = -1.0;
   Time last_keyframe_t_ = -1e18;

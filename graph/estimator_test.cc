@@ -26,6 +26,9 @@
 
 #include "eval/metrics.h"
 #include "eval/replay.h"
+#include "factors/detection_factor.h"
+#include "factors/stacked_factor.h"
+#include "factors/uwb_range_factor.h"
 #include "sim/comm_model.h"
 #include "sim/simulator.h"
 
@@ -800,10 +803,26 @@ DetectionCensus CountDetections(const SwarmEstimator& est) {
   double sum = 0;
   for (FactorId f : est.graph().Factors()) {
     const FactorInfo info = est.graph().Factor(f);
-    if (info.kind != FactorKind::kDetection) continue;
-    c.per_pair[{(*info.keys)[0].drone, (*info.keys)[1].drone}]++;
-    sum += est.graph().FactorResidual(f).squaredNorm() / 3.0;
-    ++c.total;
+    const auto& keys = *info.keys;
+    if (info.kind == FactorKind::kDetection) {
+      c.per_pair[{keys[0].drone, keys[1].drone}]++;
+      sum += est.graph().FactorResidual(f).squaredNorm() / 3.0;
+      ++c.total;
+    }
+    if (info.kind != FactorKind::kMeasurementStack) continue;
+    // Detections inside a measurement stack: its rows, part by part.
+    const auto* stack = dynamic_cast<const StackedFactor*>(info.cost);
+    EXPECT_NE(stack, nullptr);
+    if (!stack) continue;
+    const Eigen::VectorXd r = est.graph().FactorResidual(f);
+    for (size_t i = 0; i < stack->parts().size(); ++i) {
+      const auto& part = stack->parts()[i];
+      if (!dynamic_cast<const DetectionFactor*>(part.cost.get())) continue;
+      const int a = part.reversed ? 1 : 0;
+      c.per_pair[{keys[a].drone, keys[1 - a].drone}]++;
+      sum += r.segment<3>(stack->row_offset(i)).squaredNorm() / 3.0;
+      ++c.total;
+    }
   }
   c.mean_sq_residual = c.total ? sum / c.total : 0;
   return c;
@@ -875,6 +894,175 @@ TEST(AnonymousTest, IgnoredUntilTheObserverIsInitialized) {
   EXPECT_FALSE(est.IsInitialized(1));
   EXPECT_EQ(est.graph().NumFactors(FactorKind::kDetection), 0u);
   EXPECT_GT(est.NumKeyframes(), 3u);
+}
+
+// ---------------------------------------------------------------------------
+// Hover pruning and measurement stacks.
+
+// Drone 0 (self) flies its loop; drones 1 and 2 hover for the whole run.
+std::vector<SynthDrone> TwoHoverers() {
+  SynthDrone d1 = Still(1, {3.0, 0.5, 1.2}), d2 = Still(2, {0.5, 3.0, 1.6});
+  d1.vio_from_world = Pose4(-3.0, 4.0, -0.5, 2.1);
+  d2.vio_from_world = Pose4(2.0, 2.0, 0.2, -2.2);
+  return {LoopDrone0(), d1, d2};
+}
+
+EstimatorOptions PruningOptions(bool pruning) {
+  EstimatorOptions o;
+  o.self = 0;
+  o.keyframes.window_size = 30;
+  o.pruning.enabled = pruning;
+  return o;
+}
+
+std::set<VariableKey> VariablesOf(const SwarmEstimator& est, DroneId d) {
+  std::set<VariableKey> out;
+  for (const auto& k : est.graph().Variables()) {
+    if (k.drone == d) out.insert(k);
+  }
+  return out;
+}
+
+// Range and detection parts of the stacks between drones a and b.
+struct StackCensus {
+  int stacks = 0, ranges = 0, detections = 0;
+};
+StackCensus StacksBetween(const SwarmEstimator& est, DroneId a, DroneId b) {
+  StackCensus c;
+  for (FactorId f : est.graph().Factors()) {
+    const FactorInfo info = est.graph().Factor(f);
+    if (info.kind != FactorKind::kMeasurementStack) continue;
+    const auto& keys = *info.keys;
+    if (!((keys[0].drone == a && keys[1].drone == b) || (keys[0].drone == b && keys[1].drone == a)))
+      continue;
+    ++c.stacks;
+    const auto* stack = dynamic_cast<const StackedFactor*>(info.cost);
+    EXPECT_NE(stack, nullptr);
+    if (!stack) continue;
+    for (const auto& part : stack->parts()) {
+      c.ranges += dynamic_cast<const UwbRangeFactor*>(part.cost.get()) != nullptr;
+      c.detections += dynamic_cast<const DetectionFactor*>(part.cost.get()) != nullptr;
+    }
+  }
+  return c;
+}
+
+TEST(PruningTest, HoveringDronesKeepOneVariableAndNoVioFactor) {
+  const auto drones = TwoHoverers();
+  const SwarmLog log = MakeLog(drones, WithSensors(Sensors::kBoth, 15.0));
+  for (bool pruning : {false, true}) {
+    SCOPED_TRACE(pruning ? "pruning" : "no pruning");
+    SwarmEstimator est(PruningOptions(pruning));
+    Driver drv(&est, log);
+    drv.RunUntil(15.0);
+    ASSERT_TRUE(est.IsInitialized(1));
+    ASSERT_TRUE(est.IsInitialized(2));
+    ASSERT_EQ(est.NumKeyframes(), 30u);
+    for (DroneId d : {1, 2}) {
+      // One pose for the whole window when hovering, one per keyframe otherwise.
+      EXPECT_EQ(VariablesOf(est, d).size(), pruning ? 1u : 30u) << "drone " << d;
+    }
+    // Drone 0 is k (constant), so only the hoverers could have VIO factors.
+    if (pruning) {
+      EXPECT_EQ(est.graph().NumFactors(FactorKind::kVioMotion), 0u);
+    } else {
+      EXPECT_EQ(est.graph().NumFactors(FactorKind::kVioMotion), 2u * 29u);
+    }
+    std::vector<RelativeEstimate> pred;
+    est.Predict(15.0, &pred);
+    ASSERT_EQ(pred.size(), 2u);
+    for (const auto& p : pred) {
+      EXPECT_LT(PosError(p.pose, TrueRelative(drones[0], drones[p.target], 15.0)), 0.03)
+          << "target " << p.target;
+    }
+  }
+}
+
+TEST(PruningTest, RangesBetweenHoverersAreDroppedOrMergedIntoOneStack) {
+  const SwarmLog log = MakeLog(TwoHoverers(), WithSensors(Sensors::kBoth, 15.0));
+  std::map<HoverPruningOptions::RangePolicy, StackCensus> census;
+  for (auto policy :
+       {HoverPruningOptions::RangePolicy::kDrop, HoverPruningOptions::RangePolicy::kMerge}) {
+    EstimatorOptions o = PruningOptions(true);
+    o.pruning.range_policy = policy;
+    SwarmEstimator est(o);
+    Driver drv(&est, log);
+    drv.RunUntil(15.0);
+    ASSERT_TRUE(est.IsInitialized(1) && est.IsInitialized(2));
+    census[policy] = StacksBetween(est, 1, 2);
+  }
+  const StackCensus& drop = census[HoverPruningOptions::RangePolicy::kDrop];
+  const StackCensus& merge = census[HoverPruningOptions::RangePolicy::kMerge];
+  // The two hoverers share one pair of variables: one block between them.
+  EXPECT_EQ(drop.stacks, 1);
+  EXPECT_EQ(merge.stacks, 1);
+  // Dropping keeps only the ranges of the keyframe that made the variables
+  // (none here: it is the first frame, before any range; at most
+  // max_ranges_per_pair); merging keeps every keyframe's ranges.
+  EXPECT_LE(drop.ranges, 4);
+  EXPECT_GT(merge.ranges, 40);
+  // Detections are never pruned, only stacked.
+  EXPECT_GT(drop.detections, 20);
+  EXPECT_EQ(drop.detections, merge.detections);
+}
+
+TEST(PruningTest, SolveStatsCountBeforeAndAfterPruning) {
+  const SwarmLog log = MakeLog(TwoHoverers(), WithSensors(Sensors::kBoth, 15.0));
+  std::map<bool, SolveStats> last;
+  for (bool pruning : {false, true}) {
+    SwarmEstimator est(PruningOptions(pruning));
+    Driver drv(&est, log);
+    drv.RunUntil(15.0);
+    const auto stats = est.TakeSolveStats();
+    ASSERT_FALSE(stats.empty());
+    last[pruning] = stats.back();
+    EXPECT_EQ(stats.back().variables, static_cast<int>(est.graph().NumFreeVariables()));
+  }
+  const SolveStats& off = last[false];
+  const SolveStats& on = last[true];
+  EXPECT_EQ(off.residuals_before_pruning, off.residuals);
+  EXPECT_EQ(off.variables_before_pruning, off.variables);
+  EXPECT_EQ(off.variables, 2 * 30);
+  EXPECT_EQ(on.variables, 2);
+  EXPECT_EQ(on.variables_before_pruning, off.variables);
+  // What the pruned window would hold unpruned is what the unpruned run holds.
+  EXPECT_NEAR(on.residuals_before_pruning, off.residuals, 0.05 * off.residuals);
+  // Unpruned: a stack per pair and keyframe (3 × 30) and two VIO factors per
+  // keyframe after the first (2 × 29), and the marginal prior. Pruned: only
+  // the pairs with the moving drone 0 remain per keyframe, plus the
+  // hoverers' one stack; no prior, since only k's constant poses ever leave.
+  EXPECT_EQ(off.residuals, 3 * 30 + 2 * 29 + 1);
+  EXPECT_EQ(on.residuals, 2 * 30 + 1);
+}
+
+TEST(StackingTest, SameEstimateAsOneBlockPerMeasurement) {
+  const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(130 * kDeg), d2 = LoopDrone2();
+  const SwarmLog log = MakeLog({d0, d1, d2}, WithSensors(Sensors::kBoth, 12.0));
+  std::map<bool, std::map<DroneId, Pose4>> align;
+  std::map<bool, size_t> blocks;
+  for (bool stacked : {false, true}) {
+    EstimatorOptions o;
+    o.self = 0;
+    o.stack_measurements = stacked;
+    SwarmEstimator est(o);
+    Driver drv(&est, log);
+    drv.RunUntil(12.0);
+    for (DroneId d : {1, 2}) {
+      ASSERT_TRUE(est.IsInitialized(d));
+      align[stacked][d] = *est.Alignment(d);
+    }
+    blocks[stacked] = est.graph().NumFactors();
+    if (stacked) {
+      EXPECT_EQ(est.graph().NumFactors(FactorKind::kUwb), 0u);
+      EXPECT_EQ(est.graph().NumFactors(FactorKind::kDetection), 0u);
+      EXPECT_GT(est.graph().NumFactors(FactorKind::kMeasurementStack), 0u);
+    }
+  }
+  for (DroneId d : {1, 2}) {
+    EXPECT_LT((align[true][d].p() - align[false][d].p()).norm(), 0.002) << "drone " << d;
+    EXPECT_LT(std::abs(WrapAngle(align[true][d].yaw() - align[false][d].yaw())), 0.05 * kDeg);
+  }
+  EXPECT_LT(blocks[true] * 3, blocks[false]);
 }
 
 // ---------------------------------------------------------------------------

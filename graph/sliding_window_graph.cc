@@ -17,6 +17,8 @@ const char* ToString(FactorKind kind) {
       return "pose_prior";
     case FactorKind::kMarginalPrior:
       return "marginal_prior";
+    case FactorKind::kMeasurementStack:
+      return "measurement_stack";
     case FactorKind::kCount:
       break;
   }
@@ -212,6 +214,18 @@ void SlidingWindowGraph::TransformCost(FactorId id, const CostTransform& f) {
       rec.cost->parameter_block_sizes() != sizes) {
     throw std::logic_error("TransformCost must keep the residual and parameter block sizes");
   }
+  AddToProblem(problem_.get(), &rec);
+}
+
+void SlidingWindowGraph::ReplaceCost(FactorId id, std::unique_ptr<ceres::CostFunction> cost) {
+  auto it = factors_.find(id);
+  if (it == factors_.end()) throw std::out_of_range("graph has no factor " + std::to_string(id));
+  FactorRecord& rec = *it->second;
+  if (!cost || cost->parameter_block_sizes() != rec.cost->parameter_block_sizes()) {
+    throw std::invalid_argument("ReplaceCost must keep the parameter blocks");
+  }
+  problem_->RemoveResidualBlock(rec.block);
+  rec.cost = std::move(cost);
   AddToProblem(problem_.get(), &rec);
 }
 

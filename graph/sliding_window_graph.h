@@ -24,7 +24,17 @@
 
 namespace swarmfuse {
 
-enum class FactorKind { kUwb = 0, kDetection, kVioMotion, kPosePrior, kMarginalPrior, kCount };
+// kMeasurementStack: ranges and detections between the same two variables in
+// one block (factors/stacked_factor.h).
+enum class FactorKind {
+  kUwb = 0,
+  kDetection,
+  kVioMotion,
+  kPosePrior,
+  kMarginalPrior,
+  kMeasurementStack,
+  kCount
+};
 const char* ToString(FactorKind kind);
 
 struct SolverOptions {
@@ -100,6 +110,9 @@ class SlidingWindowGraph {
   using CostTransform =
       std::function<std::unique_ptr<ceres::CostFunction>(std::unique_ptr<ceres::CostFunction>)>;
   void TransformCost(FactorId id, const CostTransform& f);
+  // Replaces a factor's cost (same id, keys and loss) by one that may have a
+  // different number of residuals, e.g. a stack grown by one measurement.
+  void ReplaceCost(FactorId id, std::unique_ptr<ceres::CostFunction> cost);
   bool HasFactor(FactorId id) const;
   FactorInfo Factor(FactorId id) const;
   std::vector<FactorId> Factors() const;

@@ -116,17 +116,26 @@ class Results:
             rec["name"] = name
             if kind == "Solve":
                 key = (f["config"], int(f["n"]), int(f["m"]), f["pruning"], f["start"],
-                       f["jac"], f["marg"], f["solver"])
+                       f["jac"], f["marg"], f["solver"], f.get("blocks", "single"))
                 self.solve[key] = rec
             else:
                 self.other.setdefault(kind, []).append((f, rec))
 
     def proposed(self, n=5, m=100, pruning="on", start="warm", jac="analytic", marg="schur",
-                 solver="proposed"):
-        return self.solve.get(("proposed", n, m, pruning, start, jac, marg, solver))
+                 solver="proposed", blocks="stacked"):
+        return self.solve.get(("proposed", n, m, pruning, start, jac, marg, solver, blocks))
+
+    def paper_rules(self, n=5, m=100, start="warm"):
+        """The window built by the paper's own keyframe rules (config:paper)."""
+        return self.solve.get(("paper", n, m, "off", start, "autodiff", "drop", "paper",
+                               "single"))
 
     def paper(self, n=5, m=100, start="warm"):
-        return self.solve.get(("paper", n, m, "off", start, "autodiff", "drop", "paper"))
+        """The paper-faithful baseline: our log and measurements, the original's
+        implementation (autodiff, drop, no pruning, its solver settings, one block per
+        measurement)."""
+        return self.proposed(n, m, "off", start=start, jac="autodiff", marg="drop",
+                             solver="paper", blocks="single")
 
     def sizes(self, kind):
         ns = sorted({k[1] for k in self.solve if k[0] == kind})
@@ -170,7 +179,7 @@ def detail_table(res):
 
 
 def paper_settings_on_ours(res, n=5, m=100):
-    return res.proposed(n, m, "off", jac="autodiff", marg="drop", solver="paper")
+    return res.paper(n, m)
 
 
 def toggle_rows(res, pruning):
@@ -182,10 +191,12 @@ def toggle_rows(res, pruning):
         ("drop marginalization", res.proposed(pruning=pruning, marg="drop")),
         ("paper solver settings (rebuilt problem, ≤100 iterations, ftol 1e-8)",
          res.proposed(pruning=pruning, solver="paper")),
+        ("one residual block per measurement (no stacking)",
+         res.proposed(pruning=pruning, blocks="single")),
     ]
     if pruning == "off":
-        variants.append(("all of the paper's settings on our window (autodiff, drop, "
-                         "paper solver)", paper_settings_on_ours(res)))
+        variants.append(("paper-faithful: all of the original's choices (autodiff, drop, "
+                         "paper solver, one block per measurement)", res.paper()))
     lines = []
     for label, r in variants:
         if not r:
@@ -208,11 +219,11 @@ def paper_table(res):
     keys = sorted({(k[1], k[2]) for k in res.solve if k[0] == "paper" and k[4] == "warm"} |
                   {(k[1], k[2]) for k in res.solve if k[0] == "proposed" and k[5] == "autodiff"
                    and k[6] == "drop" and k[7] == "paper" and k[3] == "off"
-                   and k[4] == "warm"})
+                   and k[4] == "warm" and k[8] == "single"})
     for n, m in keys:
         on = res.proposed(n, m, "on")
-        for label, p in (("paper-faithful", res.paper(n, m)),
-                         ("paper settings, our window", paper_settings_on_ours(res, n, m))):
+        for label, p in (("paper-faithful (same window)", res.paper(n, m)),
+                         ("paper's keyframe rules (own window)", res.paper_rules(n, m))):
             if not p:
                 continue
             su = p["median_ms"] / on["median_ms"] if on else float("nan")
@@ -398,6 +409,7 @@ def main():
     head = res.proposed(5, 100, "on")
     head_off = res.proposed(5, 100, "off")
     pap = res.paper(5, 100)
+    pap_rules = res.paper_rules(5, 100)
     L = []
     L.append("# Benchmarks")
     L.append("")
@@ -421,8 +433,8 @@ def main():
              "dependencies and builds everything). Extra arguments go to the benchmark "
              "programs; `--full_grid` (solve_benchmark only) registers every combination of "
              "n ∈ {2, 3, 5, 8, 10}, m ∈ {20, 50, 100}, pruning off/on, warm/cold start, "
-             "analytic/autodiff factors, schur/drop marginalization and proposed/paper solver "
-             "settings (about 500 benchmarks; filling each distinct window takes a replay), "
+             "analytic/autodiff factors, schur/drop marginalization, proposed/paper solver "
+             "settings and stacked/single residual blocks (about 1000 benchmarks; filling each distinct window takes a replay), "
              "to be narrowed with `--benchmark_filter`:")
     L.append("")
     L.append("```sh")
@@ -465,13 +477,21 @@ def main():
              "preprocessing (building the reduced program and the sparse structure, "
              "ordering), trust-region bookkeeping and, when the problem is rebuilt, its "
              "construction.")
-    L.append("- **Paper-faithful** is `apps::PaperEstimatorOptions()`: keyframes only on "
-             "drone 0's motion, no intermediate measurements, no robust losses or gates, "
-             "autodiff, drop marginalization, no pruning, the problem rebuilt on every solve, "
-             "≤ 100 iterations, function tolerance 1e-8. Its window is built by its own "
-             "rules, so it holds fewer measurements per keyframe than ours (see the residual "
-             "counts). `solver:paper` isolates the solver part: our window solved with the "
-             "paper's solver settings.")
+    L.append("- **Paper-faithful** (the in-run baseline that ratios are taken against) is the "
+             "original's implementation on the same log and measurements: autodiff residuals, "
+             "drop marginalization, no pruning, the paper's solver settings (the problem "
+             "rebuilt on every solve, ≤ 100 iterations, function tolerance 1e-8) and one "
+             "residual block per measurement (`jac:autodiff/marg:drop/pruning:off/"
+             "solver:paper/blocks:single`). `solver:paper` alone isolates the solver part. "
+             "**Paper's keyframe rules** (`config:paper`, `apps::PaperEstimatorOptions()`) "
+             "also builds its own window: keyframes only on drone 0's motion, no "
+             "intermediate measurements, no robust losses or gates. It holds fewer "
+             "measurements per keyframe than ours (see the residual counts), so it is a "
+             "different problem, reported for reference.")
+    L.append("- **Stacking** (`blocks:stacked`, the default): all ranges and detections "
+             "between the same two variables form one residual block "
+             "(factors/stacked_factor.h), each keeping its own robust loss; `blocks:single` "
+             "is one block per measurement.")
     L.append("")
     L.append("## Run conditions")
     L.append("")
@@ -507,18 +527,22 @@ def main():
                  f"{fmt(head_off['cpu_median_ms'])} ms CPU "
                  f"({head_off['residual_blocks']:.0f} residual blocks, "
                  f"{head_off['variables']:.0f} variables).")
-    for label, p in (("Paper-faithful (its own window)", pap),
-                     ("The paper's settings on our window (same measurements)", ours)):
+    for label, p in (("Paper-faithful (same window: autodiff, drop, no pruning, paper "
+                      "solver, one block per measurement)", pap),
+                     ("Paper's keyframe rules (its own, smaller window; reference only)",
+                      pap_rules)):
         if not (p and head):
             continue
         su = p["median_ms"] / head["median_ms"]
         suc = p["cpu_median_ms"] / head["cpu_median_ms"]
+        verdict = (f" (target ≥ ×{TARGET_SPEEDUP:.0f}: "
+                   f"**{'met' if min(su, suc) >= TARGET_SPEEDUP else 'not met'}**)"
+                   if p is pap else "")
         L.append(f"- {label}, same run: median {fmt(p['median_ms'])} ms wall, "
                  f"{fmt(p['cpu_median_ms'])} ms CPU ({fmt(p['iterations'], 1)} iterations, "
                  f"{p['residual_blocks']:.0f} residual blocks, {p['variables']:.0f} variables). "
-                 f"Speed-up of proposed + pruning: **×{fmt(su, 2)}** wall, ×{fmt(suc, 2)} CPU "
-                 f"(target ≥ ×{TARGET_SPEEDUP:.0f}: "
-                 f"**{'met' if min(su, suc) >= TARGET_SPEEDUP else 'not met'}**).")
+                 f"Speed-up of proposed + pruning: **×{fmt(su, 2)}** wall, ×{fmt(suc, 2)} CPU"
+                 f"{verdict}.")
     L.append(f"- For reference, the paper reports {PAPER_TX2_PRUNED_MS} ms with and "
              f"{PAPER_TX2_UNPRUNED_MS} ms without pruning for 5 drones × 100 keyframes on a "
              "Jetson TX2 (a different machine, data and implementation: not comparable "
@@ -564,10 +588,10 @@ def main():
     L.append("## In-run baseline: paper-faithful configuration")
     L.append("")
     L.append(paper_table(res))
-    pc = res.paper(5, 100, "cold")
+    pc = res.paper_rules(5, 100, "cold")
     if pc:
         L.append("")
-        L.append(f"Paper-faithful at 5 × 100 from a cold start: {fmt(pc['median_ms'])} ms, "
+        L.append(f"Paper's keyframe rules at 5 × 100 from a cold start: {fmt(pc['median_ms'])} ms, "
                  f"{fmt(pc['iterations'], 1)} iterations.")
     L.append("")
     L.append("## How the cost grows")
