@@ -176,6 +176,7 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
   ReadLoss(r, "detection_loss", &o->detection_loss);
   r.Get("uwb_gate_m", &o->uwb_gate_m);
   r.Get("detection_gate_chi2", &o->detection_gate_chi2);
+  r.Get("detection_gate_prediction_sigma_m", &o->detection_gate_prediction_sigma_m);
   r.Get("anonymous_match_gate_m", &o->anonymous_match_gate_m);
   {
     MapReader v(r.Child("vio_noise"), "estimator.vio_noise", file);

@@ -3,6 +3,7 @@ add_library(swarmfuse_factors
   detection_factor.cc
   jacobian_mode.cc
   loss.cc
+  pair_stack_factor.cc
   pose_prior_factor.cc
   stacked_factor.cc
   uwb_range_factor.cc
@@ -16,6 +17,7 @@ swarmfuse_test(factors_test
     detection_factor_test.cc
     factors_solve_test.cc
     loss_test.cc
+    pair_stack_factor_test.cc
     pose_prior_factor_test.cc
     stacked_factor_test.cc
     uwb_range_factor_test.cc

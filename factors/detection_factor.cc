@@ -73,29 +73,8 @@ bool DetectionFactor::Evaluate(double const* const* parameters, double* residual
   const double* xj = parameters[1];
   double c, s;
   internal::CosSin(xi[3], &c, &s);
-  const Eigen::Vector3d d(xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
-  const Eigen::Vector3d q = internal::UnrotateYaw(c, s, d);  // R(ψ_i)ᵀ·(p_j − p_i)
-  const Eigen::Matrix3d& L = m_.sqrt_information;
-  Eigen::Map<Eigen::Vector3d> r_out(residuals);
-  r_out = L * (q - target_);
-  if (jacobians == nullptr) return true;
-
-  // L·R(ψ_i)ᵀ, built column by column: R(ψ)ᵀ = [[c, s, 0], [−s, c, 0], [0, 0, 1]].
-  Eigen::Matrix3d LRt;
-  LRt.col(0) = c * L.col(0) - s * L.col(1);
-  LRt.col(1) = s * L.col(0) + c * L.col(1);
-  LRt.col(2) = L.col(2);
-  using Jac = Eigen::Matrix<double, 3, 4, Eigen::RowMajor>;
-  if (jacobians[0] != nullptr) {
-    Eigen::Map<Jac> J(jacobians[0]);
-    J.leftCols<3>() = -LRt;
-    J.col(3) = q[1] * L.col(0) - q[0] * L.col(1);
-  }
-  if (jacobians[1] != nullptr) {
-    Eigen::Map<Jac> J(jacobians[1]);
-    J.leftCols<3>() = LRt;
-    J.col(3).setZero();
-  }
+  internal::DetectionKernel(xi, xj, c, s, m_.sqrt_information, target_, residuals,
+                            jacobians ? jacobians[0] : nullptr, jacobians ? jacobians[1] : nullptr);
   return true;
 }
 

@@ -61,6 +61,39 @@ Eigen::Vector3d PredictDetection(const Pose4& pose_i, const Pose4& pose_j,
                                  const Eigen::Vector3d& sensor_offset = Eigen::Vector3d::Zero());
 
 // The measurement and whitening shared by the analytic and autodiff forms.
+namespace internal {
+
+// r = L·(R(ψ_i)ᵀ(p_j − p_i) − t) and its 3×4 row-major Jacobians (each may be
+// null), given c = cos ψ_i, s = sin ψ_i: the one implementation behind
+// DetectionFactor and measurement stacks.
+inline void DetectionKernel(const double* xi, const double* xj, double c, double s,
+                            const Eigen::Matrix3d& L, const Eigen::Vector3d& t, double* r,
+                            double* Ji, double* Jj) {
+  const Eigen::Vector3d d(xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
+  const Eigen::Vector3d q = UnrotateYaw(c, s, d);  // R(ψ_i)ᵀ·(p_j − p_i)
+  Eigen::Map<Eigen::Vector3d> out(r);
+  out = L * (q - t);
+  if (!Ji && !Jj) return;
+  // L·R(ψ_i)ᵀ, built column by column: R(ψ)ᵀ = [[c, s, 0], [−s, c, 0], [0, 0, 1]].
+  Eigen::Matrix3d LRt;
+  LRt.col(0) = c * L.col(0) - s * L.col(1);
+  LRt.col(1) = s * L.col(0) + c * L.col(1);
+  LRt.col(2) = L.col(2);
+  using Jac = Eigen::Matrix<double, 3, 4, Eigen::RowMajor>;
+  if (Ji) {
+    Eigen::Map<Jac> J(Ji);
+    J.leftCols<3>() = -LRt;
+    J.col(3) = q[1] * L.col(0) - q[0] * L.col(1);
+  }
+  if (Jj) {
+    Eigen::Map<Jac> J(Jj);
+    J.leftCols<3>() = LRt;
+    J.col(3).setZero();
+  }
+}
+
+}  // namespace internal
+
 struct DetectionMeasurement {
   // Throws std::invalid_argument on non-finite z/offset or a covariance that
   // is not symmetric positive definite.

@@ -32,6 +32,7 @@ StackedFactor::StackedFactor(std::vector<Part> parts) : parts_(std::move(parts))
     offsets_.push_back(rows);
     rows += parts_[i].cost->num_residuals();
   }
+  offsets_.push_back(rows);  // sentinel: part i has offsets_[i + 1] − offsets_[i] rows
   set_num_residuals(rows);
   *mutable_parameter_block_sizes() = sizes;
 }
@@ -97,7 +98,7 @@ bool StackedFactor::Evaluate(double const* const* parameters, double* residuals,
   }
   for (size_t p = 0; p < parts_.size(); ++p) {
     const int r0 = offsets_[p];
-    const int m = parts_[p].cost->num_residuals();
+    const int m = offsets_[p + 1] - r0;
     const bool rev = parts_[p].reversed;
     if (jacobians) {
       for (size_t b = 0; b < nb; ++b) {

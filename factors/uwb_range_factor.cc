@@ -42,32 +42,8 @@ bool UwbRangeFactor::Evaluate(double const* const* parameters, double* residuals
   internal::CosSin(xj[3], &cj, &sj);
   const Eigen::Vector3d ai = internal::RotateYaw(ci, si, m_.antenna_i);  // R(ψ_i)·a_i
   const Eigen::Vector3d aj = internal::RotateYaw(cj, sj, m_.antenna_j);
-  const Eigen::Vector3d d(xi[0] + ai[0] - xj[0] - aj[0], xi[1] + ai[1] - xj[1] - aj[1],
-                          xi[2] + ai[2] - xj[2] - aj[2]);
-  const double sq = d.squaredNorm();
-  const double n = std::sqrt(sq);
-  residuals[0] = (n - corrected_range_) * inv_sigma_;
-  if (jacobians == nullptr) return true;
-
-  // g = u/σ; the zero subgradient when the antennas coincide.
-  const Eigen::Vector3d g = sq < kCoincidentM * kCoincidentM
-                                ? Eigen::Vector3d::Zero()
-                                : Eigen::Vector3d(d * (inv_sigma_ / n));
-  // R'(ψ)·a = (−(R a)_y, (R a)_x, 0).
-  if (jacobians[0] != nullptr) {
-    double* J = jacobians[0];
-    J[0] = g[0];
-    J[1] = g[1];
-    J[2] = g[2];
-    J[3] = -g[0] * ai[1] + g[1] * ai[0];
-  }
-  if (jacobians[1] != nullptr) {
-    double* J = jacobians[1];
-    J[0] = -g[0];
-    J[1] = -g[1];
-    J[2] = -g[2];
-    J[3] = g[0] * aj[1] - g[1] * aj[0];
-  }
+  internal::UwbRangeKernel(xi, xj, ai, aj, corrected_range_, inv_sigma_, residuals,
+                           jacobians ? jacobians[0] : nullptr, jacobians ? jacobians[1] : nullptr);
   return true;
 }
 

@@ -51,6 +51,40 @@ double UwbPredictedRange(const Pose4& pose_i, const Pose4& pose_j,
                          const Eigen::Vector3d& antenna_i = Eigen::Vector3d::Zero(),
                          const Eigen::Vector3d& antenna_j = Eigen::Vector3d::Zero());
 
+namespace internal {
+
+// The residual r = (‖d‖ − d̃)/σ, d = p_i + R(ψ_i)a_i − p_j − R(ψ_j)a_j, and its
+// 1×4 Jacobians (each may be null), given ai = R(ψ_i)a_i and aj = R(ψ_j)a_j:
+// the one implementation behind UwbRangeFactor and measurement stacks.
+inline void UwbRangeKernel(const double* xi, const double* xj, const Eigen::Vector3d& ai,
+                           const Eigen::Vector3d& aj, double corrected_range, double inv_sigma,
+                           double* r, double* Ji, double* Jj) {
+  const Eigen::Vector3d d(xi[0] + ai[0] - xj[0] - aj[0], xi[1] + ai[1] - xj[1] - aj[1],
+                          xi[2] + ai[2] - xj[2] - aj[2]);
+  const double sq = d.squaredNorm();
+  const double n = std::sqrt(sq);
+  r[0] = (n - corrected_range) * inv_sigma;
+  if (!Ji && !Jj) return;
+  // g = u/σ; the zero subgradient when the antennas coincide.
+  const double k = sq < kCoincidentM * kCoincidentM ? 0.0 : inv_sigma / n;
+  const double g0 = d[0] * k, g1 = d[1] * k, g2 = d[2] * k;
+  // R'(ψ)·a = (−(R a)_y, (R a)_x, 0).
+  if (Ji) {
+    Ji[0] = g0;
+    Ji[1] = g1;
+    Ji[2] = g2;
+    Ji[3] = -g0 * ai[1] + g1 * ai[0];
+  }
+  if (Jj) {
+    Jj[0] = -g0;
+    Jj[1] = -g1;
+    Jj[2] = -g2;
+    Jj[3] = g0 * aj[1] - g1 * aj[0];
+  }
+}
+
+}  // namespace internal
+
 class UwbRangeFactor : public ceres::SizedCostFunction<1, 4, 4> {
  public:
   explicit UwbRangeFactor(const UwbRangeMeasurement& measurement);
@@ -64,6 +98,8 @@ class UwbRangeFactor : public ceres::SizedCostFunction<1, 4, 4> {
   double Error(const Pose4& pose_i, const Pose4& pose_j) const;
 
   const UwbRangeMeasurement& measurement() const { return m_; }
+  double corrected_range() const { return corrected_range_; }
+  double inv_sigma() const { return inv_sigma_; }
 
  private:
   UwbRangeMeasurement m_;

@@ -84,7 +84,10 @@ void ApplyLogMeta(const LogMeta& meta, EstimatorOptions* options) {
 }
 
 SwarmEstimator::SwarmEstimator(EstimatorOptions options)
-    : options_(std::move(options)), rng_(options_.init.seed * 7919 + options_.self) {
+    : options_(std::move(options)),
+      uwb_part_loss_(MakeLoss(options_.uwb_loss)),
+      detection_part_loss_(MakeLoss(options_.detection_loss)),
+      rng_(options_.init.seed * 7919 + options_.self) {
   ValidateVioNoiseOptions(options_.vio_noise);
   if (options_.frame_rate_hz <= 0) throw std::invalid_argument("frame_rate_hz must be > 0");
   if (options_.keyframes.window_size < 2) throw std::invalid_argument("window_size must be ≥ 2");
@@ -472,39 +475,65 @@ FactorId SwarmEstimator::AddGraphFactor(FactorKind kind, std::unique_ptr<ceres::
   return graph_.AddFactor(kind, std::move(cost), std::move(loss), std::move(keys));
 }
 
-FactorId SwarmEstimator::AddMeasurement(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
-                                        std::unique_ptr<ceres::LossFunction> loss,
-                                        const VariableKey& a, const VariableKey& b) {
+FactorId SwarmEstimator::AddMeasurement(const Measurement& m, const VariableKey& a,
+                                        const VariableKey& b) {
+  const auto* range = std::get_if<UwbRangeMeasurement>(&m);
+  const auto* det = std::get_if<DetectionMeasurement>(&m);
   if (!options_.stack_measurements) {
-    return AddGraphFactor(kind, std::move(cost), std::move(loss), {a, b});
+    if (range) {
+      return AddGraphFactor(FactorKind::kUwb, MakeUwbRangeCost(*range, options_.jacobians),
+                            MakeLoss(options_.uwb_loss), {a, b});
+    }
+    return AddGraphFactor(FactorKind::kDetection, MakeDetectionCost(*det, options_.jacobians),
+                          MakeLoss(options_.detection_loss), {a, b});
   }
   const bool reversed = b < a;
   const auto key = reversed ? std::make_pair(b, a) : std::make_pair(a, b);
-  StackedFactor::Part part{std::shared_ptr<const ceres::CostFunction>(std::move(cost)),
-                           std::shared_ptr<const ceres::LossFunction>(std::move(loss)), reversed};
+  const std::vector<VariableKey> keys = {key.first, key.second};
   auto it = stacks_.find(key);
   if (it != stacks_.end() && !graph_.HasFactor(it->second.factor)) {
     stacks_.erase(it);
     it = stacks_.end();
   }
-  if (it == stacks_.end()) {
-    Stack st;
-    st.parts.push_back(std::move(part));
-    st.factor =
-        AddGraphFactor(FactorKind::kMeasurementStack, std::make_unique<StackedFactor>(st.parts),
-                       nullptr, {key.first, key.second});
-    return stacks_.emplace(key, std::move(st)).first->second.factor;
-  }
+  const bool fresh = it == stacks_.end();
+  if (fresh) it = stacks_.emplace(key, Stack{}).first;
   Stack& st = it->second;
-  st.parts.push_back(std::move(part));
-  std::unique_ptr<ceres::CostFunction> stacked = std::make_unique<StackedFactor>(st.parts);
-  const std::vector<VariableKey> keys = {key.first, key.second};
-  if (Fej() && first_estimates_.AnyOf(keys)) {
-    stacked = std::make_unique<marginalization::FejCostFunction>(std::move(stacked),
-                                                                 first_estimates_.PointsFor(keys));
+  if (range) {
+    st.ranges.push_back({*range, reversed});
+  } else {
+    st.detections.push_back({*det, reversed});
   }
-  graph_.ReplaceCost(st.factor, std::move(stacked));
+  if (fresh) {
+    st.factor = graph_.AddFactor(FactorKind::kMeasurementStack, StackCost(st, keys), nullptr, keys);
+  } else {
+    graph_.ReplaceCost(st.factor, StackCost(st, keys));
+  }
   return st.factor;
+}
+
+std::unique_ptr<ceres::CostFunction> SwarmEstimator::StackCost(
+    const Stack& st, const std::vector<VariableKey>& keys) const {
+  std::unique_ptr<ceres::CostFunction> cost;
+  if (options_.jacobians == JacobianMode::kAnalytic) {
+    cost = std::make_unique<PairStackFactor>(st.ranges, st.detections, uwb_part_loss_,
+                                             detection_part_loss_);
+  } else {
+    std::vector<StackedFactor::Part> parts;
+    for (const auto& r : st.ranges) {
+      parts.push_back(
+          {MakeUwbRangeCost(r.measurement, options_.jacobians), uwb_part_loss_, r.reversed});
+    }
+    for (const auto& d : st.detections) {
+      parts.push_back(
+          {MakeDetectionCost(d.measurement, options_.jacobians), detection_part_loss_, d.reversed});
+    }
+    cost = std::make_unique<StackedFactor>(std::move(parts));
+  }
+  if (Fej() && first_estimates_.AnyOf(keys)) {
+    cost = std::make_unique<marginalization::FejCostFunction>(std::move(cost),
+                                                              first_estimates_.PointsFor(keys));
+  }
+  return cost;
 }
 
 void SwarmEstimator::PruneStacks() {
@@ -568,8 +597,7 @@ void SwarmEstimator::AddFactors(Keyframe& kf, bool gate) {
           continue;
         }
       }
-      m.factor = AddMeasurement(FactorKind::kUwb, MakeUwbRangeCost(um, options_.jacobians),
-                                Loss(options_.uwb_loss), ka, kb);
+      m.factor = AddMeasurement(um, ka, kb);
     }
   }
   if (options_.use_detections) {
@@ -582,10 +610,11 @@ void SwarmEstimator::AddFactors(Keyframe& kf, bool gate) {
       DetectionMeasurement dm(z, m.cov, m.offset);
       if (gate && options_.detection_gate_chi2 > 0) {
         const Eigen::Vector3d e = PredictDetection(Po, Pt) - z;
-        if (e.dot(m.cov.ldlt().solve(e)) > options_.detection_gate_chi2) continue;
+        const double sp = options_.detection_gate_prediction_sigma_m;
+        const Eigen::Matrix3d S = m.cov + sp * sp * Eigen::Matrix3d::Identity();
+        if (e.dot(S.ldlt().solve(e)) > options_.detection_gate_chi2) continue;
       }
-      m.factor = AddMeasurement(FactorKind::kDetection, MakeDetectionCost(dm, options_.jacobians),
-                                Loss(options_.detection_loss), ko, kt);
+      m.factor = AddMeasurement(dm, ko, kt);
     }
   }
 }

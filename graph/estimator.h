@@ -25,6 +25,7 @@
 #include <set>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "core/keys.h"
@@ -33,6 +34,7 @@
 #include "factors/detection_factor.h"
 #include "factors/jacobian_mode.h"
 #include "factors/loss.h"
+#include "factors/pair_stack_factor.h"
 #include "factors/stacked_factor.h"
 #include "factors/vio_motion_factor.h"
 #include "graph/sliding_window_graph.h"
@@ -125,8 +127,13 @@ struct EstimatorOptions {
   double uwb_sigma_m = 0.1;  // when a range carries no std
   LossOptions uwb_loss{LossKind::kCauchy, 2.0};
   LossOptions detection_loss{LossKind::kHuber, 2.0};
-  double uwb_gate_m = 0.6;              // after initialization; ≤ 0 disables
-  double detection_gate_chi2 = 30.0;    // 3-DoF Mahalanobis²; ≤ 0 disables
+  double uwb_gate_m = 0.6;            // after initialization; ≤ 0 disables
+  double detection_gate_chi2 = 30.0;  // 3-DoF Mahalanobis²; ≤ 0 disables
+  // σ of the predicted detection, added isotropically to the measurement's
+  // covariance in the gate: the estimate is uncertain too. Without it a
+  // drone whose estimate drifted by a few σ of the detection has every new
+  // detection gated, and with a marginal prior the bias then stays.
+  double detection_gate_prediction_sigma_m = 0.2;
   double anonymous_match_gate_m = 0.6;  // largest disparity of a matched detection
   VioNoiseOptions vio_noise;
 
@@ -216,12 +223,14 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   void AddFactors(Keyframe& kf, bool gate);
   void AddVioFactor(Keyframe& kf, DroneId drone);
   void MergeRange(const Keyframe& kf, const RangeMeas& m);
-  // Adds one measurement's cost between `a` and `b` (the cost's own block
-  // order): its own factor, or with stack_measurements a part of the stack
-  // of that variable pair. Returns the factor holding it.
-  FactorId AddMeasurement(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
-                          std::unique_ptr<ceres::LossFunction> loss, const VariableKey& a,
-                          const VariableKey& b);
+  // Adds one range or detection between `a` and `b` (the measurement's own
+  // order: i or observer first): its own factor, or with stack_measurements
+  // one more row of the stack of that variable pair. Returns the factor.
+  using Measurement = std::variant<UwbRangeMeasurement, DetectionMeasurement>;
+  FactorId AddMeasurement(const Measurement& m, const VariableKey& a, const VariableKey& b);
+  struct Stack;
+  std::unique_ptr<ceres::CostFunction> StackCost(const Stack& st,
+                                                 const std::vector<VariableKey>& keys) const;
   // Normalized squared errors (per scalar) of drone `d`'s measurements in
   // the graph, without robust loss: (sum, count).
   std::pair<double, int> RawErrors(DroneId d) const;
@@ -246,7 +255,6 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   void CheckHealth(Time t);
   void RefreshAlignments();
   void EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) const;
-  std::unique_ptr<ceres::LossFunction> Loss(const LossOptions& o) const { return MakeLoss(o); }
   Eigen::Vector3d Antenna(DroneId d, int index) const;
   double RangeBias(DroneId a, DroneId b, double raw, double* scaled) const;
 
@@ -263,11 +271,15 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   std::map<DroneId, DroneState> drones_;
   std::optional<FactorId> prior_factor_;
   struct Stack {
-    FactorId factor;
-    std::vector<StackedFactor::Part> parts;
+    FactorId factor = 0;
+    std::vector<PairStackFactor::Range> ranges;
+    std::vector<PairStackFactor::Detection> detections;
   };
   // Measurement stacks by variable pair (smaller key first).
   std::map<std::pair<VariableKey, VariableKey>, Stack> stacks_;
+  // One loss object per kind for all stack parts (losses are stateless):
+  // fewer objects to chase through memory in every evaluation.
+  std::shared_ptr<const ceres::LossFunction> uwb_part_loss_, detection_part_loss_;
   KeyframeId next_keyframe_id_ = 0;
   Time next_frame_t_ = -1.0;
   Time last_keyframe_t_ = -1e18;

@@ -27,6 +27,7 @@
 #include "eval/metrics.h"
 #include "eval/replay.h"
 #include "factors/detection_factor.h"
+#include "factors/pair_stack_factor.h"
 #include "factors/stacked_factor.h"
 #include "factors/uwb_range_factor.h"
 #include "sim/comm_model.h"
@@ -798,6 +799,33 @@ struct DetectionCensus {
   int total = 0;
 };
 
+// The measurements inside a stack, whichever stack class holds them.
+struct StackPart {
+  bool detection;  // else a range
+  bool reversed;
+  int row;
+};
+std::vector<StackPart> PartsOf(const FactorInfo& info) {
+  std::vector<StackPart> out;
+  if (const auto* p = dynamic_cast<const PairStackFactor*>(info.cost)) {
+    for (size_t i = 0; i < p->ranges().size(); ++i) {
+      out.push_back({false, p->ranges()[i].reversed, static_cast<int>(i)});
+    }
+    for (size_t i = 0; i < p->detections().size(); ++i) {
+      out.push_back({true, p->detections()[i].reversed, p->detection_row(i)});
+    }
+  } else if (const auto* g = dynamic_cast<const StackedFactor*>(info.cost)) {
+    for (size_t i = 0; i < g->parts().size(); ++i) {
+      const auto& part = g->parts()[i];
+      out.push_back({dynamic_cast<const DetectionFactor*>(part.cost.get()) != nullptr,
+                     part.reversed, g->row_offset(i)});
+    }
+  } else {
+    ADD_FAILURE() << "a measurement stack of an unknown class";
+  }
+  return out;
+}
+
 DetectionCensus CountDetections(const SwarmEstimator& est) {
   DetectionCensus c;
   double sum = 0;
@@ -811,16 +839,12 @@ DetectionCensus CountDetections(const SwarmEstimator& est) {
     }
     if (info.kind != FactorKind::kMeasurementStack) continue;
     // Detections inside a measurement stack: its rows, part by part.
-    const auto* stack = dynamic_cast<const StackedFactor*>(info.cost);
-    EXPECT_NE(stack, nullptr);
-    if (!stack) continue;
     const Eigen::VectorXd r = est.graph().FactorResidual(f);
-    for (size_t i = 0; i < stack->parts().size(); ++i) {
-      const auto& part = stack->parts()[i];
-      if (!dynamic_cast<const DetectionFactor*>(part.cost.get())) continue;
+    for (const StackPart& part : PartsOf(info)) {
+      if (!part.detection) continue;
       const int a = part.reversed ? 1 : 0;
       c.per_pair[{keys[a].drone, keys[1 - a].drone}]++;
-      sum += r.segment<3>(stack->row_offset(i)).squaredNorm() / 3.0;
+      sum += r.segment<3>(part.row).squaredNorm() / 3.0;
       ++c.total;
     }
   }
@@ -936,12 +960,9 @@ StackCensus StacksBetween(const SwarmEstimator& est, DroneId a, DroneId b) {
     if (!((keys[0].drone == a && keys[1].drone == b) || (keys[0].drone == b && keys[1].drone == a)))
       continue;
     ++c.stacks;
-    const auto* stack = dynamic_cast<const StackedFactor*>(info.cost);
-    EXPECT_NE(stack, nullptr);
-    if (!stack) continue;
-    for (const auto& part : stack->parts()) {
-      c.ranges += dynamic_cast<const UwbRangeFactor*>(part.cost.get()) != nullptr;
-      c.detections += dynamic_cast<const DetectionFactor*>(part.cost.get()) != nullptr;
+    for (const StackPart& part : PartsOf(info)) {
+      c.ranges += !part.detection;
+      c.detections += part.detection;
     }
   }
   return c;
@@ -1038,31 +1059,40 @@ TEST(PruningTest, SolveStatsCountBeforeAndAfterPruning) {
 TEST(StackingTest, SameEstimateAsOneBlockPerMeasurement) {
   const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(130 * kDeg), d2 = LoopDrone2();
   const SwarmLog log = MakeLog({d0, d1, d2}, WithSensors(Sensors::kBoth, 12.0));
-  std::map<bool, std::map<DroneId, Pose4>> align;
-  std::map<bool, size_t> blocks;
-  for (bool stacked : {false, true}) {
+  // One block per measurement; analytic stacks (PairStackFactor); autodiff
+  // stacks (StackedFactor of autodiff parts).
+  enum Config { kSingle, kStacked, kStackedAutodiff };
+  std::map<int, std::map<DroneId, Pose4>> align;
+  std::map<int, size_t> blocks;
+  for (int config : {kSingle, kStacked, kStackedAutodiff}) {
+    SCOPED_TRACE(config);
     EstimatorOptions o;
     o.self = 0;
-    o.stack_measurements = stacked;
+    o.stack_measurements = config != kSingle;
+    if (config == kStackedAutodiff) o.jacobians = JacobianMode::kAutoDiff;
     SwarmEstimator est(o);
     Driver drv(&est, log);
     drv.RunUntil(12.0);
     for (DroneId d : {1, 2}) {
       ASSERT_TRUE(est.IsInitialized(d));
-      align[stacked][d] = *est.Alignment(d);
+      align[config][d] = *est.Alignment(d);
     }
-    blocks[stacked] = est.graph().NumFactors();
-    if (stacked) {
+    blocks[config] = est.graph().NumFactors();
+    if (config != kSingle) {
       EXPECT_EQ(est.graph().NumFactors(FactorKind::kUwb), 0u);
       EXPECT_EQ(est.graph().NumFactors(FactorKind::kDetection), 0u);
       EXPECT_GT(est.graph().NumFactors(FactorKind::kMeasurementStack), 0u);
     }
   }
-  for (DroneId d : {1, 2}) {
-    EXPECT_LT((align[true][d].p() - align[false][d].p()).norm(), 0.002) << "drone " << d;
-    EXPECT_LT(std::abs(WrapAngle(align[true][d].yaw() - align[false][d].yaw())), 0.05 * kDeg);
+  for (int config : {kStacked, kStackedAutodiff}) {
+    for (DroneId d : {1, 2}) {
+      EXPECT_LT((align[config][d].p() - align[kSingle][d].p()).norm(), 0.002)
+          << "config " << config << " drone " << d;
+      EXPECT_LT(std::abs(WrapAngle(align[config][d].yaw() - align[kSingle][d].yaw())), 0.05 * kDeg);
+    }
+    EXPECT_EQ(blocks[config], blocks[kStacked]);
   }
-  EXPECT_LT(blocks[true] * 3, blocks[false]);
+  EXPECT_LT(blocks[kStacked] * 3, blocks[kSingle]);
 }
 
 // ---------------------------------------------------------------------------

@@ -1,0 +1,79 @@
+#include "factors/pair_stack_factor.h"
+
+#include <stdexcept>
+
+#include "factors/stacked_factor.h"
+
+namespace swarmfuse {
+
+PairStackFactor::PairStackFactor(std::vector<Range> ranges, std::vector<Detection> detections,
+                                 std::shared_ptr<const ceres::LossFunction> range_loss,
+                                 std::shared_ptr<const ceres::LossFunction> detection_loss)
+    : ranges_(std::move(ranges)),
+      detections_(std::move(detections)),
+      range_loss_(std::move(range_loss)),
+      detection_loss_(std::move(detection_loss)) {
+  if (ranges_.empty() && detections_.empty()) {
+    throw std::invalid_argument("PairStackFactor: no measurements");
+  }
+  range_data_.reserve(ranges_.size());
+  for (const Range& r : ranges_) {
+    const UwbRangeMeasurement& m = r.measurement;
+    ValidateUwbRangeMeasurement(m);
+    range_data_.push_back({r.reversed ? m.antenna_j : m.antenna_i,
+                           r.reversed ? m.antenna_i : m.antenna_j, m.range_m - m.bias_m,
+                           1.0 / m.sigma_m});
+  }
+  detection_data_.reserve(detections_.size());
+  for (const Detection& d : detections_) {
+    detection_data_.push_back({d.measurement.sqrt_information,
+                               d.measurement.z + d.measurement.sensor_offset, d.reversed});
+  }
+  set_num_residuals(static_cast<int>(ranges_.size() + 3 * detections_.size()));
+  *mutable_parameter_block_sizes() = {4, 4};
+}
+
+bool PairStackFactor::Evaluate(double const* const* parameters, double* residuals,
+                               double** jacobians) const {
+  const double* xa = parameters[0];
+  const double* xb = parameters[1];
+  double ca, sa, cb, sb;
+  internal::CosSin(xa[3], &ca, &sa);
+  internal::CosSin(xb[3], &cb, &sb);
+  double* Ja = jacobians ? jacobians[0] : nullptr;
+  double* Jb = jacobians ? jacobians[1] : nullptr;
+  const std::vector<int32_t>& sizes = parameter_block_sizes();
+  int row = 0;
+  for (const RangeData& r : range_data_) {
+    double* ja = Ja ? Ja + 4 * row : nullptr;
+    double* jb = Jb ? Jb + 4 * row : nullptr;
+    internal::UwbRangeKernel(xa, xb, internal::RotateYaw(ca, sa, r.arm_a),
+                             internal::RotateYaw(cb, sb, r.arm_b), r.corrected_range, r.inv_sigma,
+                             residuals + row, ja, jb);
+    if (range_loss_) {
+      double* part[2] = {ja, jb};
+      RobustifyPart(*range_loss_, 1, sizes, residuals + row, jacobians ? part : nullptr);
+    }
+    row += 1;
+  }
+  for (const DetectionData& d : detection_data_) {
+    double* ja = Ja ? Ja + 4 * row : nullptr;
+    double* jb = Jb ? Jb + 4 * row : nullptr;
+    // The kernel takes (observer, target).
+    if (d.reversed) {
+      internal::DetectionKernel(xb, xa, cb, sb, d.sqrt_information, d.target, residuals + row, jb,
+                                ja);
+    } else {
+      internal::DetectionKernel(xa, xb, ca, sa, d.sqrt_information, d.target, residuals + row, ja,
+                                jb);
+    }
+    if (detection_loss_) {
+      double* part[2] = {ja, jb};
+      RobustifyPart(*detection_loss_, 3, sizes, residuals + row, jacobians ? part : nullptr);
+    }
+    row += 3;
+  }
+  return true;
+}
+
+}  // namespace swarmfuse

@@ -1,0 +1,70 @@
+// Every range and detection between two poses (x_a, x_b) as one residual
+// block, with the analytic kernels of UwbRangeFactor and DetectionFactor.
+//
+// StackedFactor holds any cost functions; this one holds the measurements
+// themselves, contiguously, so an evaluation computes the two yaws' sine and
+// cosine once and makes no virtual call or pointer chase per measurement.
+// Rows: the ranges (one each), then the detections (three each). Each part's
+// robust loss is applied inside the block as in StackedFactor (RobustifyPart),
+// so cost and gradient equal those of separate robustified blocks.
+#ifndef SWARMFUSE_FACTORS_PAIR_STACK_FACTOR_H_
+#define SWARMFUSE_FACTORS_PAIR_STACK_FACTOR_H_
+
+#include <ceres/cost_function.h>
+#include <ceres/loss_function.h>
+
+#include <memory>
+#include <vector>
+
+#include "factors/detection_factor.h"
+#include "factors/uwb_range_factor.h"
+
+namespace swarmfuse {
+
+class PairStackFactor final : public ceres::CostFunction {
+ public:
+  struct Range {
+    UwbRangeMeasurement measurement;
+    bool reversed = false;  // the measurement's i is x_b
+  };
+  struct Detection {
+    DetectionMeasurement measurement;
+    bool reversed = false;  // the observer is x_b
+  };
+
+  // Losses may be null (plain squares). Throws std::invalid_argument on an
+  // invalid range (ValidateUwbRangeMeasurement) or when both lists are empty.
+  PairStackFactor(std::vector<Range> ranges, std::vector<Detection> detections,
+                  std::shared_ptr<const ceres::LossFunction> range_loss,
+                  std::shared_ptr<const ceres::LossFunction> detection_loss);
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+  const std::vector<Range>& ranges() const { return ranges_; }
+  const std::vector<Detection>& detections() const { return detections_; }
+  // First row of detection i.
+  int detection_row(size_t i) const { return static_cast<int>(ranges_.size() + 3 * i); }
+
+ private:
+  // Ranges in the (a, b) order: arm_a on x_a.
+  struct RangeData {
+    Eigen::Vector3d arm_a, arm_b;
+    double corrected_range, inv_sigma;
+  };
+  struct DetectionData {
+    Eigen::Matrix3d sqrt_information;
+    Eigen::Vector3d target;  // z + sensor offset
+    bool reversed;
+  };
+
+  std::vector<Range> ranges_;
+  std::vector<Detection> detections_;
+  std::vector<RangeData> range_data_;
+  std::vector<DetectionData> detection_data_;
+  std::shared_ptr<const ceres::LossFunction> range_loss_, detection_loss_;
+};
+
+}  // namespace swarmfuse
+
+#endif  // SWARMFUSE_FACTORS_PAIR_STACK_FACTOR_H_

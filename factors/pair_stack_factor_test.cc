@@ -1,0 +1,118 @@
+#include "factors/pair_stack_factor.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "factors/factor_test_util.h"
+#include "factors/loss.h"
+#include "factors/stacked_factor.h"
+#include "tests/testing/jacobian_check.h"
+
+namespace swarmfuse {
+namespace {
+
+using testing::Block;
+using testing::RandomPose;
+using testing::RandomVector;
+
+struct Case {
+  std::vector<PairStackFactor::Range> ranges;
+  std::vector<PairStackFactor::Detection> detections;
+};
+
+// Ranges and detections in both directions, some of them outliers.
+Case MakeCase(std::mt19937& rng, const Pose4& a, const Pose4& b) {
+  Case c;
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int i = 0; i < 4; ++i) {
+    PairStackFactor::Range r;
+    r.reversed = i % 2 == 1;
+    UwbRangeMeasurement& m = r.measurement;
+    m.antenna_i = RandomVector(rng, 0.3);
+    m.antenna_j = RandomVector(rng, 0.3);
+    m.sigma_m = 0.1;
+    m.bias_m = 0.05;
+    const Pose4& pi = r.reversed ? b : a;
+    const Pose4& pj = r.reversed ? a : b;
+    m.range_m = UwbPredictedRange(pi, pj, m.antenna_i, m.antenna_j) + m.bias_m + 0.1 * n(rng) +
+                (i == 3 ? 2.0 : 0.0);
+    c.ranges.push_back(r);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const bool reversed = i == 1;
+    const Pose4& po = reversed ? b : a;
+    const Pose4& pt = reversed ? a : b;
+    const Eigen::Vector3d z = PredictDetection(po, pt, Eigen::Vector3d(0.05, 0, 0)) +
+                              0.03 * RandomVector(rng, 1.0) +
+                              (i == 2 ? RandomVector(rng, 1.0) : Eigen::Vector3d::Zero());
+    Eigen::Matrix3d cov = 0.002 * Eigen::Matrix3d::Identity();
+    cov(0, 1) = cov(1, 0) = 0.0005;
+    c.detections.push_back({DetectionMeasurement(z, cov, Eigen::Vector3d(0.05, 0, 0)), reversed});
+  }
+  return c;
+}
+
+// The same measurements as a StackedFactor of the single factors.
+std::unique_ptr<StackedFactor> Generic(const Case& c,
+                                       const std::shared_ptr<const ceres::LossFunction>& rl,
+                                       const std::shared_ptr<const ceres::LossFunction>& dl) {
+  std::vector<StackedFactor::Part> parts;
+  for (const auto& r : c.ranges) {
+    parts.push_back({std::make_shared<UwbRangeFactor>(r.measurement), rl, r.reversed});
+  }
+  for (const auto& d : c.detections) {
+    parts.push_back({std::make_shared<DetectionFactor>(d.measurement), dl, d.reversed});
+  }
+  return std::make_unique<StackedFactor>(parts);
+}
+
+TEST(PairStackFactor, EqualsTheStackOfSingleFactors) {
+  std::mt19937 rng(21);
+  std::shared_ptr<const ceres::LossFunction> cauchy = MakeLoss({LossKind::kCauchy, 2.0});
+  std::shared_ptr<const ceres::LossFunction> huber = MakeLoss({LossKind::kHuber, 2.0});
+  for (int k = 0; k < 100; ++k) {
+    const Pose4 a = RandomPose(rng, k), b = RandomPose(rng, k + 1);
+    const Case c = MakeCase(rng, a, b);
+    for (bool robust : {false, true}) {
+      const auto rl = robust ? cauchy : nullptr, dl = robust ? huber : nullptr;
+      const PairStackFactor f(c.ranges, c.detections, rl, dl);
+      const auto g = Generic(c, rl, dl);
+      ASSERT_EQ(f.num_residuals(), g->num_residuals());
+      auto xa = Block(a), xb = Block(b);
+      xa[0] += 0.1;
+      xb[3] -= 0.05;
+      const auto ef = testing::EvaluateCost(f, {xa, xb});
+      const auto eg = testing::EvaluateCost(*g, {xa, xb});
+      ASSERT_TRUE(ef.ok && eg.ok);
+      EXPECT_LT((ef.residuals - eg.residuals).cwiseAbs().maxCoeff(), 1e-12);
+      for (int blk = 0; blk < 2; ++blk) {
+        EXPECT_LT(testing::RelativeError(ef.jacobians[blk], eg.jacobians[blk]), 1e-12);
+      }
+    }
+  }
+}
+
+TEST(PairStackFactor, JacobiansMatchNumeric) {
+  std::mt19937 rng(22);
+  std::shared_ptr<const ceres::LossFunction> cauchy = MakeLoss({LossKind::kCauchy, 2.0});
+  std::shared_ptr<const ceres::LossFunction> huber = MakeLoss({LossKind::kHuber, 2.0});
+  for (int k = 0; k < 100; ++k) {
+    const Pose4 a = RandomPose(rng, k), b = RandomPose(rng, k + 1);
+    const Case c = MakeCase(rng, a, b);
+    const PairStackFactor f(c.ranges, c.detections, cauchy, huber);
+    auto xb = Block(b);
+    xb[1] += 0.2;
+    EXPECT_CORRECT_COST_JACOBIANS(f, std::vector<std::vector<double>>({Block(a), xb}), 1e-6);
+  }
+}
+
+TEST(PairStackFactor, RejectsEmptyAndInvalid) {
+  EXPECT_THROW(PairStackFactor({}, {}, nullptr, nullptr), std::invalid_argument);
+  PairStackFactor::Range r;
+  r.measurement.sigma_m = 0.0;
+  EXPECT_THROW(PairStackFactor({r}, {}, nullptr, nullptr), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace swarmfuse
