@@ -181,6 +181,24 @@ TEST(StackedFactor, SolvesToTheSameMinimumAsSeparateBlocks) {
   }
 }
 
+TEST(StackedFactor, TinyResidualsStayFinite) {
+  // Cauchy's ρ(s) = c²·log(1 + s/c²) rounds to 0 for tiny s: w = √(ρ/s)
+  // would be 0 and w' infinite.
+  std::shared_ptr<const ceres::LossFunction> cauchy = MakeLoss({LossKind::kCauchy, 2.0});
+  for (double r0 : {0.0, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3}) {
+    for (int m : {1, 3}) {
+      std::vector<double> r(m, r0), ja(4 * m, 0.7), jb(4 * m, -0.3);
+      double* jac[2] = {ja.data(), jb.data()};
+      RobustifyPart(*cauchy, m, {4, 4}, r.data(), jac);
+      for (double v : r) EXPECT_TRUE(std::isfinite(v)) << r0;
+      for (double v : ja) EXPECT_TRUE(std::isfinite(v)) << r0;
+      for (double v : jb) EXPECT_TRUE(std::isfinite(v)) << r0;
+      // Near zero the robustified residual is the residual.
+      EXPECT_NEAR(r[0], r0, 1e-6 * std::max(r0, 1e-30) + 1e-15);
+    }
+  }
+}
+
 // A one-block cost cannot be stacked with a two-block range.
 struct OneBlockCost final : public ceres::SizedCostFunction<1, 4> {
   bool Evaluate(double const* const* x, double* r, double** /*jacobians*/) const override {

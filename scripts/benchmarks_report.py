@@ -651,32 +651,27 @@ so its gain grows with the share of hovering drones in the window."""
 
 
 PROFILE_TEXT = """\
-### Where the time goes (perf snapshot, 2026-12-14)
+### Where the time goes (perf snapshots, 2026-12-14)
 
-Not regenerated: a `perf record` of the 5 × 100, pruning-on, warm solve
-(load average ≈ 3.5; 2 LM iterations, 5751 residual blocks, 266 variables).
-Shares of all samples, Ceres' worker thread included:
+Not regenerated. Before stacking, a `perf record` of the 5 × 100, pruning-on,
+warm solve (5751 residual blocks, 266 variables) spent ≈ 49 % in residual and
+Jacobian evaluation, and only two fifths of that in our factor math: the rest
+was Ceres' per-residual-block work (`ResidualBlock::Evaluate`,
+`BlockEvaluatePreparer`, the Jacobian writer, the NaN checks), about 1 µs per
+block per pass against ≈ 60 ns of math for a 1-D range. Hence the measurement
+stacks: every range and detection between the same two variables in one
+block (`PairStackFactor`, factors/pair_stack_factor.h), 5751 → 1165 blocks
+at 5 × 100, each measurement keeping its own robust loss.
 
-- **Residual and Jacobian evaluation ≈ 49 %.** Only about two fifths of it is
-  our factor math (`UwbRangeFactor::Evaluate` with its `sincos` ≈ 11 %,
-  detections ≈ 3 %, VIO ≈ 1 %, robust losses ≈ 4 %); the rest is Ceres'
-  per-residual-block work (`ResidualBlock::Evaluate`, `BlockEvaluatePreparer`,
-  the Jacobian writer, the NaN checks `IsArrayValid`/`InvalidateArray`):
-  about 1 µs per block per pass against ≈ 60 ns of factor math for a 1-D range.
-- **Linear solver ≈ 26 %:** forming JᵀJ (`InnerProductComputer`, ≈ 13 %, half
-  of it the symbolic product structure, sorted again on every `Solve`) and
-  the CHOLMOD factorization (≈ 9 %).
-- **Preprocessing ≈ 11 %** (reduced program, fill-reducing ordering, evaluator
-  and Jacobian structure), redone on every `ceres::Solve` even though the
-  problem persists; Jacobi scaling and gradient products ≈ 8 %.
-
-An experiment on the same window (a fresh `ceres::Problem` built from the
-graph, 40 solves at load ≈ 4) gave, for the median solve: as the graph does,
-8.9 ms; one Ceres thread 8.1 ms (two threads do not pay at this size);
-EIGEN_SPARSE 8.7 ms, CX_SPARSE 8.8 ms, Jacobi scaling off 8.8 ms (no gain);
-SPARSE_SCHUR 11.7 ms. Stacking each drone pair's ranges and detections of
-one keyframe into one residual block (5751 → 1959 blocks) made a Jacobian
-pass 4.7× and a linear-solver iteration 2× cheaper."""
+With stacks (same window, load ≈ 3.5): `PairStackFactor::Evaluate` with its
+range and detection kernels ≈ 12 %, the in-block robust losses
+(`RobustifyPart`, `log`, the loss objects) ≈ 15 %, the remaining Ceres
+evaluation machinery ≈ 15 %, `sincos` 3 % (one pair per stack, through a
+two-entry cache); forming JᵀJ (`InnerProductComputer`) ≈ 7 %, CHOLMOD
+factorization and ordering ≈ 8 %, Jacobi scaling and the trust-region
+products ≈ 7 %. Two Ceres threads do not pay at this size (an earlier
+experiment: one thread 8.1 ms against 8.9 ms with two); EIGEN_SPARSE and
+CX_SPARSE are no faster than SuiteSparse."""
 
 
 if __name__ == "__main__":
