@@ -332,8 +332,9 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
     bool hover = false;
     if (pr.enabled && prev) {
       const Pose4 delta = Between(ToPose4(vars_.at(*prev).vio), ToPose4(s));
-      hover =
-          delta.p().norm() < pr.max_displacement_m && std::abs(delta.yaw()) < pr.max_yaw_change_rad;
+      hover = delta.p().norm() < pr.max_displacement_m &&
+              std::abs(delta.yaw()) < pr.max_yaw_change_rad &&
+              (pr.max_span_s <= 0 || s.t - vars_.at(*prev).vio.t <= pr.max_span_s + 1e-9);
     }
     kf.hover[d] = hover;
     if (d != options_.self) {

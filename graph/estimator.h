@@ -66,6 +66,11 @@ struct HoverPruningOptions {
   bool enabled = false;
   double max_displacement_m = 0.02;  // VIO displacement since the variable's keyframe
   double max_yaw_change_rad = 0.05;
+  // A merged variable spans at most this long (≤ 0: no limit). Measurements
+  // are moved onto it through the drone's VIO motion since its keyframe, VIO
+  // yaw drift included: over a long hover that drift, treated as motion,
+  // turns into metres × radians of error. Not in the paper.
+  double max_span_s = 3.0;
   // A range between two hovering drones: kDrop discards it (default, the
   // paper's behaviour); kMerge adds its information to the existing factor
   // between the same two variables (a row of its measurement stack, or with
@@ -164,6 +169,11 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   std::optional<Pose4> Alignment(DroneId drone) const;
   size_t NumKeyframes() const { return window_.size(); }
   KeyframeId NewestKeyframeId() const;
+  // Times of the oldest and newest keyframe in the window ({0, 0} if empty).
+  std::pair<Time, Time> WindowTimes() const {
+    if (window_.empty()) return {0.0, 0.0};
+    return {window_.front().t, window_.back().t};
+  }
   const SlidingWindowGraph& graph() const { return graph_; }
   SlidingWindowGraph& mutable_graph() { return graph_; }
   const EstimatorOptions& options() const { return options_; }

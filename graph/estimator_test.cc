@@ -931,11 +931,13 @@ std::vector<SynthDrone> TwoHoverers() {
   return {LoopDrone0(), d1, d2};
 }
 
+// No limit on a merged variable's span, so that a hover is one variable.
 EstimatorOptions PruningOptions(bool pruning) {
   EstimatorOptions o;
   o.self = 0;
   o.keyframes.window_size = 30;
   o.pruning.enabled = pruning;
+  o.pruning.max_span_s = 0.0;
   return o;
 }
 
@@ -995,6 +997,25 @@ TEST(PruningTest, HoveringDronesKeepOneVariableAndNoVioFactor) {
     for (const auto& p : pred) {
       EXPECT_LT(PosError(p.pose, TrueRelative(drones[0], drones[p.target], 15.0)), 0.03)
           << "target " << p.target;
+    }
+  }
+}
+
+TEST(PruningTest, MergedVariablesSpanAtMostMaxSpan) {
+  const SwarmLog log = MakeLog(TwoHoverers(), WithSensors(Sensors::kBoth, 15.0));
+  for (double span : {1.5, 3.0}) {
+    EstimatorOptions o = PruningOptions(true);
+    o.pruning.max_span_s = span;
+    SwarmEstimator est(o);
+    Driver drv(&est, log);
+    drv.RunUntil(15.0);
+    const auto [t0, t1] = est.WindowTimes();
+    ASSERT_GT(t1 - t0, 2.0 * span);
+    for (DroneId d : {1, 2}) {
+      // A new variable at least every `span` seconds of the window.
+      const double n = static_cast<double>(VariablesOf(est, d).size());
+      EXPECT_GE(n, std::floor((t1 - t0) / span)) << "span " << span << " drone " << d;
+      EXPECT_LE(n, (t1 - t0) / span + 2.0) << "span " << span << " drone " << d;
     }
   }
 }
