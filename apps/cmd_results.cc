@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 #include <fmt/os.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <optional>
@@ -24,11 +25,22 @@ namespace fs = std::filesystem;
 struct Dataset {
   std::string name;
   std::function<SwarmLog()> load;
+  eval::EvalOptions eval;
 };
 
 struct Method {
   std::string preset, title;
 };
+
+// MURP's ground truth comes at 1 Hz (the rows of its 1 s range averages), so
+// truth is interpolated between rows, as the importer does to synthesize VIO;
+// with the default 0.1 s limit only estimates stamped exactly on a row would
+// be scored.
+eval::EvalOptions MurpEvalOptions() {
+  eval::EvalOptions e;
+  e.max_gt_gap_s = 1.5;
+  return e;
+}
 
 std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed) {
   std::vector<Dataset> out;
@@ -39,8 +51,9 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
                    o.vio.seed = seed;
                    return importers::ImportMiluv(o).log;
                  }});
-  for (int trial : {13, 14, 15}) {
-    out.push_back({fmt::format("MURP trial {}", trial), [=]() {
+  for (int trial : {13, 14, 15, 16, 17}) {
+    out.push_back({fmt::format("MURP trial {}", trial),
+                   [=]() {
                      importers::MurpOptions o;
                      o.src = root / "murp";
                      o.trial = trial;
@@ -49,7 +62,8 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
                      o.max_duration_s = max_s;
                      o.vio.seed = seed;
                      return importers::ImportMurp(o).log;
-                   }});
+                   },
+                   MurpEvalOptions()});
   }
   out.push_back({"MRCLAM Dataset6 (+ranges)", [=]() {
                    importers::MrclamOptions o;
@@ -70,6 +84,9 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
   auto out = std::make_shared<std::string>("docs/results.md");
   auto max_s = std::make_shared<double>(0.0);
   auto seed = std::make_shared<uint64_t>(1);
+  auto only = std::make_shared<std::string>();
+  auto method_list = std::make_shared<std::vector<std::string>>();
+  auto verbose = std::make_shared<bool>(false);
   cmd->add_option("--data", *data,
                   "Dataset root holding miluv/, murp/, mrclam/ (default: $SWARMFUSE_DATA, then "
                   "../shared/datasets)");
@@ -77,6 +94,12 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-duration", *max_s, "Use only the first S seconds of each log (0: all)")
       ->capture_default_str();
   cmd->add_option("--seed", *seed, "Seed of the synthesized VIO drift")->capture_default_str();
+  cmd->add_option("--only", *only,
+                  "Run only the datasets whose name contains this text (for diagnosis; the "
+                  "table then lists only those)");
+  cmd->add_flag("--verbose", *verbose, "Print every pair's RMSE and initialization time");
+  cmd->add_option("--methods", *method_list,
+                  "Run only these presets (proposed, paper, ekf, vio_only; default: all)");
   cmd->callback([=, &exit_code]() {
     fs::path root;
     if (!data->empty()) {
@@ -90,10 +113,23 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
       throw std::runtime_error("dataset root " + root.string() +
                                " not found; pass --data or set SWARMFUSE_DATA");
     }
-    const std::vector<Method> methods = {{"proposed", "swarmfuse (proposed)"},
-                                         {"paper", "original configuration"},
-                                         {"ekf", "range EKF (Li et al. 2021)"},
-                                         {"vio_only", "VIO only (true start alignment)"}};
+    std::vector<Method> methods = {{"proposed", "swarmfuse (proposed)"},
+                                   {"paper", "original configuration"},
+                                   {"ekf", "range EKF (Li et al. 2021)"},
+                                   {"vio_only", "VIO only (true start alignment)"}};
+    if (!method_list->empty()) {
+      std::vector<Method> chosen;
+      for (const std::string& name : *method_list) {
+        auto it = std::find_if(methods.begin(), methods.end(),
+                               [&](const Method& m) { return m.preset == name; });
+        if (it == methods.end()) {
+          throw std::runtime_error("--methods: unknown method '" + name +
+                                   "' (expected proposed, paper, ekf or vio_only)");
+        }
+        chosen.push_back(*it);
+      }
+      methods = chosen;
+    }
     std::string md;
     md += "# Results on real datasets\n\n";
     md += fmt::format(
@@ -109,6 +145,7 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
         "| init [s] |\n|---|---|---|---|---|---|---|---|---|\n";
     const auto t0 = std::chrono::steady_clock::now();
     for (const auto& ds : Datasets(root, *max_s, *seed)) {
+      if (!only->empty() && ds.name.find(*only) == std::string::npos) continue;
       fmt::print("{}: importing\n", ds.name);
       const SwarmLog log = ds.load();
       for (const auto& m : methods) {
@@ -116,7 +153,7 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
         ProgressBar bar(fmt::format("{} / {}", ds.name, m.preset));
         const eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
         bar.Finish();
-        const eval::EvalReport rep = eval::Evaluate(log, r);
+        const eval::EvalReport rep = eval::Evaluate(log, r, ds.eval);
         const auto& s = rep.realtime;
         const bool has_solves = m.preset == "proposed" || m.preset == "paper";
         // No scored sample is "n/a", never a zero RMSE.
@@ -134,6 +171,16 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
                 : fmt::format("{:.1f}", rep.init_time_s));
         fmt::print("  {:<34} pos {} m, yaw {}°  ({} samples)\n", m.title, num(s.rmse_pos_m, 3),
                    num(s.rmse_yaw_deg, 2), s.n);
+        if (*verbose) {
+          for (const auto& p : rep.pairs) {
+            fmt::print(
+                "    {}→{}: init {}, pos {} m, yaw {}° ({} samples)\n", p.observer, p.target,
+                p.init_time_s < 0 ? std::string("never") : fmt::format("{:.1f} s", p.init_time_s),
+                p.realtime.n ? fmt::format("{:.3f}", p.realtime.rmse_pos_m) : "n/a",
+                p.realtime.n ? fmt::format("{:.2f}", p.realtime.rmse_yaw_deg) : "n/a",
+                p.realtime.n);
+          }
+        }
       }
     }
     md +=

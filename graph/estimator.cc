@@ -626,11 +626,25 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   const Trial& best = trials.front();
   const double normalized = 2.0 * best.cost / std::max(1, residuals);
   if (normalized > io.max_normalized_cost) return;
+  // Compare where two alignments put the drone over its keyframes, not the
+  // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
+  std::vector<Pose4> V_window;
+  double span = 0;  // largest distance between two of the drone's VIO positions
+  for (const auto& kf : window_) {
+    auto v = kf.var.find(drone);
+    if (v == kf.var.end()) continue;
+    const Pose4 V = ToPose4(vars_.at(v->second).vio);
+    for (const Pose4& W : V_window) span = std::max(span, (V.p() - W.p()).norm());
+    V_window.push_back(V);
+  }
+  const bool yaw_counts = span >= io.yaw_free_below_m;
   for (size_t i = 1; i < trials.size(); ++i) {
-    const Vector4 d = trials[i].T.Boxminus(best.T);
-    // Compare where the two alignments put the drone, not the raw T.
-    const Eigen::Vector3d pd = (trials[i].T * V_ref).p() - (best.T * V_ref).p();
-    if (pd.norm() > 0.5 || std::abs(d[3]) > 15.0 * M_PI / 180.0) {
+    double pd = 0;
+    for (const Pose4& V : V_window) {
+      pd = std::max(pd, ((trials[i].T * V).p() - (best.T * V).p()).norm());
+    }
+    const double yaw_d = std::abs(WrapAngle(trials[i].T.yaw() - best.T.yaw()));
+    if (pd > io.distinct_position_m || (yaw_counts && yaw_d > io.distinct_yaw_rad)) {
       if (trials[i].cost < io.ambiguity_ratio * best.cost) return;  // ambiguous: wait
       break;
     }

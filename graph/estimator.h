@@ -16,6 +16,7 @@
 #ifndef SWARMFUSE_GRAPH_ESTIMATOR_H_
 #define SWARMFUSE_GRAPH_ESTIMATOR_H_
 
+#include <cmath>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -79,8 +80,18 @@ struct InitializationOptions {
   bool small_yaw_assumption = false;
   // Accept the best trial when 2·cost/residuals (robust) is below this.
   double max_normalized_cost = 1.0;
-  // Reject when a distinct trial (>0.5 m or >15° away) is nearly as good.
+  // Reject when a distinct trial is nearly as good (cost below
+  // ambiguity_ratio × the best). Two trials are distinct when they put the
+  // drone more than distinct_position_m apart at any of its keyframes in the
+  // window, or their yaws differ by more than distinct_yaw_rad. The yaw only
+  // counts when the drone's own VIO positions in the window span at least
+  // yaw_free_below_m: a drone that barely moves has a yaw that ranges cannot
+  // see (it trades off with the translation), so trials that differ only
+  // there are the same answer, not an ambiguity.
   double ambiguity_ratio = 1.3;
+  double distinct_position_m = 0.5;
+  double distinct_yaw_rad = 15.0 * M_PI / 180.0;
+  double yaw_free_below_m = 0.3;
   // Re-initialize after `reinit_solves` consecutive solves whose normalized
   // cost of this drone's UWB/detection residuals exceeds this.
   double reinit_normalized_cost = 30.0;
