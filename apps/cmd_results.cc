@@ -11,6 +11,7 @@
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
 #include "apps/run_config.h"
+#include "eval/baselines/ground_truth_alignment.h"
 #include "eval/metrics.h"
 #include "io/importers/dataset_paths.h"
 #include "io/importers/miluv_importer.h"
@@ -150,6 +151,12 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
       const SwarmLog log = ds.load();
       for (const auto& m : methods) {
         RunConfig config = PresetConfig(m.preset);
+        if (m.preset == "proposed" || m.preset == "paper") {
+          // The same start heights the EKF gets, to pick the side of the z
+          // mirror that horizontal motion leaves (docs/results.md notes).
+          config.estimator.init.height_offsets =
+              baselines::HeightOffsetsFromGroundTruth(log, baselines::FirstCommonVioTime(log));
+        }
         ProgressBar bar(fmt::format("{} / {}", ds.name, m.preset));
         const eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
         bar.Finish();

@@ -1,5 +1,7 @@
 #include "graph/estimator.h"
 
+#include <ceres/autodiff_cost_function.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,6 +14,18 @@ namespace swarmfuse {
 namespace {
 
 Pose4 ToPose4(const VioSample& s) { return Pose4FromPose6(s.p, s.q); }
+
+// (x[2] − z)/σ on the alignment [x, y, z, yaw]: a known height difference of
+// two VIO frames.
+struct AlignmentHeightPrior {
+  AlignmentHeightPrior(double z, double sigma) : z(z), sigma(sigma) {}
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    r[0] = (x[2] - T(z)) / T(sigma);
+    return true;
+  }
+  double z, sigma;
+};
 
 // Moves the measurements stamped at or before tf out of `pending`; those
 // older than max_age are dropped, later ones wait for their frame.
@@ -583,6 +597,18 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
       ref_range = m.range_m - m.bias_m;
     }
   }
+  std::optional<double> known_z;  // T.z from the height reference
+  {
+    const auto& ho = io.height_offsets;
+    auto oi = ho.find(drone), ok = ho.find(options_.self);
+    if (oi != ho.end() && ok != ho.end()) known_z = oi->second - ok->second;
+  }
+  std::unique_ptr<ceres::CostFunction> height_prior;
+  if (known_z) {
+    if (!(io.height_sigma_m > 0)) throw std::invalid_argument("init.height_sigma_m must be > 0");
+    height_prior = std::make_unique<ceres::AutoDiffCostFunction<AlignmentHeightPrior, 1, 4>>(
+        new AlignmentHeightPrior(*known_z, io.height_sigma_m));
+  }
   for (int h = 0; h < n_yaw; ++h) {
     const double yaw0 = io.small_yaw_assumption ? 0.0 : -M_PI + (h + 0.5) * 2.0 * M_PI / n_yaw;
     const int n_trans = det_anchor_world ? 1 : std::max(1, io.translation_trials);
@@ -604,12 +630,13 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
       const Eigen::Vector3d tp = p_start - YawRotation(T_yaw) * V0.p();
       x[0] = tp.x();
       x[1] = tp.y();
-      x[2] = tp.z();
+      x[2] = known_z ? *known_z : tp.z();
       x[3] = T_yaw;
       ceres::Problem::Options po;
       po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
       ceres::Problem problem(po);
       for (auto& c : costs) problem.AddResidualBlock(c.get(), new ceres::CauchyLoss(1.0), x);
+      if (height_prior) problem.AddResidualBlock(height_prior.get(), nullptr, x);
       ceres::Solver::Options so;
       so.linear_solver_type = ceres::DENSE_QR;
       so.max_num_iterations = 40;
@@ -623,6 +650,7 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
             [](const Trial& a, const Trial& b) { return a.cost < b.cost; });
   int residuals = 0;
   for (const auto& c : costs) residuals += c->num_residuals();
+  if (height_prior) ++residuals;
   const Trial& best = trials.front();
   const double normalized = 2.0 * best.cost / std::max(1, residuals);
   if (normalized > io.max_normalized_cost) return;

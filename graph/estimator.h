@@ -99,6 +99,14 @@ struct InitializationOptions {
   // A rejected (ambiguous or costly) attempt is retried after this long.
   double retry_interval_s = 0.5;
   uint64_t seed = 1;
+  // Optional height reference: o_d turns drone d's VIO z into a height shared
+  // by all drones (z_d + o_d), e.g. from altimeters or a common take-off
+  // floor. When both k and i have one, the alignment's z is known to be
+  // o_i − o_k and the initialization holds it there with σ height_sigma_m.
+  // Without it, drones that all move in horizontal planes leave a mirror
+  // ambiguity (i above or below k) that ranges cannot resolve.
+  std::map<DroneId, double> height_offsets;
+  double height_sigma_m = 0.1;
 };
 
 struct EstimatorOptions {

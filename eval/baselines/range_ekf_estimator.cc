@@ -217,8 +217,13 @@ void RangeEkfEstimator::ProcessRange(const UwbRange& r, int* accepted) {
   if (options_.innovation_gate_chi2 > 0.0 &&
       innovation * innovation > options_.innovation_gate_chi2 * S) {
     ++f.rejected;
-    if (options_.max_consecutive_rejections > 0 &&
-        ++f.consecutive_rejections >= options_.max_consecutive_rejections) {
+    if (f.consecutive_rejections++ == 0) f.first_rejection_t = r.t;
+    const bool too_many = options_.max_consecutive_rejections > 0 &&
+                          f.consecutive_rejections >= options_.max_consecutive_rejections;
+    const bool too_long = options_.lost_after_s > 0 &&
+                          f.consecutive_rejections >= options_.min_rejections_to_restart &&
+                          r.t - f.first_rejection_t >= options_.lost_after_s;
+    if (too_many || too_long) {
       Reset(&f, f.t, r.range_m, sigma, dz);
       init_events_.push_back({f.t, self_, other, true, 0.0});
     }

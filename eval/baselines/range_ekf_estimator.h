@@ -75,6 +75,12 @@ struct EkfOptions {
   // restarted from the initial state (reported as a re-initialization).
   // ≤ 0 never restarts.
   int max_consecutive_rejections = 50;
+  // ... or after at least min_rejections_to_restart consecutive rejections
+  // spanning lost_after_s: the same 2.5 s as 50 refusals at 20 Hz, but also
+  // for sparse ranges (~1 Hz or less), where 50 refusals would take minutes.
+  // lost_after_s ≤ 0 disables this rule.
+  double lost_after_s = 2.5;
+  int min_rejections_to_restart = 3;
   // A drone's motion is never extrapolated more than this past its newest
   // VIO sample: propagation stops there until new inputs arrive.
   double max_input_hold_s = 0.2;
@@ -162,7 +168,8 @@ class RangeEkfEstimator : public RelativeEstimatorInterface {
     int accepted = 0;
     int rejected = 0;
     int consecutive_rejections = 0;
-    bool has_update = false;  // a range was applied since the last solve output
+    Time first_rejection_t = 0.0;  // of the current run of rejections
+    bool has_update = false;       // a range was applied since the last solve output
     Time last_solve_t = -std::numeric_limits<double>::infinity();
   };
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <tuple>
 
 #include "io/importers/stream_cleaning.h"
@@ -52,6 +53,39 @@ void CleanVio(std::vector<VioSample>& rows, StreamStats& stats) {
     return SamePose(a.p, a.q, b.p, b.q) && a.v == b.v;
   });
   stats.conflicts += KeepOnePerClass(rows, less, /*keep_last=*/false);
+  stats.kept = rows.size();
+}
+
+void DropJitteredGroundTruth(std::vector<GroundTruthSample>& rows, double min_fraction,
+                             StreamStats& stats) {
+  std::map<DroneId, std::vector<double>> periods;
+  std::map<DroneId, Time> last;
+  for (const GroundTruthSample& g : rows) {
+    auto it = last.find(g.drone);
+    if (it != last.end()) periods[g.drone].push_back(g.t - it->second);
+    last[g.drone] = g.t;
+  }
+  std::map<DroneId, double> min_gap;
+  for (auto& [d, p] : periods) {
+    std::nth_element(p.begin(), p.begin() + p.size() / 2, p.end());
+    min_gap[d] = min_fraction * p[p.size() / 2];
+  }
+  last.clear();
+  size_t dropped = 0;
+  std::vector<GroundTruthSample> kept;
+  kept.reserve(rows.size());
+  for (GroundTruthSample& g : rows) {
+    auto it = last.find(g.drone);
+    if (it != last.end() && g.t - it->second < min_gap[g.drone]) {
+      ++dropped;
+      continue;
+    }
+    last[g.drone] = g.t;
+    kept.push_back(std::move(g));
+  }
+  rows.swap(kept);
+  stats.dropped[fmt::format("stamped < {:.2g} period after the previous row (jitter)",
+                            min_fraction)] += dropped;
   stats.kept = rows.size();
 }
 

@@ -18,6 +18,14 @@ namespace swarmfuse::importers {
 // Counts go to `stats` (duplicates, conflicts, kept).
 void CleanGroundTruth(std::vector<GroundTruthSample>& rows, StreamStats& stats);
 void CleanVio(std::vector<VioSample>& rows, StreamStats& stats);
+// Drops ground-truth rows stamped less than min_fraction × the drone's median
+// sample period after its previous kept row (time-sorted rows). Stamps that
+// are reception times jitter: a row can arrive late and the next one on time,
+// a fraction of a millisecond apart but a full period apart in position, and
+// a velocity differenced over that gap is tens of m/s. Counted in
+// stats.dropped.
+void DropJitteredGroundTruth(std::vector<GroundTruthSample>& rows, double min_fraction,
+                             StreamStats& stats);
 void CleanUwb(std::vector<UwbRange>& rows, StreamStats& stats);
 // Detections of the same pair at the same time are kept (a camera can see a
 // target twice in one frame only by mistake, but both rows are real output).

@@ -290,6 +290,9 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
     ReadUwbRanges(dir / "uwb_range.csv", tags, anchors, o.raw_range, log.uwb, uwb_stats, counts);
   }
   CleanGroundTruth(log.groundtruth, gt_stats);
+  // Vicon rows are stamped on reception: without this the VIO velocities
+  // synthesized from them have spikes of tens of m/s.
+  DropJitteredGroundTruth(log.groundtruth, kMocapMinPeriodFraction, gt_stats);
   // Each two-way range is logged by both drones, so half are exact duplicates.
   CleanUwb(log.uwb, uwb_stats);
   uwb_stats.dropped["to/from fixed anchors (excluded)"] = counts.anchor;

@@ -12,6 +12,9 @@
 namespace swarmfuse::importers {
 
 inline constexpr const char* kMiluvDefaultSequence = "cirObstacles_3_random_0";
+// Mocap rows closer than this fraction of the median period to the previous
+// one are reception-time jitter and dropped (DropJitteredGroundTruth).
+inline constexpr double kMocapMinPeriodFraction = 0.75;
 
 struct MiluvOptions {
   // A sequence directory (holding ifo001/, ifo002/, …), or the MiLUV root
