@@ -4,6 +4,7 @@
 #include <fmt/os.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <optional>
@@ -13,10 +14,12 @@
 #include "apps/run_config.h"
 #include "eval/baselines/ground_truth_alignment.h"
 #include "eval/metrics.h"
+#include "eval/results_io.h"
 #include "io/importers/dataset_paths.h"
 #include "io/importers/miluv_importer.h"
 #include "io/importers/mrclam_importer.h"
 #include "io/importers/murp_importer.h"
+#include "io/log_writer.h"
 
 namespace swarmfuse::apps {
 namespace {
@@ -62,6 +65,7 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
                      o.calibration_trial = trial == 13 ? 14 : 13;
                      o.max_duration_s = max_s;
                      o.vio.seed = seed;
+                     o.vio.rate_hz = importers::kMurpVioRateHz;
                      return importers::ImportMurp(o).log;
                    },
                    MurpEvalOptions()});
@@ -88,6 +92,7 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
   auto only = std::make_shared<std::string>();
   auto method_list = std::make_shared<std::vector<std::string>>();
   auto verbose = std::make_shared<bool>(false);
+  auto dump = std::make_shared<std::string>();
   cmd->add_option("--data", *data,
                   "Dataset root holding miluv/, murp/, mrclam/ (default: $SWARMFUSE_DATA, then "
                   "../shared/datasets)");
@@ -98,6 +103,9 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--only", *only,
                   "Run only the datasets whose name contains this text (for diagnosis; the "
                   "table then lists only those)");
+  cmd->add_option("--dump", *dump,
+                  "Also write each run's estimates under DIR/<dataset>/<method>/ (as `swarmfuse "
+                  "run` does) and each log under DIR/<dataset>/log/");
   cmd->add_flag("--verbose", *verbose, "Print every pair's RMSE and initialization time");
   cmd->add_option("--methods", *method_list,
                   "Run only these presets (proposed, paper, ekf, vio_only; default: all)");
@@ -161,6 +169,15 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
         const eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
         bar.Finish();
         const eval::EvalReport rep = eval::Evaluate(log, r, ds.eval);
+        if (!dump->empty()) {
+          std::string dir_name = ds.name;
+          for (char& c : dir_name) {
+            if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+          }
+          const fs::path dir = fs::path(*dump) / dir_name;
+          if (&m == &methods.front()) io::WriteLog(log, dir / "log");
+          eval::WriteResults(r, config.method, dir / m.preset);
+        }
         const auto& s = rep.realtime;
         const bool has_solves = m.preset == "proposed" || m.preset == "paper";
         // No scored sample is "n/a", never a zero RMSE.

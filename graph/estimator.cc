@@ -657,15 +657,11 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   // Compare where two alignments put the drone over its keyframes, not the
   // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
   std::vector<Pose4> V_window;
-  double span = 0;  // largest distance between two of the drone's VIO positions
   for (const auto& kf : window_) {
     auto v = kf.var.find(drone);
-    if (v == kf.var.end()) continue;
-    const Pose4 V = ToPose4(vars_.at(v->second).vio);
-    for (const Pose4& W : V_window) span = std::max(span, (V.p() - W.p()).norm());
-    V_window.push_back(V);
+    if (v != kf.var.end()) V_window.push_back(ToPose4(vars_.at(v->second).vio));
   }
-  const bool yaw_counts = span >= io.yaw_free_below_m;
+  const bool yaw_counts = WindowSpan(drone) >= io.yaw_free_below_m;
   for (size_t i = 1; i < trials.size(); ++i) {
     double pd = 0;
     for (const Pose4& V : V_window) {
@@ -679,7 +675,21 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   }
   const bool reinit = drones_[drone].bad_solves < 0;
   InstallDrone(drone, best.T);
+  drones_[drone].yaw_free = !yaw_counts;
   init_events_.push_back(InitEvent{t, options_.self, drone, reinit, normalized});
+}
+
+double SwarmEstimator::WindowSpan(DroneId drone) const {
+  std::vector<Eigen::Vector3d> p;
+  for (const auto& kf : window_) {
+    auto v = kf.var.find(drone);
+    if (v != kf.var.end()) p.push_back(vars_.at(v->second).vio.p);
+  }
+  double span = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    for (size_t j = i + 1; j < p.size(); ++j) span = std::max(span, (p[i] - p[j]).norm());
+  }
+  return span;
 }
 
 void SwarmEstimator::InstallDrone(DroneId drone, const Pose4& alignment) {
@@ -713,6 +723,8 @@ void SwarmEstimator::UninstallDrone(DroneId drone) {
     }
     for (auto& m : kf.ranges) {
       if (m.factor && !graph_.HasFactor(*m.factor)) m.factor.reset();
+      // Refused against the old estimate: gate it again against the next.
+      if (m.a == drone || m.b == drone) m.pruned = false;
     }
     for (auto& m : kf.detections) {
       if (m.factor && !graph_.HasFactor(*m.factor)) m.factor.reset();
@@ -722,7 +734,57 @@ void SwarmEstimator::UninstallDrone(DroneId drone) {
 }
 
 void SwarmEstimator::CheckHealth(Time t) {
-  (void)t;
+  // A yaw guessed while the drone hovered: decide it again now that it moved.
+  std::vector<DroneId> recheck;
+  for (const auto& [d, st] : drones_) {
+    if (st.initialized && st.yaw_free && WindowSpan(d) >= options_.init.yaw_recheck_span_m) {
+      recheck.push_back(d);
+    }
+  }
+  for (DroneId d : recheck) {
+    UninstallDrone(d);
+    drones_[d].yaw_free = false;
+    drones_[d].last_attempt = -1e18;
+    TryInitialize(d, t);
+  }
+  // A drone whose measurements the gates mostly refuse has drifted away from
+  // them: gating against its estimate only keeps the corrections out, so
+  // they are let in again, ungated (the robust losses still apply).
+  const auto& io = options_.init;
+  std::vector<DroneId> lost;
+  for (const auto& [d, st] : drones_) {
+    if (!st.initialized || io.lost_gated_fraction <= 0) continue;
+    int used = 0, gated = 0;
+    for (const auto& kf : window_) {
+      if (options_.use_uwb) {
+        for (const auto& m : kf.ranges) {
+          if (m.a != d && m.b != d) continue;
+          if (!Ready(m.a) || !Ready(m.b)) continue;
+          used += m.factor.has_value();
+          gated += m.pruned;
+        }
+      }
+      if (options_.use_detections) {
+        for (const auto& m : kf.detections) {
+          if (m.observer != d && m.target != d) continue;
+          if (!Ready(m.observer) || !Ready(m.target)) continue;
+          used += m.factor.has_value();
+          gated += !m.factor.has_value();  // refused by the detection gate
+        }
+      }
+    }
+    if (gated >= io.lost_min_gated && gated >= io.lost_gated_fraction * (used + gated)) {
+      lost.push_back(d);
+    }
+  }
+  for (DroneId d : lost) {
+    for (auto& kf : window_) {
+      for (auto& m : kf.ranges) {
+        if (m.a == d || m.b == d) m.pruned = false;
+      }
+      AddFactors(kf, /*gate=*/false);
+    }
+  }
   for (auto& [d, st] : drones_) {
     if (!st.initialized) continue;
     double sum = 0;

@@ -92,10 +92,23 @@ struct InitializationOptions {
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 15.0 * M_PI / 180.0;
   double yaw_free_below_m = 0.3;
+  // A drone initialized with a free yaw is initialized again (all yaw
+  // hypotheses, the ambiguity test) once its VIO positions in the window
+  // span this much: a yaw guessed while hovering is a local minimum the
+  // window solve may not leave once the drone flies.
+  double yaw_recheck_span_m = 1.0;
   // Re-initialize after `reinit_solves` consecutive solves whose normalized
   // cost of this drone's UWB/detection residuals exceeds this.
   double reinit_normalized_cost = 30.0;
   int reinit_solves = 3;
+  // When at least lost_gated_fraction of a drone's ranges and detections in
+  // the window (and at least lost_min_gated) were refused by the gates
+  // (uwb_gate_m, detection_gate_chi2), its estimate has drifted away from
+  // what it measures, and gating against it only keeps the corrections out:
+  // the refused ones are then added ungated (robust losses still apply).
+  // ≤ 0 disables.
+  double lost_gated_fraction = 0.25;
+  int lost_min_gated = 5;
   // A rejected (ambiguous or costly) attempt is retried after this long.
   double retry_interval_s = 0.5;
   uint64_t seed = 1;
@@ -215,6 +228,7 @@ class SwarmEstimator : public RelativeEstimatorInterface {
     Pose4 alignment;
     int bad_solves = 0;
     Time last_attempt = -1e18;
+    bool yaw_free = false;  // initialized while its yaw was unobservable
   };
 
   void ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves);
@@ -239,6 +253,8 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   bool Ready(DroneId drone) const;  // initialized, or self
   Pose4 CurrentPose(const Keyframe& kf, DroneId drone) const;
   void TryInitialize(DroneId drone, Time t);
+  // Largest distance between two of the drone's VIO positions in the window.
+  double WindowSpan(DroneId drone) const;
   void InstallDrone(DroneId drone, const Pose4& alignment);
   void UninstallDrone(DroneId drone);
   void Marginalize();

@@ -18,6 +18,12 @@ namespace swarmfuse::importers {
 inline constexpr double kMurpMeanRangeStdM = 0.16;
 inline constexpr double kMurpPairRangeStdM = 0.25;
 
+// MURP's poses come at 1 Hz (one row per 1 s range average): VIO synthesized
+// at those times alone is a 1 Hz odometry, slower than any real VIO and past
+// the estimators' VIO gap limits. The results command resamples it at this
+// rate (ground truth interpolated, as the evaluation does).
+inline constexpr double kMurpVioRateHz = 100.0;
+
 struct MurpOptions {
   // The MURP root (holding parsed/), parsed/ itself, or a trial directory.
   std::filesystem::path src;
