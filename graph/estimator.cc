@@ -675,7 +675,6 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   }
   const bool reinit = drones_[drone].bad_solves < 0;
   InstallDrone(drone, best.T);
-  drones_[drone].yaw_free = !yaw_counts;
   init_events_.push_back(InitEvent{t, options_.self, drone, reinit, normalized});
 }
 
@@ -734,19 +733,6 @@ void SwarmEstimator::UninstallDrone(DroneId drone) {
 }
 
 void SwarmEstimator::CheckHealth(Time t) {
-  // A yaw guessed while the drone hovered: decide it again now that it moved.
-  std::vector<DroneId> recheck;
-  for (const auto& [d, st] : drones_) {
-    if (st.initialized && st.yaw_free && WindowSpan(d) >= options_.init.yaw_recheck_span_m) {
-      recheck.push_back(d);
-    }
-  }
-  for (DroneId d : recheck) {
-    UninstallDrone(d);
-    drones_[d].yaw_free = false;
-    drones_[d].last_attempt = -1e18;
-    TryInitialize(d, t);
-  }
   // A drone whose measurements the gates mostly refuse has drifted away from
   // them: gating against its estimate only keeps the corrections out, so
   // they are let in again, ungated (the robust losses still apply).

@@ -92,11 +92,6 @@ struct InitializationOptions {
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 15.0 * M_PI / 180.0;
   double yaw_free_below_m = 0.3;
-  // A drone initialized with a free yaw is initialized again (all yaw
-  // hypotheses, the ambiguity test) once its VIO positions in the window
-  // span this much: a yaw guessed while hovering is a local minimum the
-  // window solve may not leave once the drone flies.
-  double yaw_recheck_span_m = 1.0;
   // Re-initialize after `reinit_solves` consecutive solves whose normalized
   // cost of this drone's UWB/detection residuals exceeds this.
   double reinit_normalized_cost = 30.0;
@@ -228,7 +223,6 @@ class SwarmEstimator : public RelativeEstimatorInterface {
     Pose4 alignment;
     int bad_solves = 0;
     Time last_attempt = -1e18;
-    bool yaw_free = false;  // initialized while its yaw was unobservable
   };
 
   void ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves);

@@ -165,7 +165,10 @@ TEST_F(MiluvSyntheticTest, SortsDeduplicatesAndCounts) {
   EXPECT_EQ(gt.read, 18u);
   EXPECT_EQ(gt.out_of_order, 2u);  // 0.49 after 0.51, per drone
   EXPECT_EQ(gt.duplicates, 2u);    // the repeated 0.5
-  EXPECT_EQ(gt.kept, 16u);
+  // 0.021 s follows 0.013 s by 8 ms, under 0.75 × the median period (13 ms):
+  // reception-time jitter, dropped for each drone.
+  EXPECT_EQ(gt.dropped.at("stamped < 0.75 period after the previous row (jitter)"), 2u);
+  EXPECT_EQ(gt.kept, 14u);
   for (size_t i = 1; i < r.log.groundtruth.size(); ++i) {
     EXPECT_LE(r.log.groundtruth[i - 1].t, r.log.groundtruth[i].t);
   }

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <tuple>
 #include <vector>
+
+#include "io/importers/import_util.h"
 
 namespace swarmfuse::importers {
 namespace {
@@ -69,6 +72,34 @@ TEST(StreamCleaningTest, EmptyInput) {
   EXPECT_EQ(CountOutOfOrder(
                 rows, [](const Row& r) { return r.t; }, [](const Row& r) { return r.sender; }),
             0u);
+}
+
+TEST(DropJitteredGroundTruthTest, DropsRowsFarCloserThanThePeriod) {
+  // Drone 1 at 100 Hz with one row late (0.029 instead of 0.02) and the next
+  // on time 1 ms later; drone 2 at 50 Hz is untouched by drone 1's period.
+  std::vector<GroundTruthSample> rows;
+  auto add = [&](DroneId d, double t) {
+    GroundTruthSample g;
+    g.drone = d;
+    g.t = t;
+    rows.push_back(g);
+  };
+  for (double t : {0.0, 0.01, 0.029, 0.03, 0.04, 0.05}) add(1, t);
+  for (double t : {0.0, 0.02, 0.04}) add(2, t);
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const auto& a, const auto& b) { return a.t < b.t; });
+  StreamStats stats;
+  DropJitteredGroundTruth(rows, 0.5, stats);
+  std::vector<double> kept1;
+  int kept2 = 0;
+  for (const auto& g : rows) {
+    if (g.drone == 1) kept1.push_back(g.t);
+    kept2 += g.drone == 2;
+  }
+  EXPECT_EQ(kept1, (std::vector<double>{0.0, 0.01, 0.029, 0.04, 0.05}));
+  EXPECT_EQ(kept2, 3);
+  EXPECT_EQ(stats.dropped.begin()->second, 1u);
+  EXPECT_EQ(stats.kept, 8u);
 }
 
 }  // namespace
