@@ -1104,5 +1104,71 @@ TEST(EndToEndTest, AnonymousDetectionsStayCloseToIdentified) {
   EXPECT_LT(anon, 0.06);
 }
 
+// ---------------------------------------------------------------------------
+// Initialization of drones whose pose ranges only partly observe.
+
+TEST(InitObservabilityTest, StationaryDroneInitializesWithItsYawFree) {
+  // Drone 1 never moves: ranges from drone 0's loop fix where it is, not how
+  // its VIO frame is turned. Trials that differ only in that yaw put it at
+  // the same place and are one answer, not an ambiguity.
+  const SynthDrone d0 = LoopDrone0();
+  SynthDrone d1 = Still(1, {3.0, 1.0, 1.2});
+  d1.vio_from_world = Pose4(0.5, -1.0, 0.2, 2.0);
+  const SwarmLog log = MakeLog({d0, d1}, WithSensors(Sensors::kRanges, 20.0));
+  EstimatorOptions o;
+  o.self = 0;
+  SwarmEstimator est(o);
+  Driver drv(&est, log);
+  drv.RunUntil(20.0);
+  const auto events = est.TakeInitEvents();
+  ASSERT_FALSE(events.empty()) << "a stationary drone never initialized";
+  std::printf("stationary drone: init at %.2f s\n", events.front().t);
+  EXPECT_LT(events.front().t, 7.0);  // measured 5.7 s
+  std::vector<RelativeEstimate> pred;
+  est.Predict(20.0, &pred);
+  ASSERT_EQ(pred.size(), 1u);
+  const double err = PosError(pred[0].pose, TrueRelative(d0, d1, 20.0));
+  std::printf("stationary drone: position error %.3f m\n", err);
+  EXPECT_LT(err, 0.05);  // measured 0.023 m
+}
+
+TEST(InitObservabilityTest, HeightReferenceResolvesTheMirrorOfHorizontalMotion) {
+  // Both drones move in horizontal planes, 1.2 m apart in height: every range
+  // fits drone 1 above drone 0 as well as below. A height reference (each
+  // VIO frame's z origin in a shared height) picks the right side.
+  SynthDrone d0, d1;
+  d0.id = 0;
+  d0.world = [](Time t) {
+    return Pose4(1.5 * std::cos(0.6 * t), 1.0 * std::sin(0.6 * t), 1.7, 0.4 * std::sin(0.3 * t));
+  };
+  d0.vio_from_world = Pose4(1.0, -2.0, -1.7, 0.7);
+  d1.id = 1;
+  d1.world = [](Time t) {
+    return Pose4(3.5 + 1.2 * std::cos(0.5 * t + 1.0), 0.5 + 1.5 * std::sin(0.7 * t), 0.5,
+                 2.0 + 0.6 * std::sin(0.25 * t));
+  };
+  d1.vio_from_world = Pose4(-3.0, 4.0, -0.5, -1.3);
+  const SwarmLog log = MakeLog({d0, d1}, WithSensors(Sensors::kRanges, 20.0));
+  EstimatorOptions o;
+  o.self = 0;
+  // world z = VIO z + o_d, and VIO z = world z + vio_from_world.z here.
+  o.init.height_offsets = {{0, 1.7}, {1, 0.5}};
+  SwarmEstimator est(o);
+  Driver drv(&est, log);
+  drv.RunUntil(20.0);
+  ASSERT_TRUE(est.IsInitialized(1));
+  std::vector<RelativeEstimate> pred;
+  est.Predict(20.0, &pred);
+  ASSERT_EQ(pred.size(), 1u);
+  const Pose4 truth = TrueRelative(d0, d1, 20.0);
+  std::printf("horizontal motion with a height reference: z %.3f (true %.3f), error %.3f m\n",
+              pred[0].pose.p().z(), truth.p().z(), PosError(pred[0].pose, truth));
+  // The right side (the mirror is 2.4 m off). After the initialization only
+  // the ranges hold z, and they barely see it when Δz is small against the
+  // horizontal distance: measured −0.91 for −1.20, position error 0.31 m.
+  EXPECT_NEAR(pred[0].pose.p().z(), truth.p().z(), 0.4);
+  EXPECT_LT(PosError(pred[0].pose, truth), 0.4);
+}
+
 }  // namespace
 }  // namespace swarmfuse
