@@ -380,6 +380,29 @@ TEST(RangeEkfEstimatorTest, GateRejectsOutliersAndRestartsWhenLost) {
   EXPECT_EQ(inits[0].target, 7);
 }
 
+TEST(RangeEkfEstimatorTest, SparseRangesRestartAfterLostTimeNotCount) {
+  // One range every 4 s (MiLUV's inter-drone rate): 50 refusals would take
+  // 200 s; three refusals spanning lost_after_s restart the filter.
+  const Pair pair;
+  RangeEkfEstimator est(0);
+  Drive(pair, &est, 0.0, 40.0);
+  est.TakeInitEvents();
+  std::vector<RelativeEstimate> solves;
+  int refused_ranges = 0;
+  for (int n = 2001; n <= 50 * 60; ++n) {
+    const double t = n * 0.02;
+    est.OnMessage({0, t, MakeVio(pair.a, t)});
+    est.OnMessage({7, t, MakeVio(pair.b, t)});
+    if (n % 200 == 0) {
+      est.OnMessage({0, t, pair.Range(t, 0, 7, 3.0)});
+      ++refused_ranges;
+    }
+    est.Advance(t, &solves);
+    if (!est.TakeInitEvents().empty()) break;
+  }
+  EXPECT_EQ(refused_ranges, est.options().min_rejections_to_restart);
+}
+
 // The known weakness: without relative motion the relative yaw is
 // unobservable and the bearing stays unknown.
 TEST(RangeEkfEstimatorTest, WithoutRelativeMotionYawStaysUnknown) {
