@@ -60,6 +60,35 @@ TEST(MurpImporterTest, Trial13MeanRange) {
   fs::remove_all(dir);
 }
 
+TEST(MurpImporterTest, Trials16And17AllAgentsMove) {
+  SWARMFUSE_REQUIRE_DATASET(src, "murp");
+  for (const auto& [trial, rows] : {std::pair{16, 211u}, std::pair{17, 220u}}) {
+    SCOPED_TRACE(trial);
+    MurpOptions o;
+    o.src = src;
+    o.trial = trial;
+    o.vio.rate_hz = kMurpVioRateHz;
+    const ImportResult r = ImportMurp(o);
+    const SwarmLog& log = r.log;
+    EXPECT_EQ(log.meta.drones, (std::vector<DroneId>{1, 2, 3}));
+    EXPECT_EQ(log.groundtruth.size(), 3u * rows);
+    EXPECT_EQ(log.uwb.size(), 3u * rows);
+    const auto len = PathLengths(log.groundtruth);
+    for (DroneId d : {1, 2, 3}) {
+      EXPECT_GT(len.at(d), 30.0) << "agent " << d;  // measured 51-92 m (1 Hz poses)
+    }
+    // VIO resampled from the 1 Hz poses at 100 Hz: no gap an estimator
+    // would refuse to interpolate over.
+    std::map<DroneId, std::vector<Time>> t;
+    for (const VioSample& v : log.vio) t[v.drone].push_back(v.t);
+    for (auto& [d, ts] : t) {
+      std::sort(ts.begin(), ts.end());
+      EXPECT_NEAR(ts.size(), (ts.back() - ts.front()) * kMurpVioRateHz + 1, 1.0);
+      for (size_t i = 1; i < ts.size(); ++i) ASSERT_LT(ts[i] - ts[i - 1], 0.0101);
+    }
+  }
+}
+
 TEST(MurpImporterTest, Trial13PerAntennaFitsTheRing) {
   SWARMFUSE_REQUIRE_DATASET(src, "murp");
   MurpOptions o;
