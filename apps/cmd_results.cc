@@ -3,6 +3,8 @@
 #include <fmt/core.h>
 #include <fmt/os.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <optional>
@@ -10,11 +12,14 @@
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
 #include "apps/run_config.h"
+#include "eval/baselines/ground_truth_alignment.h"
 #include "eval/metrics.h"
+#include "eval/results_io.h"
 #include "io/importers/dataset_paths.h"
 #include "io/importers/miluv_importer.h"
 #include "io/importers/mrclam_importer.h"
 #include "io/importers/murp_importer.h"
+#include "io/log_writer.h"
 
 namespace swarmfuse::apps {
 namespace {
@@ -24,11 +29,22 @@ namespace fs = std::filesystem;
 struct Dataset {
   std::string name;
   std::function<SwarmLog()> load;
+  eval::EvalOptions eval;
 };
 
 struct Method {
   std::string preset, title;
 };
+
+// MURP's ground truth comes at 1 Hz (the rows of its 1 s range averages), so
+// truth is interpolated between rows, as the importer does to synthesize VIO;
+// with the default 0.1 s limit only estimates stamped exactly on a row would
+// be scored.
+eval::EvalOptions MurpEvalOptions() {
+  eval::EvalOptions e;
+  e.max_gt_gap_s = 1.5;
+  return e;
+}
 
 std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed) {
   std::vector<Dataset> out;
@@ -39,8 +55,9 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
                    o.vio.seed = seed;
                    return importers::ImportMiluv(o).log;
                  }});
-  for (int trial : {13, 14, 15}) {
-    out.push_back({fmt::format("MURP trial {}", trial), [=]() {
+  for (int trial : {13, 14, 15, 16, 17}) {
+    out.push_back({fmt::format("MURP trial {}", trial),
+                   [=]() {
                      importers::MurpOptions o;
                      o.src = root / "murp";
                      o.trial = trial;
@@ -48,8 +65,10 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
                      o.calibration_trial = trial == 13 ? 14 : 13;
                      o.max_duration_s = max_s;
                      o.vio.seed = seed;
+                     o.vio.rate_hz = importers::kMurpVioRateHz;
                      return importers::ImportMurp(o).log;
-                   }});
+                   },
+                   MurpEvalOptions()});
   }
   out.push_back({"MRCLAM Dataset6 (+ranges)", [=]() {
                    importers::MrclamOptions o;
@@ -70,6 +89,10 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
   auto out = std::make_shared<std::string>("docs/results.md");
   auto max_s = std::make_shared<double>(0.0);
   auto seed = std::make_shared<uint64_t>(1);
+  auto only = std::make_shared<std::string>();
+  auto method_list = std::make_shared<std::vector<std::string>>();
+  auto verbose = std::make_shared<bool>(false);
+  auto dump = std::make_shared<std::string>();
   cmd->add_option("--data", *data,
                   "Dataset root holding miluv/, murp/, mrclam/ (default: $SWARMFUSE_DATA, then "
                   "../shared/datasets)");
@@ -77,6 +100,15 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-duration", *max_s, "Use only the first S seconds of each log (0: all)")
       ->capture_default_str();
   cmd->add_option("--seed", *seed, "Seed of the synthesized VIO drift")->capture_default_str();
+  cmd->add_option("--only", *only,
+                  "Run only the datasets whose name contains this text (for diagnosis; the "
+                  "table then lists only those)");
+  cmd->add_option("--dump", *dump,
+                  "Also write each run's estimates under DIR/<dataset>/<method>/ (as `swarmfuse "
+                  "run` does) and each log under DIR/<dataset>/log/");
+  cmd->add_flag("--verbose", *verbose, "Print every pair's RMSE and initialization time");
+  cmd->add_option("--methods", *method_list,
+                  "Run only these presets (proposed, paper, ekf, vio_only; default: all)");
   cmd->callback([=, &exit_code]() {
     fs::path root;
     if (!data->empty()) {
@@ -90,10 +122,23 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
       throw std::runtime_error("dataset root " + root.string() +
                                " not found; pass --data or set SWARMFUSE_DATA");
     }
-    const std::vector<Method> methods = {{"proposed", "swarmfuse (proposed)"},
-                                         {"paper", "original configuration"},
-                                         {"ekf", "range EKF (Li et al. 2021)"},
-                                         {"vio_only", "VIO only (true start alignment)"}};
+    std::vector<Method> methods = {{"proposed", "swarmfuse (proposed)"},
+                                   {"paper", "original configuration"},
+                                   {"ekf", "range EKF (Li et al. 2021)"},
+                                   {"vio_only", "VIO only (true start alignment)"}};
+    if (!method_list->empty()) {
+      std::vector<Method> chosen;
+      for (const std::string& name : *method_list) {
+        auto it = std::find_if(methods.begin(), methods.end(),
+                               [&](const Method& m) { return m.preset == name; });
+        if (it == methods.end()) {
+          throw std::runtime_error("--methods: unknown method '" + name +
+                                   "' (expected proposed, paper, ekf or vio_only)");
+        }
+        chosen.push_back(*it);
+      }
+      methods = chosen;
+    }
     std::string md;
     md += "# Results on real datasets\n\n";
     md += fmt::format(
@@ -109,14 +154,30 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
         "| init [s] |\n|---|---|---|---|---|---|---|---|---|\n";
     const auto t0 = std::chrono::steady_clock::now();
     for (const auto& ds : Datasets(root, *max_s, *seed)) {
+      if (!only->empty() && ds.name.find(*only) == std::string::npos) continue;
       fmt::print("{}: importing\n", ds.name);
       const SwarmLog log = ds.load();
       for (const auto& m : methods) {
         RunConfig config = PresetConfig(m.preset);
+        if (m.preset == "proposed" || m.preset == "paper") {
+          // The same start heights the EKF gets, to pick the side of the z
+          // mirror that horizontal motion leaves (docs/results.md notes).
+          config.estimator.init.height_offsets =
+              baselines::HeightOffsetsFromGroundTruth(log, baselines::FirstCommonVioTime(log));
+        }
         ProgressBar bar(fmt::format("{} / {}", ds.name, m.preset));
         const eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
         bar.Finish();
-        const eval::EvalReport rep = eval::Evaluate(log, r);
+        const eval::EvalReport rep = eval::Evaluate(log, r, ds.eval);
+        if (!dump->empty()) {
+          std::string dir_name = ds.name;
+          for (char& c : dir_name) {
+            if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+          }
+          const fs::path dir = fs::path(*dump) / dir_name;
+          if (&m == &methods.front()) io::WriteLog(log, dir / "log");
+          eval::WriteResults(r, config.method, dir / m.preset);
+        }
         const auto& s = rep.realtime;
         const bool has_solves = m.preset == "proposed" || m.preset == "paper";
         // No scored sample is "n/a", never a zero RMSE.
@@ -134,6 +195,16 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
                 : fmt::format("{:.1f}", rep.init_time_s));
         fmt::print("  {:<34} pos {} m, yaw {}°  ({} samples)\n", m.title, num(s.rmse_pos_m, 3),
                    num(s.rmse_yaw_deg, 2), s.n);
+        if (*verbose) {
+          for (const auto& p : rep.pairs) {
+            fmt::print(
+                "    {}→{}: init {}, pos {} m, yaw {}° ({} samples)\n", p.observer, p.target,
+                p.init_time_s < 0 ? std::string("never") : fmt::format("{:.1f} s", p.init_time_s),
+                p.realtime.n ? fmt::format("{:.3f}", p.realtime.rmse_pos_m) : "n/a",
+                p.realtime.n ? fmt::format("{:.2f}", p.realtime.rmse_yaw_deg) : "n/a",
+                p.realtime.n);
+          }
+        }
       }
     }
     md +=
@@ -143,7 +214,21 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
         "docs/datasets.md). MRCLAM uses the robots' real wheel odometry.\n"
         "- VIO only is given the true start alignment, which no real system has. On short "
         "logs with little drift it can win; it is a reference, not a competitor.\n"
-        "- The EKF is given each drone's true start height (docs/baselines.md).\n"
+        "- The EKF is given each drone's true start height (docs/baselines.md). The proposed "
+        "and original configurations get the same heights, as init.height_offsets: their "
+        "initialization holds the alignment's z there, which picks the side of the z mirror "
+        "that drones moving in horizontal planes leave (MURP: agents at fixed heights 1.25 m "
+        "apart); after that only the measurements hold z.\n"
+        "- MURP ranges and poses come at 1 Hz (1 s averages). Its VIO is synthesized at 100 Hz "
+        "from the interpolated poses, and truth is interpolated the same way for scoring. "
+        "In trials 13–15 agent 1 never moves: seen from it, the others can turn freely "
+        "about it (no detections in MURP), so its two pairs never initialize; its own yaw "
+        "is unobservable from ranges, so the yaw RMSE of pairs involving it is meaningless.\n"
+        "- The original configuration uses only the measurements of each keyframe's own "
+        "frame (within 65 ms). With MiLUV's ~0.5 Hz and MURP's 1 Hz ranges per drone pair, "
+        "keyframes almost never hold one, and it never gathers enough to initialize (with "
+        "the intermediate measurements of the proposed configuration it does). This is the "
+        "method's design meeting sparse ranges, not a failure of its optimization.\n"
         "- \"n/a\": no estimate was scored (no pair initialized). \"init\" for VIO only "
         "counts pairs without an initialization event: it needs none and is scored from the "
         "start.\n";

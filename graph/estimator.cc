@@ -1,5 +1,7 @@
 #include "graph/estimator.h"
 
+#include <ceres/autodiff_cost_function.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,6 +14,18 @@ namespace swarmfuse {
 namespace {
 
 Pose4 ToPose4(const VioSample& s) { return Pose4FromPose6(s.p, s.q); }
+
+// (x[2] − z)/σ on the alignment [x, y, z, yaw]: a known height difference of
+// two VIO frames.
+struct AlignmentHeightPrior {
+  AlignmentHeightPrior(double z, double sigma) : z(z), sigma(sigma) {}
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    r[0] = (x[2] - T(z)) / T(sigma);
+    return true;
+  }
+  double z, sigma;
+};
 
 // Moves the measurements stamped at or before tf out of `pending`; those
 // older than max_age are dropped, later ones wait for their frame.
@@ -705,6 +719,18 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
       ref_range = m.range_m - m.bias_m;
     }
   }
+  std::optional<double> known_z;  // T.z from the height reference
+  {
+    const auto& ho = io.height_offsets;
+    auto oi = ho.find(drone), ok = ho.find(options_.self);
+    if (oi != ho.end() && ok != ho.end()) known_z = oi->second - ok->second;
+  }
+  std::unique_ptr<ceres::CostFunction> height_prior;
+  if (known_z) {
+    if (!(io.height_sigma_m > 0)) throw std::invalid_argument("init.height_sigma_m must be > 0");
+    height_prior = std::make_unique<ceres::AutoDiffCostFunction<AlignmentHeightPrior, 1, 4>>(
+        new AlignmentHeightPrior(*known_z, io.height_sigma_m));
+  }
   for (int h = 0; h < n_yaw; ++h) {
     const double yaw0 = io.small_yaw_assumption ? 0.0 : -M_PI + (h + 0.5) * 2.0 * M_PI / n_yaw;
     const int n_trans = det_anchor_world ? 1 : std::max(1, io.translation_trials);
@@ -726,12 +752,13 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
       const Eigen::Vector3d tp = p_start - YawRotation(T_yaw) * V0.p();
       x[0] = tp.x();
       x[1] = tp.y();
-      x[2] = tp.z();
+      x[2] = known_z ? *known_z : tp.z();
       x[3] = T_yaw;
       ceres::Problem::Options po;
       po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
       ceres::Problem problem(po);
       for (auto& c : costs) problem.AddResidualBlock(c.get(), new ceres::CauchyLoss(1.0), x);
+      if (height_prior) problem.AddResidualBlock(height_prior.get(), nullptr, x);
       ceres::Solver::Options so;
       so.linear_solver_type = ceres::DENSE_QR;
       so.max_num_iterations = 40;
@@ -745,14 +772,25 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
             [](const Trial& a, const Trial& b) { return a.cost < b.cost; });
   int residuals = 0;
   for (const auto& c : costs) residuals += c->num_residuals();
+  if (height_prior) ++residuals;
   const Trial& best = trials.front();
   const double normalized = 2.0 * best.cost / std::max(1, residuals);
   if (normalized > io.max_normalized_cost) return;
+  // Compare where two alignments put the drone over its keyframes, not the
+  // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
+  std::vector<Pose4> V_window;
+  for (const auto& kf : window_) {
+    auto v = kf.var.find(drone);
+    if (v != kf.var.end()) V_window.push_back(ToPose4(vars_.at(v->second).vio));
+  }
+  const bool yaw_counts = WindowSpan(drone) >= io.yaw_free_below_m;
   for (size_t i = 1; i < trials.size(); ++i) {
-    const Vector4 d = trials[i].T.Boxminus(best.T);
-    // Compare where the two alignments put the drone, not the raw T.
-    const Eigen::Vector3d pd = (trials[i].T * V_ref).p() - (best.T * V_ref).p();
-    if (pd.norm() > 0.5 || std::abs(d[3]) > 15.0 * M_PI / 180.0) {
+    double pd = 0;
+    for (const Pose4& V : V_window) {
+      pd = std::max(pd, ((trials[i].T * V).p() - (best.T * V).p()).norm());
+    }
+    const double yaw_d = std::abs(WrapAngle(trials[i].T.yaw() - best.T.yaw()));
+    if (pd > io.distinct_position_m || (yaw_counts && yaw_d > io.distinct_yaw_rad)) {
       if (trials[i].cost < io.ambiguity_ratio * best.cost) return;  // ambiguous: wait
       break;
     }
@@ -760,6 +798,19 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   const bool reinit = drones_[drone].bad_solves < 0;
   InstallDrone(drone, best.T);
   init_events_.push_back(InitEvent{t, options_.self, drone, reinit, normalized});
+}
+
+double SwarmEstimator::WindowSpan(DroneId drone) const {
+  std::vector<Eigen::Vector3d> p;
+  for (const auto& kf : window_) {
+    auto v = kf.var.find(drone);
+    if (v != kf.var.end()) p.push_back(vars_.at(v->second).vio.p);
+  }
+  double span = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    for (size_t j = i + 1; j < p.size(); ++j) span = std::max(span, (p[i] - p[j]).norm());
+  }
+  return span;
 }
 
 void SwarmEstimator::InstallDrone(DroneId drone, const Pose4& alignment) {
@@ -793,6 +844,8 @@ void SwarmEstimator::UninstallDrone(DroneId drone) {
     }
     for (auto& m : kf.ranges) {
       if (m.factor && !graph_.HasFactor(*m.factor)) m.factor.reset();
+      // Refused against the old estimate: gate it again against the next.
+      if (m.a == drone || m.b == drone) m.pruned = false;
     }
     for (auto& m : kf.detections) {
       if (m.factor && !graph_.HasFactor(*m.factor)) m.factor.reset();
@@ -803,7 +856,44 @@ void SwarmEstimator::UninstallDrone(DroneId drone) {
 }
 
 void SwarmEstimator::CheckHealth(Time t) {
-  (void)t;
+  // A drone whose measurements the gates mostly refuse has drifted away from
+  // them: gating against its estimate only keeps the corrections out, so
+  // they are let in again, ungated (the robust losses still apply).
+  const auto& io = options_.init;
+  std::vector<DroneId> lost;
+  for (const auto& [d, st] : drones_) {
+    if (!st.initialized || io.lost_gated_fraction <= 0) continue;
+    int used = 0, gated = 0;
+    for (const auto& kf : window_) {
+      if (options_.use_uwb) {
+        for (const auto& m : kf.ranges) {
+          if (m.a != d && m.b != d) continue;
+          if (!Ready(m.a) || !Ready(m.b)) continue;
+          used += m.factor.has_value();
+          gated += m.pruned;
+        }
+      }
+      if (options_.use_detections) {
+        for (const auto& m : kf.detections) {
+          if (m.observer != d && m.target != d) continue;
+          if (!Ready(m.observer) || !Ready(m.target)) continue;
+          used += m.factor.has_value();
+          gated += !m.factor.has_value();  // refused by the detection gate
+        }
+      }
+    }
+    if (gated >= io.lost_min_gated && gated >= io.lost_gated_fraction * (used + gated)) {
+      lost.push_back(d);
+    }
+  }
+  for (DroneId d : lost) {
+    for (auto& kf : window_) {
+      for (auto& m : kf.ranges) {
+        if (m.a == d || m.b == d) m.pruned = false;
+      }
+      AddFactors(kf, /*gate=*/false);
+    }
+  }
   for (auto& [d, st] : drones_) {
     if (!st.initialized) continue;
     // Raw errors, not robustified: a wrong alignment shows in all of them.

@@ -16,6 +16,7 @@
 #ifndef SWARMFUSE_GRAPH_ESTIMATOR_H_
 #define SWARMFUSE_GRAPH_ESTIMATOR_H_
 
+#include <cmath>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -89,15 +90,41 @@ struct InitializationOptions {
   bool small_yaw_assumption = false;
   // Accept the best trial when 2·cost/residuals (robust) is below this.
   double max_normalized_cost = 1.0;
-  // Reject when a distinct trial (>0.5 m or >15° away) is nearly as good.
+  // Reject when a distinct trial is nearly as good (cost below
+  // ambiguity_ratio × the best). Two trials are distinct when they put the
+  // drone more than distinct_position_m apart at any of its keyframes in the
+  // window, or their yaws differ by more than distinct_yaw_rad. The yaw only
+  // counts when the drone's own VIO positions in the window span at least
+  // yaw_free_below_m: a drone that barely moves has a yaw that ranges cannot
+  // see (it trades off with the translation), so trials that differ only
+  // there are the same answer, not an ambiguity.
   double ambiguity_ratio = 1.3;
+  double distinct_position_m = 0.5;
+  double distinct_yaw_rad = 15.0 * M_PI / 180.0;
+  double yaw_free_below_m = 0.3;
   // Re-initialize after `reinit_solves` consecutive solves whose normalized
   // cost of this drone's UWB/detection residuals exceeds this.
   double reinit_normalized_cost = 30.0;
   int reinit_solves = 3;
+  // When at least lost_gated_fraction of a drone's ranges and detections in
+  // the window (and at least lost_min_gated) were refused by the gates
+  // (uwb_gate_m, detection_gate_chi2), its estimate has drifted away from
+  // what it measures, and gating against it only keeps the corrections out:
+  // the refused ones are then added ungated (robust losses still apply).
+  // ≤ 0 disables.
+  double lost_gated_fraction = 0.25;
+  int lost_min_gated = 5;
   // A rejected (ambiguous or costly) attempt is retried after this long.
   double retry_interval_s = 0.5;
   uint64_t seed = 1;
+  // Optional height reference: o_d turns drone d's VIO z into a height shared
+  // by all drones (z_d + o_d), e.g. from altimeters or a common take-off
+  // floor. When both k and i have one, the alignment's z is known to be
+  // o_i − o_k and the initialization holds it there with σ height_sigma_m.
+  // Without it, drones that all move in horizontal planes leave a mirror
+  // ambiguity (i above or below k) that ranges cannot resolve.
+  std::map<DroneId, double> height_offsets;
+  double height_sigma_m = 0.1;
 };
 
 struct EstimatorOptions {
@@ -259,6 +286,8 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   bool Ready(DroneId drone) const;  // initialized, or self
   Pose4 CurrentPose(const Keyframe& kf, DroneId drone) const;
   void TryInitialize(DroneId drone, Time t);
+  // Largest distance between two of the drone's VIO positions in the window.
+  double WindowSpan(DroneId drone) const;
   void InstallDrone(DroneId drone, const Pose4& alignment);
   void UninstallDrone(DroneId drone);
   void Marginalize();
