@@ -48,13 +48,15 @@ eval::EvalOptions MurpEvalOptions() {
 
 std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed) {
   std::vector<Dataset> out;
-  out.push_back({"MiLUV cirObstacles_3_random_0", [=]() {
+  out.push_back({"MiLUV cirObstacles_3_random_0",
+                 [=]() {
                    importers::MiluvOptions o;
                    o.src = root / "miluv";
                    o.max_duration_s = max_s;
                    o.vio.seed = seed;
                    return importers::ImportMiluv(o).log;
-                 }});
+                 },
+                 eval::EvalOptions{}});
   for (int trial : {13, 14, 15, 16, 17}) {
     out.push_back({fmt::format("MURP trial {}", trial),
                    [=]() {
@@ -70,13 +72,15 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
                    },
                    MurpEvalOptions()});
   }
-  out.push_back({"MRCLAM Dataset6 (+ranges)", [=]() {
+  out.push_back({"MRCLAM Dataset6 (+ranges)",
+                 [=]() {
                    importers::MrclamOptions o;
                    o.src = root / "mrclam";
                    o.range_as_uwb = true;
                    o.max_duration_s = max_s;
                    return importers::ImportMrclam(o).log;
-                 }});
+                 },
+                 eval::EvalOptions{}});
   return out;
 }
 

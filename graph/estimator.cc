@@ -856,6 +856,7 @@ void SwarmEstimator::UninstallDrone(DroneId drone) {
 }
 
 void SwarmEstimator::CheckHealth(Time t) {
+  (void)t;
   // A drone whose measurements the gates mostly refuse has drifted away from
   // them: gating against its estimate only keeps the corrections out, so
   // they are let in again, ungated (the robust losses still apply).

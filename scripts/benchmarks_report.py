@@ -633,11 +633,11 @@ def main():
 
 GROWTH_TEXT = """\
 Why: a window of m keyframes holds about n·m pose variables (4 each) and,
-per keyframe, one VIO-motion factor per drone plus up to 4 ranges per drone
-pair (n(n−1)/2 pairs) and the detections. The range pairs dominate the
-residual count for n ≥ 3, so residuals grow about linearly in m and
-quadratically in n. The Jacobian and residual evaluations are linear in the
-residual count. The normal equations are a banded block matrix (each drone's
+per keyframe, one VIO-motion factor per drone plus, per drone pair
+(n(n−1)/2 pairs), one measurement stack holding up to 4 ranges and the
+detections both ways. The pairs dominate the block count for n ≥ 3, so
+residual blocks (and rows) grow about linearly in m and quadratically in n.
+The Jacobian and residual evaluations are linear in the rows and blocks. The normal equations are a banded block matrix (each drone's
 variables chain through time, and every keyframe couples all n drones), so
 the sparse Cholesky costs about m·n³ in the worst case, but with 4×4 blocks
 and n ≤ 10 it is small next to the evaluation. Expect time ∝ m (exponent ≈ 1
