@@ -23,3 +23,4 @@ target_link_libraries(swarmfuse PRIVATE swarmfuse_app_support swarmfuse_importer
 target_compile_definitions(swarmfuse PRIVATE SWARMFUSE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 
 swarmfuse_test(experiment_test SOURCES experiment_test.cc LIBS swarmfuse_app_support)
+swarmfuse_test(run_config_test SOURCES run_config_test.cc LIBS swarmfuse_app_support)

@@ -146,6 +146,12 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
     i.Get("reinit_normalized_cost", &o->init.reinit_normalized_cost);
     i.Get("reinit_solves", &o->init.reinit_solves);
     i.Get("retry_interval_s", &o->init.retry_interval_s);
+    i.Get("distinct_position_m", &o->init.distinct_position_m);
+    i.Get("distinct_yaw_rad", &o->init.distinct_yaw_rad);
+    i.Get("yaw_free_below_m", &o->init.yaw_free_below_m);
+    i.Get("height_sigma_m", &o->init.height_sigma_m);
+    i.Get("lost_gated_fraction", &o->init.lost_gated_fraction);
+    i.Get("lost_min_gated", &o->init.lost_min_gated);
     i.Get("seed", &o->init.seed);
   }
   {

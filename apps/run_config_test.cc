@@ -1,0 +1,59 @@
+#include "apps/run_config.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace swarmfuse::apps {
+namespace {
+
+TEST(RunConfigTest, ReadsStackingGatePruningAndInitKeys) {
+  const RunConfig c = ParseRunConfig(R"(
+estimator:
+  stack_measurements: false
+  detection_gate_prediction_sigma_m: 0.35
+  pruning:
+    enabled: true
+    max_span_s: 4.5
+    range_policy: merge
+  init:
+    distinct_position_m: 0.7
+    distinct_yaw_rad: 0.3
+    yaw_free_below_m: 0.4
+    height_sigma_m: 0.2
+    lost_gated_fraction: 0.5
+    lost_min_gated: 9
+)",
+                                     "cfg.yaml");
+  const EstimatorOptions& o = c.estimator;
+  EXPECT_FALSE(o.stack_measurements);
+  EXPECT_DOUBLE_EQ(o.detection_gate_prediction_sigma_m, 0.35);
+  EXPECT_TRUE(o.pruning.enabled);
+  EXPECT_DOUBLE_EQ(o.pruning.max_span_s, 4.5);
+  EXPECT_EQ(o.pruning.range_policy, HoverPruningOptions::RangePolicy::kMerge);
+  EXPECT_DOUBLE_EQ(o.init.distinct_position_m, 0.7);
+  EXPECT_DOUBLE_EQ(o.init.distinct_yaw_rad, 0.3);
+  EXPECT_DOUBLE_EQ(o.init.yaw_free_below_m, 0.4);
+  EXPECT_DOUBLE_EQ(o.init.height_sigma_m, 0.2);
+  EXPECT_DOUBLE_EQ(o.init.lost_gated_fraction, 0.5);
+  EXPECT_EQ(o.init.lost_min_gated, 9);
+}
+
+TEST(RunConfigTest, DefaultsStackAndThePaperPresetDoesNot) {
+  EXPECT_TRUE(ParseRunConfig("{}", "empty.yaml").estimator.stack_measurements);
+  EXPECT_FALSE(PresetConfig("paper").estimator.stack_measurements);
+}
+
+TEST(RunConfigTest, BadValueNamesFileAndField) {
+  try {
+    ParseRunConfig("estimator:\n  pruning:\n    range_policy: blend\n", "bad.yaml");
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find("range_policy"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace swarmfuse::apps
