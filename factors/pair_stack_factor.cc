@@ -6,30 +6,28 @@
 
 namespace swarmfuse {
 
-PairStackFactor::PairStackFactor(std::vector<Range> ranges, std::vector<Detection> detections,
+PairStackFactor::PairStackFactor(const std::vector<Range>& ranges,
+                                 const std::vector<Detection>& detections,
                                  std::shared_ptr<const ceres::LossFunction> range_loss,
                                  std::shared_ptr<const ceres::LossFunction> detection_loss)
-    : ranges_(std::move(ranges)),
-      detections_(std::move(detections)),
-      range_loss_(std::move(range_loss)),
-      detection_loss_(std::move(detection_loss)) {
-  if (ranges_.empty() && detections_.empty()) {
+    : range_loss_(std::move(range_loss)), detection_loss_(std::move(detection_loss)) {
+  if (ranges.empty() && detections.empty()) {
     throw std::invalid_argument("PairStackFactor: no measurements");
   }
-  range_data_.reserve(ranges_.size());
-  for (const Range& r : ranges_) {
+  range_data_.reserve(ranges.size());
+  for (const Range& r : ranges) {
     const UwbRangeMeasurement& m = r.measurement;
     ValidateUwbRangeMeasurement(m);
     range_data_.push_back({r.reversed ? m.antenna_j : m.antenna_i,
                            r.reversed ? m.antenna_i : m.antenna_j, m.range_m - m.bias_m,
                            1.0 / m.sigma_m});
   }
-  detection_data_.reserve(detections_.size());
-  for (const Detection& d : detections_) {
+  detection_data_.reserve(detections.size());
+  for (const Detection& d : detections) {
     detection_data_.push_back({d.measurement.sqrt_information,
                                d.measurement.z + d.measurement.sensor_offset, d.reversed});
   }
-  set_num_residuals(static_cast<int>(ranges_.size() + 3 * detections_.size()));
+  set_num_residuals(static_cast<int>(range_data_.size() + 3 * detection_data_.size()));
   *mutable_parameter_block_sizes() = {4, 4};
 }
 

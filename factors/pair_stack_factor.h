@@ -34,17 +34,18 @@ class PairStackFactor final : public ceres::CostFunction {
 
   // Losses may be null (plain squares). Throws std::invalid_argument on an
   // invalid range (ValidateUwbRangeMeasurement) or when both lists are empty.
-  PairStackFactor(std::vector<Range> ranges, std::vector<Detection> detections,
+  PairStackFactor(const std::vector<Range>& ranges, const std::vector<Detection>& detections,
                   std::shared_ptr<const ceres::LossFunction> range_loss,
                   std::shared_ptr<const ceres::LossFunction> detection_loss);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
-  const std::vector<Range>& ranges() const { return ranges_; }
-  const std::vector<Detection>& detections() const { return detections_; }
+  size_t num_ranges() const { return range_data_.size(); }
+  size_t num_detections() const { return detection_data_.size(); }
+  bool detection_reversed(size_t i) const { return detection_data_[i].reversed; }
   // First row of detection i.
-  int detection_row(size_t i) const { return static_cast<int>(ranges_.size() + 3 * i); }
+  int detection_row(size_t i) const { return static_cast<int>(range_data_.size() + 3 * i); }
 
  private:
   // Ranges in the (a, b) order: arm_a on x_a.
@@ -58,8 +59,6 @@ class PairStackFactor final : public ceres::CostFunction {
     bool reversed;
   };
 
-  std::vector<Range> ranges_;
-  std::vector<Detection> detections_;
   std::vector<RangeData> range_data_;
   std::vector<DetectionData> detection_data_;
   std::shared_ptr<const ceres::LossFunction> range_loss_, detection_loss_;

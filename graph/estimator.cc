@@ -27,6 +27,17 @@ struct AlignmentHeightPrior {
   double z, sigma;
 };
 
+// Largest distance between two of the poses' positions.
+double PositionSpan(const std::vector<Pose4>& poses) {
+  double span = 0;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    for (size_t j = i + 1; j < poses.size(); ++j) {
+      span = std::max(span, (poses[i].p() - poses[j].p()).norm());
+    }
+  }
+  return span;
+}
+
 // Moves the measurements stamped at or before tf out of `pending`; those
 // older than max_age are dropped, later ones wait for their frame.
 template <typename M>
@@ -238,7 +249,7 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
   const SolveReport report = SolveNow();
   solve_stats_.back().t = tf;
   (void)report;
-  CheckHealth(tf);
+  CheckHealth();
   RefreshAlignments();
   EmitSolve(window_.back(), solves);
 }
@@ -521,9 +532,17 @@ FactorId SwarmEstimator::AddMeasurement(const Measurement& m, const VariableKey&
   if (fresh) {
     st.factor = graph_.AddFactor(FactorKind::kMeasurementStack, StackCost(st, keys), nullptr, keys);
   } else {
-    graph_.ReplaceCost(st.factor, StackCost(st, keys));
+    st.stale = true;  // rebuilt once, in FlushStacks, for all its new rows
   }
   return st.factor;
+}
+
+void SwarmEstimator::FlushStacks() {
+  for (auto& [key, st] : stacks_) {
+    if (!st.stale) continue;
+    graph_.ReplaceCost(st.factor, StackCost(st, {key.first, key.second}));
+    st.stale = false;
+  }
 }
 
 std::unique_ptr<ceres::CostFunction> SwarmEstimator::StackCost(
@@ -564,24 +583,31 @@ Eigen::Vector3d SwarmEstimator::DetectionZ(const DetMeas& m, const Pose4& observ
   return m.z - YawRotation(target.yaw() - observer.yaw()) * m.target_delta;
 }
 
+double SwarmEstimator::RangeError(const Keyframe& kf, const RangeMeas& m) const {
+  return UwbPredictedRange(graph_.Value(kf.var.at(m.a)), graph_.Value(kf.var.at(m.b)), m.arm_a,
+                           m.arm_b) -
+         (m.range_m - m.bias_m);
+}
+
+Eigen::Vector3d SwarmEstimator::DetectionError(const Keyframe& kf, const DetMeas& m) const {
+  const Pose4 Po = graph_.Value(kf.var.at(m.observer));
+  const Pose4 Pt = graph_.Value(kf.var.at(m.target));
+  return PredictDetection(Po, Pt, m.offset) - DetectionZ(m, Po, Pt);
+}
+
 std::pair<double, int> SwarmEstimator::RawErrors(DroneId d) const {
   double sum = 0;
   int n = 0;
   for (const auto& kf : window_) {
     for (const auto& m : kf.ranges) {
       if (!m.factor || (m.a != d && m.b != d)) continue;
-      const double e = (UwbPredictedRange(graph_.Value(kf.var.at(m.a)),
-                                          graph_.Value(kf.var.at(m.b)), m.arm_a, m.arm_b) -
-                        (m.range_m - m.bias_m)) /
-                       m.sigma_m;
+      const double e = RangeError(kf, m) / m.sigma_m;
       sum += e * e;
       ++n;
     }
     for (const auto& m : kf.detections) {
       if (!m.factor || (m.observer != d && m.target != d)) continue;
-      const Pose4 Po = graph_.Value(kf.var.at(m.observer));
-      const Pose4 Pt = graph_.Value(kf.var.at(m.target));
-      const Eigen::Vector3d e = PredictDetection(Po, Pt, m.offset) - DetectionZ(m, Po, Pt);
+      const Eigen::Vector3d e = DetectionError(kf, m);
       sum += e.dot(m.cov.ldlt().solve(e)) / 3.0;
       ++n;
     }
@@ -605,9 +631,7 @@ void SwarmEstimator::AddFactors(Keyframe& kf, bool gate) {
       um.antenna_i = m.arm_a;
       um.antenna_j = m.arm_b;
       if (gate && options_.uwb_gate_m > 0) {
-        const double err = UwbPredictedRange(graph_.Value(ka), graph_.Value(kb), m.arm_a, m.arm_b) -
-                           (m.range_m - m.bias_m);
-        if (std::abs(err) > options_.uwb_gate_m) {
+        if (std::abs(RangeError(kf, m)) > options_.uwb_gate_m) {
           m.pruned = true;  // an outlier for good: never retried
           continue;
         }
@@ -620,11 +644,10 @@ void SwarmEstimator::AddFactors(Keyframe& kf, bool gate) {
       if (m.factor || !Ready(m.observer) || !Ready(m.target)) continue;
       const VariableKey ko = kf.var.at(m.observer), kt = kf.var.at(m.target);
       if (graph_.IsConstant(ko) && graph_.IsConstant(kt)) continue;
-      const Pose4 Po = graph_.Value(ko), Pt = graph_.Value(kt);
-      const Eigen::Vector3d z = DetectionZ(m, Po, Pt);
-      DetectionMeasurement dm(z, m.cov, m.offset);
+      const DetectionMeasurement dm(DetectionZ(m, graph_.Value(ko), graph_.Value(kt)), m.cov,
+                                    m.offset);
       if (gate && options_.detection_gate_chi2 > 0) {
-        const Eigen::Vector3d e = PredictDetection(Po, Pt) - z;
+        const Eigen::Vector3d e = DetectionError(kf, m);
         const double sp = options_.detection_gate_prediction_sigma_m;
         const Eigen::Matrix3d S = m.cov + sp * sp * Eigen::Matrix3d::Identity();
         if (e.dot(S.ldlt().solve(e)) > options_.detection_gate_chi2) continue;
@@ -632,6 +655,7 @@ void SwarmEstimator::AddFactors(Keyframe& kf, bool gate) {
       m.factor = AddMeasurement(dm, ko, kt);
     }
   }
+  FlushStacks();
 }
 
 void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
@@ -783,7 +807,7 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
     auto v = kf.var.find(drone);
     if (v != kf.var.end()) V_window.push_back(ToPose4(vars_.at(v->second).vio));
   }
-  const bool yaw_counts = WindowSpan(drone) >= io.yaw_free_below_m;
+  const bool yaw_counts = PositionSpan(V_window) >= io.yaw_free_below_m;
   for (size_t i = 1; i < trials.size(); ++i) {
     double pd = 0;
     for (const Pose4& V : V_window) {
@@ -798,19 +822,6 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   const bool reinit = drones_[drone].bad_solves < 0;
   InstallDrone(drone, best.T);
   init_events_.push_back(InitEvent{t, options_.self, drone, reinit, normalized});
-}
-
-double SwarmEstimator::WindowSpan(DroneId drone) const {
-  std::vector<Eigen::Vector3d> p;
-  for (const auto& kf : window_) {
-    auto v = kf.var.find(drone);
-    if (v != kf.var.end()) p.push_back(vars_.at(v->second).vio.p);
-  }
-  double span = 0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    for (size_t j = i + 1; j < p.size(); ++j) span = std::max(span, (p[i] - p[j]).norm());
-  }
-  return span;
 }
 
 void SwarmEstimator::InstallDrone(DroneId drone, const Pose4& alignment) {
@@ -855,8 +866,7 @@ void SwarmEstimator::UninstallDrone(DroneId drone) {
   PruneStacks();
 }
 
-void SwarmEstimator::CheckHealth(Time t) {
-  (void)t;
+void SwarmEstimator::CheckHealth() {
   // A drone whose measurements the gates mostly refuse has drifted away from
   // them: gating against its estimate only keeps the corrections out, so
   // they are let in again, ungated (the robust losses still apply).

@@ -272,6 +272,13 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   // the graph, without robust loss: (sum, count).
   std::pair<double, int> RawErrors(DroneId d) const;
   Eigen::Vector3d DetectionZ(const DetMeas& m, const Pose4& observer, const Pose4& target) const;
+  // Unwhitened errors (predicted − measured) at the current values: range
+  // in m, detection in the observer's yaw frame.
+  double RangeError(const Keyframe& kf, const RangeMeas& m) const;
+  Eigen::Vector3d DetectionError(const Keyframe& kf, const DetMeas& m) const;
+  // Rebuilds the costs of stacks that gained rows (once per AddFactors, not
+  // once per measurement).
+  void FlushStacks();
   // Forgets stacks whose factor left the graph (marginalized or removed
   // with a variable).
   void PruneStacks();
@@ -286,12 +293,10 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   bool Ready(DroneId drone) const;  // initialized, or self
   Pose4 CurrentPose(const Keyframe& kf, DroneId drone) const;
   void TryInitialize(DroneId drone, Time t);
-  // Largest distance between two of the drone's VIO positions in the window.
-  double WindowSpan(DroneId drone) const;
   void InstallDrone(DroneId drone, const Pose4& alignment);
   void UninstallDrone(DroneId drone);
   void Marginalize();
-  void CheckHealth(Time t);
+  void CheckHealth();
   void RefreshAlignments();
   void EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) const;
   Eigen::Vector3d Antenna(DroneId d, int index) const;
@@ -311,6 +316,7 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   std::optional<FactorId> prior_factor_;
   struct Stack {
     FactorId factor = 0;
+    bool stale = false;  // rows added since its cost was built
     std::vector<PairStackFactor::Range> ranges;
     std::vector<PairStackFactor::Detection> detections;
   };

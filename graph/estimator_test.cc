@@ -808,11 +808,11 @@ struct StackPart {
 std::vector<StackPart> PartsOf(const FactorInfo& info) {
   std::vector<StackPart> out;
   if (const auto* p = dynamic_cast<const PairStackFactor*>(info.cost)) {
-    for (size_t i = 0; i < p->ranges().size(); ++i) {
-      out.push_back({false, p->ranges()[i].reversed, static_cast<int>(i)});
+    for (size_t i = 0; i < p->num_ranges(); ++i) {
+      out.push_back({false, false, static_cast<int>(i)});  // a range is symmetric
     }
-    for (size_t i = 0; i < p->detections().size(); ++i) {
-      out.push_back({true, p->detections()[i].reversed, p->detection_row(i)});
+    for (size_t i = 0; i < p->num_detections(); ++i) {
+      out.push_back({true, p->detection_reversed(i), p->detection_row(i)});
     }
   } else if (const auto* g = dynamic_cast<const StackedFactor*>(info.cost)) {
     for (size_t i = 0; i < g->parts().size(); ++i) {

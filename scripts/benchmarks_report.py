@@ -343,48 +343,41 @@ def plot(res, path):
     ns, ms = res.sizes("proposed")
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for i, n in enumerate(ns):
-        for p, style in (("on", "-"), ("off", "--")):
-            pts = [(m, res.proposed(n, m, p)) for m in ms]
-            pts = [(m, r["median_ms"]) for m, r in pts if r]
-            if pts:
-                a.plot(*zip(*pts), style, marker="o", color=colors[i % len(colors)],
-                       label=f"n={n}, pruning {p}")
-        pp = [(m, res.paper(n, m)) for m in ms]
-        pp = [(m, r["median_ms"]) for m, r in pp if r]
-        if pp:
-            a.plot(*zip(*pp), ":", marker="x", color=colors[i % len(colors)],
-                   label=f"n={n}, paper-faithful")
-    a.set_xlabel("keyframes in the window m")
-    a.set_ylabel("median solve time (ms)")
-    a.set_yscale("log")
-    a.set_xscale("log")
-    a.set_xticks(ms, [str(m) for m in ms])
-    a.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-    a.set_title("Solve time vs window size")
-    a.axhline(TARGET_MS, color="grey", lw=0.8)
-    a.legend(fontsize=6, ncol=2)
-    for i, m in enumerate(ms):
-        for p, style in (("on", "-"), ("off", "--")):
-            pts = [(n, res.proposed(n, m, p)) for n in ns]
-            pts = [(n, r["median_ms"]) for n, r in pts if r]
-            if pts:
-                b.plot(*zip(*pts), style, marker="o", color=colors[i % len(colors)],
-                       label=f"m={m}, pruning {p}")
-        pp = [(n, res.paper(n, m)) for n in ns]
-        pp = [(n, r["median_ms"]) for n, r in pp if r]
-        if pp:
-            b.plot(*zip(*pp), ":", marker="x", color=colors[i % len(colors)],
-                   label=f"m={m}, paper-faithful")
-    b.set_xlabel("drones n")
-    b.set_ylabel("median solve time (ms)")
-    b.set_yscale("log")
-    b.set_xscale("log")
-    b.set_xticks(ns, [str(n) for n in ns])
-    b.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-    b.set_title("Solve time vs drone count")
-    b.axhline(TARGET_MS, color="grey", lw=0.8)
-    b.legend(fontsize=6)
+
+    def panel(ax, curves, xs, get, xlabel, title, ncol):
+        """One curve family per value in `curves`, x over `xs`; get(c, x, **kw)."""
+        for i, c in enumerate(curves):
+            color = colors[i % len(colors)]
+            for label, style, marker, fetch in (
+                    ("pruning on", "-", "o", lambda x: get(c, x, "on")),
+                    ("pruning off", "--", "o", lambda x: get(c, x, "off")),
+                    ("paper-faithful", ":", "x", lambda x: get(c, x, None))):
+                pts = [(x, fetch(x)) for x in xs]
+                pts = [(x, r["median_ms"]) for x, r in pts if r]
+                if pts:
+                    ax.plot(*zip(*pts), style, marker=marker, color=color,
+                            label=f"{c[0]}={c[1]}, {label}")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("median solve time (ms)")
+        ax.set_yscale("log")
+        ax.set_xscale("log")
+        ax.set_xticks(xs, [str(x) for x in xs])
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_title(title)
+        ax.axhline(TARGET_MS, color="grey", lw=0.8)
+        ax.legend(fontsize=6, ncol=ncol)
+
+    def by_n(c, m, pruning):
+        n = c[1]
+        return res.paper(n, m) if pruning is None else res.proposed(n, m, pruning)
+
+    def by_m(c, n, pruning):
+        m = c[1]
+        return res.paper(n, m) if pruning is None else res.proposed(n, m, pruning)
+
+    panel(a, [("n", n) for n in ns], ms, by_n, "keyframes in the window m",
+          "Solve time vs window size", 2)
+    panel(b, [("m", m) for m in ms], ns, by_m, "drones n", "Solve time vs drone count", 1)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     return True
