@@ -74,6 +74,16 @@ class Line {
     }
     return Num(column, x);
   }
+  // x, y, z, qx, qy, qz, qw: the pose columns of vio.csv and groundtruth.csv.
+  Line& Pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+    return Num("x", p.x())
+        .Num("y", p.y())
+        .Num("z", p.z())
+        .Num("qx", q.x())
+        .Num("qy", q.y())
+        .Num("qz", q.z())
+        .Num("qw", q.w());
+  }
   Line& Int(int x) {
     Sep();
     fmt::format_to(std::back_inserter(buf_), "{}", x);
@@ -108,13 +118,7 @@ std::string FormatVio(const std::vector<VioSample>& vio, const std::set<DroneId>
     Line(buf, kVioFile, ++line, drones)
         .Num("t", s.t)
         .Id("drone", s.drone)
-        .Num("x", s.p.x())
-        .Num("y", s.p.y())
-        .Num("z", s.p.z())
-        .Num("qx", s.q.x())
-        .Num("qy", s.q.y())
-        .Num("qz", s.q.z())
-        .Num("qw", s.q.w())
+        .Pose(s.p, s.q)
         .Num("vx", s.v.x())
         .Num("vy", s.v.y())
         .Num("vz", s.v.z());
@@ -132,16 +136,7 @@ std::string FormatGroundTruth(const std::vector<GroundTruthSample>& gt,
   int line = 1;
   for (size_t i : order) {
     const GroundTruthSample& s = gt[i];
-    Line(buf, kGroundTruthFile, ++line, drones)
-        .Num("t", s.t)
-        .Id("drone", s.drone)
-        .Num("x", s.p.x())
-        .Num("y", s.p.y())
-        .Num("z", s.p.z())
-        .Num("qx", s.q.x())
-        .Num("qy", s.q.y())
-        .Num("qz", s.q.z())
-        .Num("qw", s.q.w());
+    Line(buf, kGroundTruthFile, ++line, drones).Num("t", s.t).Id("drone", s.drone).Pose(s.p, s.q);
   }
   return fmt::to_string(buf);
 }

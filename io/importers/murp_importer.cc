@@ -167,6 +167,30 @@ ImportResult ImportMurp(const MurpOptions& o) {
     const bool keep_ranges = o.both_directions || file.base < file.target;
     std::vector<GroundTruthSample> gt_rows;
     std::vector<UwbRange> uwb_rows;
+    // A range of this file: counted, then kept unless missing or negative.
+    auto take = [&](Time t, int from_antenna, int to_antenna, double range_m) {
+      ++uwb_stats.read;
+      if (!keep_ranges) {
+        ++reverse;
+        return;
+      }
+      if (std::isnan(range_m)) {
+        ++missing;
+        return;
+      }
+      if (range_m < 0) {
+        ++negative;
+        return;
+      }
+      UwbRange u;
+      u.t = t;
+      u.from = file.base;
+      u.to = file.target;
+      u.from_antenna = from_antenna;
+      u.to_antenna = to_antenna;
+      u.range_m = range_m;
+      uwb_rows.push_back(u);
+    };
     while (r.Next()) {
       const Time t = r.Double(c.t);
       gt_rows.push_back(Pose(r, c.a, file.base, t));
@@ -183,27 +207,7 @@ ImportResult ImportMurp(const MurpOptions& o) {
             if (!std::isnan(d_true)) {
               fit_data.push_back({file.base, file.target, i, j, A.p, B.p, Ra, Rb, d_true});
             }
-            ++uwb_stats.read;
-            if (!keep_ranges) {
-              ++reverse;
-              continue;
-            }
-            UwbRange u;
-            u.t = t;
-            u.from = file.base;
-            u.to = file.target;
-            u.from_antenna = i;
-            u.to_antenna = j;
-            u.range_m = r.OptionalDouble(c.pair[i][j], kUnknown);
-            if (std::isnan(u.range_m)) {
-              ++missing;
-              continue;
-            }
-            if (u.range_m < 0) {
-              ++negative;
-              continue;
-            }
-            uwb_rows.push_back(u);
+            take(t, i, j, r.OptionalDouble(c.pair[i][j], kUnknown));
           }
         }
       } else {
@@ -214,25 +218,7 @@ ImportResult ImportMurp(const MurpOptions& o) {
           const auto [it, inserted] = r_by_direction.try_emplace(key, range);
           if (!inserted) direction_diff.push_back(range - it->second);
         }
-        ++uwb_stats.read;
-        if (!keep_ranges) {
-          ++reverse;
-          continue;
-        }
-        UwbRange u;
-        u.t = t;
-        u.from = file.base;
-        u.to = file.target;
-        u.range_m = range;
-        if (std::isnan(u.range_m)) {
-          ++missing;
-          continue;
-        }
-        if (u.range_m < 0) {
-          ++negative;
-          continue;
-        }
-        uwb_rows.push_back(u);
+        take(t, 0, 0, range);
       }
     }
     gt_stats.read += gt_rows.size();
