@@ -123,6 +123,7 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
     p.Get("max_displacement_m", &o->pruning.max_displacement_m);
     p.Get("max_yaw_change_rad", &o->pruning.max_yaw_change_rad);
     p.Get("max_span_s", &o->pruning.max_span_s);
+    p.Get("max_self_motion_m", &o->pruning.max_self_motion_m);
     p.GetEnum("range_policy", [&](const std::string& s) {
       if (s == "drop") {
         o->pruning.range_policy = HoverPruningOptions::RangePolicy::kDrop;

@@ -15,6 +15,7 @@ estimator:
   pruning:
     enabled: true
     max_span_s: 4.5
+    max_self_motion_m: 0.25
     range_policy: merge
   init:
     distinct_position_m: 0.7
@@ -30,6 +31,7 @@ estimator:
   EXPECT_DOUBLE_EQ(o.detection_gate_prediction_sigma_m, 0.35);
   EXPECT_TRUE(o.pruning.enabled);
   EXPECT_DOUBLE_EQ(o.pruning.max_span_s, 4.5);
+  EXPECT_DOUBLE_EQ(o.pruning.max_self_motion_m, 0.25);
   EXPECT_EQ(o.pruning.range_policy, HoverPruningOptions::RangePolicy::kMerge);
   EXPECT_DOUBLE_EQ(o.init.distinct_position_m, 0.7);
   EXPECT_DOUBLE_EQ(o.init.distinct_yaw_rad, 0.3);

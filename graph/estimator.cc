@@ -344,6 +344,8 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
   kf.t = tf;
   kf.vio = std::move(vio);
   const auto& pr = options_.pruning;
+  std::optional<Eigen::Vector3d> self_p;
+  if (auto it = kf.vio.find(options_.self); it != kf.vio.end()) self_p = it->second.p;
   for (const auto& [d, s] : kf.vio) {
     seen_.insert(d);
     std::optional<VariableKey> prev;
@@ -359,7 +361,10 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
       const Pose4 delta = Between(ToPose4(vars_.at(*prev).vio), ToPose4(s));
       hover = delta.p().norm() < pr.max_displacement_m &&
               std::abs(delta.yaw()) < pr.max_yaw_change_rad &&
-              (pr.max_span_s <= 0 || s.t - vars_.at(*prev).vio.t <= pr.max_span_s + 1e-9);
+              (pr.max_span_s <= 0 || s.t - vars_.at(*prev).vio.t <= pr.max_span_s + 1e-9) &&
+              (d == options_.self || pr.max_self_motion_m <= 0 ||
+               (self_p && vars_.at(*prev).self_p &&
+                (*self_p - *vars_.at(*prev).self_p).norm() <= pr.max_self_motion_m));
     }
     kf.hover[d] = hover;
     if (d != options_.self) {
@@ -372,7 +377,7 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
       continue;
     }
     const VariableKey key{d, kf.id};
-    vars_[key] = PoseVar{key, s, 1};
+    vars_[key] = PoseVar{key, s, 1, self_p};
     kf.var[d] = key;
     if (d == options_.self) {
       graph_.AddVariable(key, ToPose4(s), /*constant=*/true);

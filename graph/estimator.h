@@ -72,6 +72,11 @@ struct HoverPruningOptions {
   // yaw drift included: over a long hover that drift, treated as motion,
   // turns into metres × radians of error. Not in the paper.
   double max_span_s = 3.0;
+  // A merged variable of another drone also ends once drone k has moved this
+  // far (VIO displacement, ≤ 0: no limit). The window lives in k's VIO frame,
+  // whose drift grows with k's motion: a drone that hovers in the world then
+  // moves in that frame, by ≈ 1 cm per 0.1 m that k flies. Not in the paper.
+  double max_self_motion_m = 0.1;
   // A range between two hovering drones: kDrop discards it (default, the
   // paper's behaviour); kMerge adds its information to the existing factor
   // between the same two variables (a row of its measurement stack, or with
@@ -210,8 +215,9 @@ class SwarmEstimator : public RelativeEstimatorInterface {
  private:
   struct PoseVar {
     VariableKey key;
-    VioSample vio;  // the drone's VIO at the variable's own keyframe
-    int refs = 0;   // keyframes using it (more than one when merged)
+    VioSample vio;                          // the drone's VIO at the variable's own keyframe
+    int refs = 0;                           // keyframes using it (more than one when merged)
+    std::optional<Eigen::Vector3d> self_p;  // drone k's VIO position there
   };
   struct RangeMeas {
     DroneId a, b;

@@ -931,13 +931,15 @@ std::vector<SynthDrone> TwoHoverers() {
   return {LoopDrone0(), d1, d2};
 }
 
-// No limit on a merged variable's span, so that a hover is one variable.
-EstimatorOptions PruningOptions(bool pruning) {
+// No limit on a merged variable's span, nor on k's motion under it (this
+// VIO has no drift), so that a hover is one variable.
+EstimatorOptions PruningOptions(bool pruning, DroneId self = 0) {
   EstimatorOptions o;
-  o.self = 0;
+  o.self = self;
   o.keyframes.window_size = 30;
   o.pruning.enabled = pruning;
   o.pruning.max_span_s = 0.0;
+  o.pruning.max_self_motion_m = 0.0;
   return o;
 }
 
@@ -1016,6 +1018,29 @@ TEST(PruningTest, MergedVariablesSpanAtMostMaxSpan) {
       const double n = static_cast<double>(VariablesOf(est, d).size());
       EXPECT_GE(n, std::floor((t1 - t0) / span)) << "span " << span << " drone " << d;
       EXPECT_LE(n, (t1 - t0) / span + 2.0) << "span " << span << " drone " << d;
+    }
+  }
+}
+
+TEST(PruningTest, MergedVariablesEndWhenDroneKMoves) {
+  const SwarmLog log = MakeLog(TwoHoverers(), WithSensors(Sensors::kBoth, 15.0));
+  // k = 0 flies ≥ td1 between keyframes: under the default limit every
+  // keyframe starts new variables for the hoverers, which now move in k's
+  // drifting frame. k = 1 hovers itself: drone 2 is merged, the moving 0 not.
+  for (DroneId self : {0, 1}) {
+    EstimatorOptions o = PruningOptions(true, self);
+    o.pruning.max_self_motion_m = HoverPruningOptions().max_self_motion_m;
+    ASSERT_GT(o.pruning.max_self_motion_m, 0.0);
+    ASSERT_LT(o.pruning.max_self_motion_m, o.keyframes.td1_m);
+    SwarmEstimator est(o);
+    Driver drv(&est, log);
+    drv.RunUntil(15.0);
+    ASSERT_EQ(est.NumKeyframes(), 30u) << "self " << self;
+    for (DroneId d : {0, 1, 2}) {
+      if (d == self) continue;
+      ASSERT_TRUE(est.IsInitialized(d)) << "self " << self << " drone " << d;
+      const size_t expected = (self == 0 || d == 0) ? 30u : 1u;
+      EXPECT_EQ(VariablesOf(est, d).size(), expected) << "self " << self << " drone " << d;
     }
   }
 }

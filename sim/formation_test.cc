@@ -128,6 +128,52 @@ TEST(FiveDroneFormationTest, SeparationHoversAndShapes) {
   }
 }
 
+TEST(FiveDroneSequentialTest, OneDroneMovesAtATimeThroughTheSameFormations) {
+  const Scenario lock = BuiltinScenario("five_drone_formation");
+  const Scenario seq = BuiltinScenario("five_drone_sequential");
+  ASSERT_EQ(seq.formation->switching, FormationPlan::Switching::kSequential);
+  const Flight fl = PlanFlight(lock), fs = PlanFlight(seq);
+  ASSERT_EQ(fs.size(), 5u);
+  EXPECT_GT(fs.duration(), fl.duration() + 30.0);  // the switches take turns
+  EXPECT_GE(MinSeparation(fs, 0.01).min_distance_m, 1.2);
+  int max_moving = 0, moving_steps = 0;
+  for (double t = 0.0; t <= fs.duration(); t += 0.01) {
+    int moving = 0;
+    for (size_t i = 0; i < fs.size(); ++i) moving += fs.State(i, t).v.norm() > 0.0;
+    max_moving = std::max(max_moving, moving);
+    moving_steps += moving > 0;
+  }
+  EXPECT_EQ(max_moving, 1);
+  EXPECT_GT(moving_steps, 1000);  // it does fly
+  // Every drone ends where it ends in the lockstep flight: same slots.
+  for (size_t i = 0; i < fs.size(); ++i) {
+    const Eigen::Vector3d a = fl.State(fl.IndexOf(fs.ids()[i]), fl.duration()).p;
+    const Eigen::Vector3d b = fs.State(i, fs.duration()).p;
+    EXPECT_LT((a - b).norm(), 1e-6) << "drone " << fs.ids()[i];
+  }
+}
+
+TEST(FormationPlanTest, SequentialSwitchWithNoSafeOrderIsRejected) {
+  Scenario s;
+  s.name = "swap";
+  FormationPlan f;
+  f.drones = {0, 1};
+  f.auto_assign = false;
+  f.stagger_m = 0.0;
+  f.switching = FormationPlan::Switching::kSequential;
+  FormationStep a, b;
+  a.shape = b.shape = FormationShape::kLine;
+  b.heading_deg = 180.0;  // the two swap: whoever goes first flies into the other
+  f.steps = {a, b};
+  s.formation = f;
+  try {
+    PlanFlight(s);
+    FAIL() << "expected a ScenarioError";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("no drone can fly next"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FormationPlanTest, TooTightSwitchIsRejectedWithClearError) {
   Scenario s;
   s.name = "tight";

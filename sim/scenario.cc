@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <string>
 
 #include "core/pose4.h"
@@ -111,6 +112,15 @@ Scenario FiveDroneFormation() {
   return s;
 }
 
+// five_drone_formation with one drone moving at a time: the other four hover
+// through every switch, as in flights where drones take turns.
+Scenario FiveDroneSequential() {
+  Scenario s = FiveDroneFormation();
+  s.name = "five_drone_sequential";
+  s.formation->switching = FormationPlan::Switching::kSequential;
+  return s;
+}
+
 [[noreturn]] void PlanError(const Scenario& s, const std::string& what) {
   throw ScenarioError("scenario '" + s.name + "': " + what);
 }
@@ -153,6 +163,95 @@ std::vector<DroneFlight> PlanWaypoints(const Scenario& s) {
   return out;
 }
 
+// Legs in lockstep: every drone's leg is the same normalized polynomial
+// scaled by its displacement, so the separation check is exact.
+void PlanLockstepSwitch(const Scenario& s, size_t k, const std::vector<Eigen::Vector3d>& pos,
+                        const std::vector<Eigen::Vector3d>& to, std::vector<DroneFlight>* out) {
+  const FormationStep& st = s.formation->steps[k];
+  const double sep = MinSeparationTransition(pos, to);
+  if (s.min_separation_m > 0.0 && sep < s.min_separation_m) {
+    PlanError(s, "formation step " + std::to_string(k) + " (" + FormationShapeName(st.shape) +
+                     "): drones come within " + std::to_string(sep) +
+                     " m during the switch (min_separation_m " +
+                     std::to_string(s.min_separation_m) + ")");
+  }
+  const size_t n = pos.size();
+  std::vector<PiecewisePolynomial> legs(n);
+  double move = st.min_time_s;
+  for (size_t i = 0; i < n; ++i) {
+    if ((to[i] - pos[i]).norm() < 1e-6) continue;
+    legs[i] = PlanMinSnap({pos[i], to[i]}, s.limits);
+    move = std::max(move, legs[i].duration());
+  }
+  if (move <= 0.0) return;
+  for (size_t i = 0; i < n; ++i) {
+    if (legs[i].empty()) {
+      (*out)[i].position.AppendHover(move);
+    } else {
+      legs[i].ScaleTime(move / legs[i].duration());
+      (*out)[i].position.Append(legs[i]);
+    }
+  }
+}
+
+double PointSegmentDistance(const Eigen::Vector3d& q, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  return (a + t * ab - q).norm();
+}
+
+// One drone at a time, in a straight rest-to-rest leg (a two-point min-snap
+// path is the segment), while the others hover where they are; the next to
+// fly is the one whose path keeps farthest from the others.
+// st.min_time_s bounds the whole switch from below.
+void PlanSequentialSwitch(const Scenario& s, size_t k, const std::vector<Eigen::Vector3d>& pos,
+                          const std::vector<Eigen::Vector3d>& to, std::vector<DroneFlight>* out) {
+  const FormationStep& st = s.formation->steps[k];
+  const size_t n = pos.size();
+  std::vector<Eigen::Vector3d> at = pos;
+  std::vector<bool> pending(n);
+  for (size_t i = 0; i < n; ++i) pending[i] = (to[i] - pos[i]).norm() >= 1e-6;
+  double elapsed = 0.0;
+  for (size_t moved = 0; moved < n; ++moved) {
+    // The pending drone whose path keeps farthest from the hovering ones.
+    std::optional<size_t> next;
+    double best_sep = -1.0;
+    for (size_t i = 0; i < n; ++i) {
+      if (!pending[i]) continue;
+      double sep = std::numeric_limits<double>::infinity();
+      for (size_t j = 0; j < n; ++j) {
+        if (j != i) sep = std::min(sep, PointSegmentDistance(at[j], at[i], to[i]));
+      }
+      if (sep > best_sep) {
+        best_sep = sep;
+        next = i;
+      }
+    }
+    if (!next) break;
+    if (s.min_separation_m > 0.0 && best_sep < s.min_separation_m) {
+      PlanError(s, "formation step " + std::to_string(k) + " (" + FormationShapeName(st.shape) +
+                       "): no drone can fly next without passing within " +
+                       std::to_string(best_sep) + " m of a hovering one (min_separation_m " +
+                       std::to_string(s.min_separation_m) + ")");
+    }
+    const PiecewisePolynomial leg = PlanMinSnap({at[*next], to[*next]}, s.limits);
+    for (size_t i = 0; i < n; ++i) {
+      if (i == *next) {
+        (*out)[i].position.Append(leg);
+      } else {
+        (*out)[i].position.AppendHover(leg.duration());
+      }
+    }
+    elapsed += leg.duration();
+    at[*next] = to[*next];
+    pending[*next] = false;
+  }
+  if (st.min_time_s > elapsed) {
+    for (auto& d : *out) d.position.AppendHover(st.min_time_s - elapsed);
+  }
+}
+
 std::vector<DroneFlight> PlanFormation(const Scenario& s) {
   const FormationPlan& f = *s.formation;
   const size_t n = f.drones.size();
@@ -186,33 +285,15 @@ std::vector<DroneFlight> PlanFormation(const Scenario& s) {
     if (f.auto_assign) perm = AssignSlots(pos, slots);
     std::vector<Eigen::Vector3d> to(n);
     for (size_t i = 0; i < n; ++i) to[i] = slots[perm[i]];
-    // Legs in lockstep: every drone's leg is the same normalized polynomial
-    // scaled by its displacement, so the separation check is exact.
-    const double sep = MinSeparationTransition(pos, to);
-    if (s.min_separation_m > 0.0 && sep < s.min_separation_m) {
-      PlanError(s, "formation step " + std::to_string(k) + " (" + FormationShapeName(st.shape) +
-                       "): drones come within " + std::to_string(sep) +
-                       " m during the switch (min_separation_m " +
-                       std::to_string(s.min_separation_m) + ")");
-    }
-    std::vector<PiecewisePolynomial> legs(n);
-    double move = st.min_time_s;
-    for (size_t i = 0; i < n; ++i) {
-      if ((to[i] - pos[i]).norm() < 1e-6) continue;
-      legs[i] = PlanMinSnap({pos[i], to[i]}, s.limits);
-      move = std::max(move, legs[i].duration());
-    }
     const double t_start = out[0].position.duration();
+    const double hover = st.hover_s.value_or(f.hover_s);
+    if (f.switching == FormationPlan::Switching::kSequential) {
+      PlanSequentialSwitch(s, k, pos, to, &out);
+    } else {
+      PlanLockstepSwitch(s, k, pos, to, &out);
+    }
     for (size_t i = 0; i < n; ++i) {
-      if (move > 0.0) {
-        if (legs[i].empty()) {
-          out[i].position.AppendHover(move);
-        } else {
-          legs[i].ScaleTime(move / legs[i].duration());
-          out[i].position.Append(legs[i]);
-        }
-      }
-      out[i].position.AppendHover(st.hover_s.value_or(f.hover_s));
+      out[i].position.AppendHover(hover);
       out[i].yaw_schedule.push_back({t_start, st.yaw.value_or(f.yaw)});
     }
     pos = to;
@@ -224,7 +305,7 @@ std::vector<DroneFlight> PlanFormation(const Scenario& s) {
 
 const std::vector<std::string>& BuiltinScenarioNames() {
   static const std::vector<std::string> names = {"two_drone_aggressive", "three_drone",
-                                                 "five_drone_formation"};
+                                                 "five_drone_formation", "five_drone_sequential"};
   return names;
 }
 
@@ -232,6 +313,7 @@ Scenario BuiltinScenario(const std::string& name) {
   if (name == "two_drone_aggressive") return TwoDroneAggressive();
   if (name == "three_drone") return ThreeDrone();
   if (name == "five_drone_formation") return FiveDroneFormation();
+  if (name == "five_drone_sequential") return FiveDroneSequential();
   std::string known;
   for (const std::string& n : BuiltinScenarioNames()) known += (known.empty() ? "" : ", ") + n;
   throw ScenarioError("unknown built-in scenario '" + name + "' (built-ins: " + known + ")");

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 namespace swarmfuse::sim {
 namespace {
@@ -119,6 +120,19 @@ void ExpectError(const std::string& yaml, const std::string& where, const std::s
   }
 }
 
+TEST(ScenarioYamlTest, ReadsFormationSwitching) {
+  for (const auto& [word, want] :
+       {std::pair{"lockstep", FormationPlan::Switching::kLockstep},
+        std::pair{"sequential", FormationPlan::Switching::kSequential}}) {
+    const std::string yaml = std::string("formation:\n  count: 3\n  switching: ") + word +
+                             "\n  steps: [{shape: line}]\n";
+    EXPECT_EQ(ParseScenarioYaml(yaml, "s.yaml").formation->switching, want) << word;
+  }
+  EXPECT_EQ(ParseScenarioYaml("formation:\n  count: 3\n  steps: [{shape: line}]\n", "s.yaml")
+                .formation->switching,
+            FormationPlan::Switching::kLockstep);
+}
+
 TEST(ScenarioYamlTest, ErrorsNameFileLineAndField) {
   ExpectError("drones:\n  - id: 0\n    start: [0, 0]\n", "bad.yaml:3:12: field 'drones[0].start'",
               "list of 3 numbers");
@@ -135,6 +149,8 @@ TEST(ScenarioYamlTest, ErrorsNameFileLineAndField) {
   ExpectError("formation:\n  count: 5\n  steps:\n    - {shape: hexagon}\n",
               "bad.yaml:4:15: field 'formation.steps[0].shape'", "unknown shape 'hexagon'");
   ExpectError("formation:\n  count: 5\n", "field 'formation'", "missing 'steps'");
+  ExpectError("formation:\n  count: 5\n  switching: staggered\n  steps: [{shape: line}]\n",
+              "bad.yaml:3:14: field 'formation.switching'", "expected 'lockstep' or 'sequential'");
   ExpectError("drones:\n  - {id: 0, start: [0, 0, 1]}\n  - {id: 0, start: [3, 0, 1]}\n",
               "bad.yaml:3:10: field 'drones[1].id'", "duplicate drone id");
   ExpectError("drones:\n  - id: 0\n    start: [0, 0, 1]\n    yaw: {mode: face_drone, drone: 3}\n",

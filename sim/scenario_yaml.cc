@@ -287,7 +287,7 @@ FormationStep ParseStep(const Field& f) {
 
 FormationPlan ParseFormation(const Field& f) {
   f.ExpectMap({"drones", "count", "spacing_m", "altitude_m", "stagger_m", "hover_s", "assign",
-               "yaw", "steps"});
+               "switching", "yaw", "steps"});
   FormationPlan p;
   if (f.Has("drones") == f.Has("count")) f.Fail("give exactly one of 'drones: [ids]' or 'count'");
   if (f.Has("drones")) {
@@ -314,6 +314,13 @@ FormationPlan ParseFormation(const Field& f) {
     if (a != "auto" && a != "fixed")
       f["assign"].Fail("expected 'auto' or 'fixed', got '" + a + "'");
     p.auto_assign = a == "auto";
+  }
+  if (f.Has("switching")) {
+    const std::string w = f["switching"].String();
+    if (w != "lockstep" && w != "sequential")
+      f["switching"].Fail("expected 'lockstep' or 'sequential', got '" + w + "'");
+    p.switching = w == "sequential" ? FormationPlan::Switching::kSequential
+                                    : FormationPlan::Switching::kLockstep;
   }
   if (f.Has("yaw")) p.yaw = ParseYaw(f["yaw"]);
   if (!f.Has("steps")) f.Fail("missing 'steps'");
