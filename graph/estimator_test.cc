@@ -618,6 +618,34 @@ TEST(YawInitTest, OutliersBeforeInitializationDoNotCauseReinitialization) {
   EXPECT_LT(PosError(pred[0].pose, TrueRelative(d0, d1, 10.0)), 0.05);
 }
 
+TEST(ReadmissionTest, GatedMeasurementsComeBackAfterAVioJump) {
+  // At t = 8 s drone 1's VIO jumps 3 m (a relocalization), the drone does
+  // not. Its estimate jumps with it, and the gates then refuse every new
+  // range and detection: nothing left in the graph disagrees, so the health
+  // check sees nothing wrong. Re-admission lets the refused ones in.
+  const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(60 * kDeg);
+  SwarmLog log = MakeLog({d0, d1}, WithSensors(Sensors::kBoth, 20.0));
+  for (auto& v : log.vio) {
+    if (v.drone == 1 && v.t >= 8.0) v.p += Eigen::Vector3d(3.0, 0.0, 0.0);
+  }
+  std::map<bool, double> err;
+  for (bool readmit : {false, true}) {
+    EstimatorOptions o;
+    o.self = 0;
+    o.init.lost_gated_fraction = readmit ? EstimatorOptions().init.lost_gated_fraction : 0.0;
+    SwarmEstimator est(o);
+    Driver drv(&est, log);
+    drv.RunUntil(20.0);
+    ASSERT_TRUE(est.IsInitialized(1)) << "readmit " << readmit;
+    std::vector<RelativeEstimate> pred;
+    est.Predict(20.0, &pred);
+    ASSERT_EQ(pred.size(), 1u);
+    err[readmit] = PosError(pred[0].pose, TrueRelative(d0, d1, 20.0));
+  }
+  EXPECT_GT(err[false], 0.5);
+  EXPECT_LT(err[true], 0.05);
+}
+
 // ---------------------------------------------------------------------------
 // The gauge: drone k's poses are its VIO, held constant; outputs are relative.
 
