@@ -5,7 +5,8 @@
 # Every combination of the five axes below is one run:
 # 1 scenario × 3 seeds × 3 windows × 2 pruning × 3 strategies = 54 runs.
 
-# Built-in names (two_drone_aggressive, three_drone, five_drone_formation) or
+# Built-in names (two_drone_aggressive, three_drone, five_drone_formation,
+# five_drone_sequential: the same formations flown one drone at a time) or
 # scenario YAML files; relative paths are from this file's directory.
 scenarios: [five_drone_formation]
 # Simulation seeds. Each (scenario, seed) is simulated once and shared by all
