@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -39,6 +40,18 @@ TEST(ExperimentConfigTest, DefaultsForOmittedAxes) {
   EXPECT_EQ(c.windows, std::vector<int>{EstimatorOptions{}.keyframes.window_size});
   EXPECT_EQ(c.pruning, (std::vector<bool>{false, true}));
   EXPECT_EQ(c.strategies.size(), 3u);
+}
+
+TEST(ExperimentConfigTest, DocumentedConfigsLoad) {
+  // The experiment files in docs/ are what users copy: they must parse, and
+  // expand to the run counts their comments promise.
+  const std::map<std::string, size_t> runs = {{"experiment.example.yaml", 54},
+                                              {"experiment.pruning.yaml", 108}};
+  for (const auto& [file, n] : runs) {
+    SCOPED_TRACE(file);
+    const ExperimentConfig c = LoadExperimentConfig(SourceDir() / "docs" / file);
+    EXPECT_EQ(ExpandGrid(c).size(), n);
+  }
 }
 
 TEST(ExperimentConfigTest, ReadsAxesAndBaseOptions) {
