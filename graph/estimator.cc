@@ -346,6 +346,17 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
   const auto& pr = options_.pruning;
   std::optional<Eigen::Vector3d> self_p;
   if (auto it = kf.vio.find(options_.self); it != kf.vio.end()) self_p = it->second.p;
+  // Drone d, at VIO sample s, still is its variable v: it hovers (VIO motion
+  // since v's keyframe below the thresholds), v spans at most max_span_s, and
+  // k itself has moved at most max_self_motion_m since.
+  auto hovers = [&](DroneId d, const PoseVar& v, const VioSample& s) {
+    const Pose4 delta = Between(ToPose4(v.vio), ToPose4(s));
+    if (delta.p().norm() >= pr.max_displacement_m) return false;
+    if (std::abs(delta.yaw()) >= pr.max_yaw_change_rad) return false;
+    if (pr.max_span_s > 0 && s.t - v.vio.t > pr.max_span_s + 1e-9) return false;
+    if (d == options_.self || pr.max_self_motion_m <= 0) return true;
+    return self_p && v.self_p && (*self_p - *v.self_p).norm() <= pr.max_self_motion_m;
+  };
   for (const auto& [d, s] : kf.vio) {
     seen_.insert(d);
     std::optional<VariableKey> prev;
@@ -356,16 +367,7 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
         break;
       }
     }
-    bool hover = false;
-    if (pr.enabled && prev) {
-      const Pose4 delta = Between(ToPose4(vars_.at(*prev).vio), ToPose4(s));
-      hover = delta.p().norm() < pr.max_displacement_m &&
-              std::abs(delta.yaw()) < pr.max_yaw_change_rad &&
-              (pr.max_span_s <= 0 || s.t - vars_.at(*prev).vio.t <= pr.max_span_s + 1e-9) &&
-              (d == options_.self || pr.max_self_motion_m <= 0 ||
-               (self_p && vars_.at(*prev).self_p &&
-                (*self_p - *vars_.at(*prev).self_p).norm() <= pr.max_self_motion_m));
-    }
+    const bool hover = pr.enabled && prev && hovers(d, vars_.at(*prev), s);
     kf.hover[d] = hover;
     if (d != options_.self) {
       ++kf.unpruned_variables;
