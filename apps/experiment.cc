@@ -559,7 +559,7 @@ std::string Ratio(double num, double den) {
 
 }  // namespace
 
-std::string FormatSummaryMarkdown(const std::vector<RunRow>& rows) {
+std::string FormatSummaryMarkdown(const std::vector<RunRow>& rows, int parallel_jobs) {
   const std::vector<ConfigMeans> means = AverageOverSeeds(rows);
   std::string s;
   s += "## Runs, averaged over seeds\n\n";
@@ -604,6 +604,13 @@ std::string FormatSummaryMarkdown(const std::vector<RunRow>& rows) {
     s += "\n## Effect of hover pruning\n\n";
     s += "Pruned run against the unpruned run of the same scenario, window and strategy (means "
          "over seeds). *In-run* compares the pruned window with what it would hold unpruned.\n\n";
+    if (parallel_jobs > 1) {
+      s += fmt::format(
+          "**Speed-ups here are rough:** {} runs shared the cores, and a run's solve times "
+          "depend on what ran beside it (by a third or more on 2 cores). Rerun the cells with "
+          "`--jobs 1` to measure them.\n\n",
+          parallel_jobs);
+    }
     s += "| scenario | window | strategy | residuals −% | variables −% | solve speedup | RMSE pos "
          "change | residuals −% (in-run) | variables −% (in-run) |\n";
     s += "|---|---:|---|---:|---:|---:|---:|---:|---:|\n";
@@ -740,7 +747,7 @@ ExperimentResult RunExperiment(const ExperimentConfig& config, const ExperimentO
 
   {
     std::ofstream md(out_dir / "summary.md");
-    md << "# Experiment summary\n\n" << FormatSummaryMarkdown(rows);
+    md << "# Experiment summary\n\n" << FormatSummaryMarkdown(rows, jobs);
   }
   ExperimentResult r;
   r.rows = std::move(rows);

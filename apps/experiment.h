@@ -141,7 +141,8 @@ ExperimentResult RunExperiment(const ExperimentConfig& config, const ExperimentO
 void WriteRunsCsv(const std::vector<RunRow>& rows, const std::filesystem::path& path);
 void WriteTimeseriesCsv(const std::vector<ErrorSample>& samples, const std::filesystem::path& path);
 // summary.md: per configuration averaged over seeds, then the pruning effect.
-std::string FormatSummaryMarkdown(const std::vector<RunRow>& rows);
+// parallel_jobs > 1 adds a caveat to the speed-ups: those runs shared the cores.
+std::string FormatSummaryMarkdown(const std::vector<RunRow>& rows, int parallel_jobs = 1);
 
 }  // namespace swarmfuse::apps
 

@@ -197,6 +197,9 @@ TEST(ExperimentSummaryTest, ReportsThePruningEffect) {
   const std::string md = FormatSummaryMarkdown({off, on});
   EXPECT_NE(md.find("| s | 100 | schur | 60.0% | 50.0% | 3.00× | +5.0% |"), std::string::npos)
       << md;
+  EXPECT_EQ(md.find("Speed-ups here are rough"), std::string::npos);
+  EXPECT_NE(FormatSummaryMarkdown({off, on}, 2).find("Speed-ups here are rough"),
+            std::string::npos);
 }
 
 TEST(ExperimentRunTest, TinyRunWritesAFiniteRow) {
