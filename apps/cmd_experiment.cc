@@ -56,8 +56,7 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
     opts.progress = [&bar](double f, const std::string& status) { bar.Update(f, status); };
     const ExperimentResult result = RunExperiment(config, opts, args->out, text.str());
     bar.Finish();
-    fmt::print("{}\n",
-               FormatSummaryMarkdown(result.rows, std::min<int>(args->jobs, result.rows.size())));
+    fmt::print("{}\n", FormatSummaryMarkdown(result.rows, result.jobs));
     const std::filesystem::path out(args->out);
     fmt::print("{} runs in {:.1f} s\n  {}\n  {}\n", result.rows.size(), result.wall_s,
                (out / "runs.csv").string(), (out / "summary.md").string());

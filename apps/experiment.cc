@@ -752,6 +752,7 @@ ExperimentResult RunExperiment(const ExperimentConfig& config, const ExperimentO
   ExperimentResult r;
   r.rows = std::move(rows);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.jobs = jobs;
   return r;
 }
 

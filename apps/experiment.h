@@ -127,6 +127,7 @@ struct ExperimentOptions {
 struct ExperimentResult {
   std::vector<RunRow> rows;  // in ExpandGrid order
   double wall_s = 0;
+  int jobs = 1;  // cells that ran at once
 };
 
 // Runs the grid and writes runs.csv, summary.md, experiment.yaml (the config

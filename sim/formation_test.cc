@@ -6,6 +6,9 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "sim/scenario.h"
 
@@ -153,19 +156,28 @@ TEST(FiveDroneSequentialTest, OneDroneMovesAtATimeThroughTheSameFormations) {
   }
 }
 
-TEST(FormationPlanTest, SequentialSwitchWithNoSafeOrderIsRejected) {
+// A line of `drones` that flips end to end (heading +180°), with fixed slots:
+// the end drones swap through each other.
+Scenario MirroredLine(const std::string& name, std::vector<DroneId> drones,
+                      FormationPlan::Switching switching) {
   Scenario s;
-  s.name = "swap";
+  s.name = name;
   FormationPlan f;
-  f.drones = {0, 1};
+  f.drones = std::move(drones);
   f.auto_assign = false;
   f.stagger_m = 0.0;
-  f.switching = FormationPlan::Switching::kSequential;
+  f.switching = switching;
   FormationStep a, b;
   a.shape = b.shape = FormationShape::kLine;
-  b.heading_deg = 180.0;  // the two swap: whoever goes first flies into the other
+  b.heading_deg = 180.0;
   f.steps = {a, b};
   s.formation = f;
+  return s;
+}
+
+TEST(FormationPlanTest, SequentialSwitchWithNoSafeOrderIsRejected) {
+  // Two drones swap: whoever goes first flies into the other.
+  const Scenario s = MirroredLine("swap", {0, 1}, FormationPlan::Switching::kSequential);
   try {
     PlanFlight(s);
     FAIL() << "expected a ScenarioError";
@@ -175,17 +187,7 @@ TEST(FormationPlanTest, SequentialSwitchWithNoSafeOrderIsRejected) {
 }
 
 TEST(FormationPlanTest, TooTightSwitchIsRejectedWithClearError) {
-  Scenario s;
-  s.name = "tight";
-  FormationPlan f;
-  f.drones = {0, 1, 2};
-  f.auto_assign = false;
-  f.stagger_m = 0.0;
-  FormationStep a, b;
-  a.shape = b.shape = FormationShape::kLine;
-  b.heading_deg = 180.0;  // mirror: drones 0 and 2 swap through each other
-  f.steps = {a, b};
-  s.formation = f;
+  Scenario s = MirroredLine("tight", {0, 1, 2}, FormationPlan::Switching::kLockstep);
   try {
     PlanFlight(s);
     FAIL() << "expected a ScenarioError";

@@ -163,6 +163,11 @@ std::vector<DroneFlight> PlanWaypoints(const Scenario& s) {
   return out;
 }
 
+[[noreturn]] void StepError(const Scenario& s, size_t k, const std::string& what) {
+  PlanError(s, "formation step " + std::to_string(k) + " (" +
+                   FormationShapeName(s.formation->steps[k].shape) + "): " + what);
+}
+
 // Legs in lockstep: every drone's leg is the same normalized polynomial
 // scaled by its displacement, so the separation check is exact.
 void PlanLockstepSwitch(const Scenario& s, size_t k, const std::vector<Eigen::Vector3d>& pos,
@@ -170,10 +175,10 @@ void PlanLockstepSwitch(const Scenario& s, size_t k, const std::vector<Eigen::Ve
   const FormationStep& st = s.formation->steps[k];
   const double sep = MinSeparationTransition(pos, to);
   if (s.min_separation_m > 0.0 && sep < s.min_separation_m) {
-    PlanError(s, "formation step " + std::to_string(k) + " (" + FormationShapeName(st.shape) +
-                     "): drones come within " + std::to_string(sep) +
-                     " m during the switch (min_separation_m " +
-                     std::to_string(s.min_separation_m) + ")");
+    StepError(s, k,
+              "drones come within " + std::to_string(sep) +
+                  " m during the switch (min_separation_m " + std::to_string(s.min_separation_m) +
+                  ")");
   }
   const size_t n = pos.size();
   std::vector<PiecewisePolynomial> legs(n);
@@ -213,7 +218,7 @@ void PlanSequentialSwitch(const Scenario& s, size_t k, const std::vector<Eigen::
   std::vector<bool> pending(n);
   for (size_t i = 0; i < n; ++i) pending[i] = (to[i] - pos[i]).norm() >= 1e-6;
   double elapsed = 0.0;
-  for (size_t moved = 0; moved < n; ++moved) {
+  while (true) {
     // The pending drone whose path keeps farthest from the hovering ones.
     std::optional<size_t> next;
     double best_sep = -1.0;
@@ -230,10 +235,10 @@ void PlanSequentialSwitch(const Scenario& s, size_t k, const std::vector<Eigen::
     }
     if (!next) break;
     if (s.min_separation_m > 0.0 && best_sep < s.min_separation_m) {
-      PlanError(s, "formation step " + std::to_string(k) + " (" + FormationShapeName(st.shape) +
-                       "): no drone can fly next without passing within " +
-                       std::to_string(best_sep) + " m of a hovering one (min_separation_m " +
-                       std::to_string(s.min_separation_m) + ")");
+      StepError(s, k,
+                "no drone can fly next without passing within " + std::to_string(best_sep) +
+                    " m of a hovering one (min_separation_m " + std::to_string(s.min_separation_m) +
+                    ")");
     }
     const PiecewisePolynomial leg = PlanMinSnap({at[*next], to[*next]}, s.limits);
     for (size_t i = 0; i < n; ++i) {

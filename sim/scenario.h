@@ -67,8 +67,8 @@ struct FormationPlan {
   bool auto_assign = true;
   // kLockstep: all drones of a switch fly at once, in legs of one duration.
   // kSequential: one at a time while the others hover (the regime where the
-  // paper's hover pruning matters most); the order is the first that keeps
-  // min_separation_m from the hovering drones.
+  // paper's hover pruning matters most); the next to fly is the one whose
+  // path keeps farthest from the hovering drones.
   enum class Switching { kLockstep, kSequential };
   Switching switching = Switching::kLockstep;
   YawSpec yaw;  // kFaceCentroid
