@@ -15,6 +15,16 @@ PACKAGES=(
   # notebooks and plots (run with /usr/bin/python3)
   python3 python3-numpy python3-pandas python3-matplotlib python3-yaml
   jupyter-nbconvert python3-nbformat python3-ipykernel
+  # perception frontend: OpenCV (dnn, contrib MOSSE), offscreen OpenGL
+  libopencv-dev libopencv-contrib-dev libosmesa6-dev
+  # frontend training only (CI never trains)
+  python3-torch python3-onnx
+  # gates and bounds (Boost.Math)
+  libboost-dev
+  # multi-process transport
+  cyclonedds-dev cyclonedds-tools nftables iproute2
+  # fuzzing and sanitizers
+  clang libclang-rt-14-dev
 )
 
 missing=()
