@@ -4,7 +4,7 @@ add_library(swarmfuse_app_support
   experiment.cc
 )
 target_include_directories(swarmfuse_app_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(swarmfuse_app_support PUBLIC swarmfuse_graph swarmfuse_eval swarmfuse_baselines swarmfuse_sim
+target_link_libraries(swarmfuse_app_support PUBLIC swarmfuse_estimator swarmfuse_eval swarmfuse_baselines swarmfuse_sim
   swarmfuse_io yaml-cpp fmt::fmt)
 
 add_executable(swarmfuse

@@ -72,7 +72,7 @@ TEST(ExperimentConfigTest, ReadsAxesAndBaseOptions) {
   EXPECT_EQ(c.pruning, std::vector<bool>{true});
   EXPECT_EQ(c.strategies, (std::vector<MarginalizationStrategy>{MarginalizationStrategy::kSchurFej,
                                                                 MarginalizationStrategy::kDrop}));
-  EXPECT_DOUBLE_EQ(c.base.estimator.uwb_sigma_m, 0.2);
+  EXPECT_DOUBLE_EQ(c.base.estimator.factors.uwb_sigma_m, 0.2);
   EXPECT_DOUBLE_EQ(c.base.estimator.keyframes.td0_m, 0.5);
   EXPECT_DOUBLE_EQ(c.base.comm.link.loss_rate, 0.1);
   EXPECT_DOUBLE_EQ(c.eval.settle_s, 2.0);

@@ -99,12 +99,13 @@ void ReadLoss(MapReader& parent, const std::string& key, LossOptions* loss) {
 
 void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOptions* o) {
   MapReader r(node, "estimator", file);
-  r.Get("frame_rate_hz", &o->frame_rate_hz);
-  r.Get("frame_delay_s", &o->frame_delay_s);
-  r.Get("max_vio_gap_s", &o->max_vio_gap_s);
-  r.Get("max_vio_extrapolation_s", &o->max_vio_extrapolation_s);
-  r.Get("max_prediction_extrapolation_s", &o->max_prediction_extrapolation_s);
-  r.Get("prediction_rate_hz", &o->prediction_rate_hz);
+  r.Get("frame_rate_hz", &o->frames.rate_hz);
+  r.Get("frame_delay_s", &o->frames.delay_s);
+  r.Get("max_vio_gap_s", &o->frames.max_vio_gap_s);
+  r.Get("max_vio_extrapolation_s", &o->frames.max_vio_extrapolation_s);
+  r.Get("max_prediction_extrapolation_s", &o->frames.max_prediction_extrapolation_s);
+  double prediction_rate_hz = 0;  // dead: the prediction runs at the replay's rate
+  r.Get("prediction_rate_hz", &prediction_rate_hz);
   {
     MapReader k(r.Child("keyframes"), "estimator.keyframes", file);
     k.Get("td0_m", &o->keyframes.td0_m);
@@ -112,10 +113,10 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
     k.Get("max_interval_s", &o->keyframes.max_interval_s);
     k.Get("window_size", &o->keyframes.window_size);
     k.Get("any_drone_motion", &o->keyframes.any_drone_motion);
-    k.Get("use_intermediate_measurements", &o->keyframes.use_intermediate_measurements);
-    k.Get("max_ranges_per_pair", &o->keyframes.max_ranges_per_pair);
-    k.Get("max_detections_per_pair", &o->keyframes.max_detections_per_pair);
-    k.Get("max_measurement_age_s", &o->keyframes.max_measurement_age_s);
+    k.Get("use_intermediate_measurements", &o->factors.use_intermediate_measurements);
+    k.Get("max_ranges_per_pair", &o->factors.max_ranges_per_pair);
+    k.Get("max_detections_per_pair", &o->factors.max_detections_per_pair);
+    k.Get("max_measurement_age_s", &o->factors.max_measurement_age_s);
   }
   {
     MapReader p(r.Child("pruning"), "estimator.pruning", file);
@@ -144,15 +145,15 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
     i.Get("small_yaw_assumption", &o->init.small_yaw_assumption);
     i.Get("max_normalized_cost", &o->init.max_normalized_cost);
     i.Get("ambiguity_ratio", &o->init.ambiguity_ratio);
-    i.Get("reinit_normalized_cost", &o->init.reinit_normalized_cost);
-    i.Get("reinit_solves", &o->init.reinit_solves);
+    i.Get("reinit_normalized_cost", &o->health.reinit_normalized_cost);
+    i.Get("reinit_solves", &o->health.reinit_solves);
     i.Get("retry_interval_s", &o->init.retry_interval_s);
     i.Get("distinct_position_m", &o->init.distinct_position_m);
     i.Get("distinct_yaw_rad", &o->init.distinct_yaw_rad);
     i.Get("yaw_free_below_m", &o->init.yaw_free_below_m);
     i.Get("height_sigma_m", &o->init.height_sigma_m);
-    i.Get("lost_gated_fraction", &o->init.lost_gated_fraction);
-    i.Get("lost_min_gated", &o->init.lost_min_gated);
+    i.Get("lost_gated_fraction", &o->health.lost_gated_fraction);
+    i.Get("lost_min_gated", &o->health.lost_min_gated);
     i.Get("seed", &o->init.seed);
   }
   {
@@ -174,24 +175,25 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
     });
     m.Get("eigenvalue_threshold", &o->marginalization.eigenvalue_threshold);
   }
-  r.GetEnum("jacobians", [&](const std::string& v) { o->jacobians = ParseJacobianMode(v); });
-  r.Get("stack_measurements", &o->stack_measurements);
-  r.Get("use_uwb", &o->use_uwb);
-  r.Get("init_uses_uwb", &o->init_uses_uwb);
-  r.Get("use_detections", &o->use_detections);
-  r.Get("uwb_sigma_m", &o->uwb_sigma_m);
-  ReadLoss(r, "uwb_loss", &o->uwb_loss);
-  ReadLoss(r, "detection_loss", &o->detection_loss);
-  r.Get("uwb_gate_m", &o->uwb_gate_m);
-  r.Get("detection_gate_chi2", &o->detection_gate_chi2);
-  r.Get("detection_gate_prediction_sigma_m", &o->detection_gate_prediction_sigma_m);
-  r.Get("anonymous_match_gate_m", &o->anonymous_match_gate_m);
+  r.GetEnum("jacobians",
+            [&](const std::string& v) { o->factors.jacobians = ParseJacobianMode(v); });
+  r.Get("stack_measurements", &o->factors.stack_measurements);
+  r.Get("use_uwb", &o->factors.use_uwb);
+  r.Get("init_uses_uwb", &o->init.uses_uwb);
+  r.Get("use_detections", &o->factors.use_detections);
+  r.Get("uwb_sigma_m", &o->factors.uwb_sigma_m);
+  ReadLoss(r, "uwb_loss", &o->factors.uwb_loss);
+  ReadLoss(r, "detection_loss", &o->factors.detection_loss);
+  r.Get("uwb_gate_m", &o->factors.uwb_gate_m);
+  r.Get("detection_gate_chi2", &o->factors.detection_gate_chi2);
+  r.Get("detection_gate_prediction_sigma_m", &o->factors.detection_gate_prediction_sigma_m);
+  r.Get("anonymous_match_gate_m", &o->association.match_gate_m);
   {
     MapReader v(r.Child("vio_noise"), "estimator.vio_noise", file);
-    v.Get("c_p", &o->vio_noise.c_p);
-    v.Get("c_psi", &o->vio_noise.c_psi);
-    v.Get("min_pos_sigma_m", &o->vio_noise.min_pos_sigma_m);
-    v.Get("min_yaw_sigma_rad", &o->vio_noise.min_yaw_sigma_rad);
+    v.Get("c_p", &o->factors.vio_noise.c_p);
+    v.Get("c_psi", &o->factors.vio_noise.c_psi);
+    v.Get("min_pos_sigma_m", &o->factors.vio_noise.min_pos_sigma_m);
+    v.Get("min_yaw_sigma_rad", &o->factors.vio_noise.min_yaw_sigma_rad);
   }
 }
 
@@ -217,22 +219,22 @@ eval::EstimatorFactory MakeBaselineFactory(const SwarmLog& log, const RunConfig&
 EstimatorOptions PaperEstimatorOptions() {
   EstimatorOptions o;
   o.marginalization.strategy = marginalization::MarginalizationStrategy::kDrop;
-  o.uwb_loss = {LossKind::kNone, 1.0};
-  o.detection_loss = {LossKind::kNone, 1.0};
-  o.uwb_gate_m = 0;
-  o.detection_gate_chi2 = 0;
+  o.factors.uwb_loss = {LossKind::kNone, 1.0};
+  o.factors.detection_loss = {LossKind::kNone, 1.0};
+  o.factors.uwb_gate_m = 0;
+  o.factors.detection_gate_chi2 = 0;
   o.init.small_yaw_assumption = true;
   o.init.translation_trials = 8;
   o.init.ambiguity_ratio = 1.0;
-  o.jacobians = JacobianMode::kAutoDiff;
-  o.stack_measurements = false;
+  o.factors.jacobians = JacobianMode::kAutoDiff;
+  o.factors.stack_measurements = false;
   o.solver.reuse_problem = false;
   o.solver.max_iterations = 100;
   o.solver.max_time_s = 1.0;
   o.solver.function_tolerance = 1e-8;
   o.keyframes.max_interval_s = 0;
   o.keyframes.any_drone_motion = false;
-  o.keyframes.use_intermediate_measurements = false;
+  o.factors.use_intermediate_measurements = false;
   return o;
 }
 
@@ -245,12 +247,12 @@ RunConfig PresetConfig(const std::string& name) {
     return c;
   }
   if (name == "no_uwb") {
-    c.estimator.use_uwb = false;
-    c.estimator.init_uses_uwb = true;
+    c.estimator.factors.use_uwb = false;
+    c.estimator.init.uses_uwb = true;
     return c;
   }
   if (name == "no_detection") {
-    c.estimator.use_detections = false;
+    c.estimator.factors.use_detections = false;
     return c;
   }
   if (name == "vio_only" || name == "ekf") {

@@ -12,7 +12,7 @@
 
 #include "core/swarm_log.h"
 #include "eval/replay.h"
-#include "graph/estimator.h"
+#include "estimator/swarm_estimator.h"
 #include "sim/comm_model.h"
 
 namespace swarmfuse::apps {

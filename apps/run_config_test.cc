@@ -27,8 +27,8 @@ estimator:
 )",
                                      "cfg.yaml");
   const EstimatorOptions& o = c.estimator;
-  EXPECT_FALSE(o.stack_measurements);
-  EXPECT_DOUBLE_EQ(o.detection_gate_prediction_sigma_m, 0.35);
+  EXPECT_FALSE(o.factors.stack_measurements);
+  EXPECT_DOUBLE_EQ(o.factors.detection_gate_prediction_sigma_m, 0.35);
   EXPECT_TRUE(o.pruning.enabled);
   EXPECT_DOUBLE_EQ(o.pruning.max_span_s, 4.5);
   EXPECT_DOUBLE_EQ(o.pruning.max_self_motion_m, 0.25);
@@ -37,13 +37,13 @@ estimator:
   EXPECT_DOUBLE_EQ(o.init.distinct_yaw_rad, 0.3);
   EXPECT_DOUBLE_EQ(o.init.yaw_free_below_m, 0.4);
   EXPECT_DOUBLE_EQ(o.init.height_sigma_m, 0.2);
-  EXPECT_DOUBLE_EQ(o.init.lost_gated_fraction, 0.5);
-  EXPECT_EQ(o.init.lost_min_gated, 9);
+  EXPECT_DOUBLE_EQ(o.health.lost_gated_fraction, 0.5);
+  EXPECT_EQ(o.health.lost_min_gated, 9);
 }
 
 TEST(RunConfigTest, DefaultsStackAndThePaperPresetDoesNot) {
-  EXPECT_TRUE(ParseRunConfig("{}", "empty.yaml").estimator.stack_measurements);
-  EXPECT_FALSE(PresetConfig("paper").estimator.stack_measurements);
+  EXPECT_TRUE(ParseRunConfig("{}", "empty.yaml").estimator.factors.stack_measurements);
+  EXPECT_FALSE(PresetConfig("paper").estimator.factors.stack_measurements);
 }
 
 TEST(RunConfigTest, BadValueNamesFileAndField) {

@@ -6,5 +6,5 @@ target_link_libraries(factor_benchmark PRIVATE swarmfuse_factors benchmark::benc
 # whole replay. swarmfuse_app_support (apps/) is defined later; targets
 # resolve at generate time.
 add_executable(solve_benchmark solve_benchmark.cc window_fixture.cc)
-target_link_libraries(solve_benchmark PRIVATE swarmfuse_app_support swarmfuse_graph
+target_link_libraries(solve_benchmark PRIVATE swarmfuse_app_support swarmfuse_estimator
   swarmfuse_marginalization swarmfuse_sim swarmfuse_eval benchmark::benchmark)

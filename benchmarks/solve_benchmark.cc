@@ -79,9 +79,9 @@ struct SolveCase {
   EstimatorOptions Options() const {
     if (paper) return apps::PaperEstimatorOptions();
     EstimatorOptions o;
-    o.stack_measurements = stacked;
+    o.factors.stack_measurements = stacked;
     o.pruning.enabled = pruning;
-    o.jacobians = jacobians;
+    o.factors.jacobians = jacobians;
     o.marginalization.strategy = marginalization;
     return o;
   }

@@ -9,14 +9,12 @@
 #include <stdexcept>
 #include <vector>
 
+#include "estimator/vio_buffer.h"
 #include "eval/replay.h"
-#include "graph/vio_buffer.h"
 #include "sim/simulator.h"
 
 namespace swarmfuse::bench {
 namespace {
-
-Pose4 ToPose4(const VioSample& s) { return Pose4FromPose6(s.p, s.q); }
 
 sim::Waypoint Corner(const Eigen::Vector3d& p, double hover_s) { return {p, hover_s, 0.0}; }
 
@@ -95,7 +93,7 @@ std::unique_ptr<Window> FillWindow(const SwarmLog& log, EstimatorOptions options
   std::map<DroneId, VioBuffer> vio;
   for (const auto& s : log.vio) vio[s.drone].Insert(s);
   auto vio_at = [&](DroneId d, Time t) {
-    auto s = vio.at(d).At(t, options.max_vio_gap_s, options.max_vio_extrapolation_s);
+    auto s = vio.at(d).At(t, options.frames.max_vio_gap_s, options.frames.max_vio_extrapolation_s);
     if (!s) throw std::runtime_error("FillWindow: no VIO of drone " + std::to_string(d));
     return ToPose4(*s);
   };
@@ -108,7 +106,7 @@ std::unique_ptr<Window> FillWindow(const SwarmLog& log, EstimatorOptions options
 
   const std::vector<BroadcastMessage> msgs = eval::BroadcastsOf(log);
   if (msgs.empty()) throw std::runtime_error("FillWindow: empty log");
-  const double dt = 1.0 / options.frame_rate_hz;
+  const double dt = 1.0 / options.frames.rate_hz;
   const int64_t first = static_cast<int64_t>(std::ceil(msgs.front().t / dt));
   const int64_t last = static_cast<int64_t>(std::floor(msgs.back().t / dt));
   std::map<KeyframeId, Time> keyframe_t;
@@ -138,7 +136,7 @@ std::unique_ptr<Window> FillWindow(const SwarmLog& log, EstimatorOptions options
       }
       // One frame per tick on this grid: the one frame_delay_s ago.
       keyframe_t[est.NewestKeyframeId()] =
-          static_cast<double>(k - std::llround(options.frame_delay_s / dt)) * dt;
+          static_cast<double>(k - std::llround(options.frames.delay_s / dt)) * dt;
     }
     const std::vector<SolveStats> stats = est.TakeSolveStats();
     if (verbose && k % 100 == 0) {

@@ -17,7 +17,7 @@
 #include "core/keys.h"
 #include "core/pose4.h"
 #include "core/swarm_log.h"
-#include "graph/estimator.h"
+#include "estimator/swarm_estimator.h"
 #include "sim/scenario.h"
 
 namespace swarmfuse::bench {

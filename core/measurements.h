@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 
+#include "core/pose4.h"
 #include "core/types.h"
 
 namespace swarmfuse {
@@ -22,6 +23,9 @@ struct VioSample {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // world_vio ← body
   Eigen::Vector3d v = Eigen::Vector3d::Zero();            // m/s, VIO frame
 };
+
+// The 4-DoF pose of a VIO sample (roll and pitch dropped).
+inline Pose4 ToPose4(const VioSample& s) { return Pose4FromPose6(s.p, s.q); }
 
 // A two-way UWB range between an antenna of `from` and an antenna of `to`.
 struct UwbRange {

@@ -4,8 +4,8 @@
 // VIO pose and T the unknown 4-DoF alignment of its VIO frame in drone k's.
 // The other pose of the factor is held fixed. By the chain rule
 //   ∂r/∂T = ∂r/∂P_i · ∂(T∘V)/∂T,   ∂(T∘V)/∂T = [[I, R'(ψ_T)·p_V], [0, 1]].
-#ifndef SWARMFUSE_GRAPH_ALIGNMENT_COST_H_
-#define SWARMFUSE_GRAPH_ALIGNMENT_COST_H_
+#ifndef SWARMFUSE_ESTIMATOR_ALIGNMENT_COST_H_
+#define SWARMFUSE_ESTIMATOR_ALIGNMENT_COST_H_
 
 #include <ceres/cost_function.h>
 
@@ -61,4 +61,4 @@ class AlignmentCost : public ceres::CostFunction {
 
 }  // namespace swarmfuse
 
-#endif  // SWARMFUSE_GRAPH_ALIGNMENT_COST_H_
+#endif  // SWARMFUSE_ESTIMATOR_ALIGNMENT_COST_H_

@@ -1,4 +1,4 @@
-#include "graph/vio_buffer.h"
+#include "estimator/vio_buffer.h"
 
 #include <algorithm>
 

@@ -1,6 +1,6 @@
 // VioBuffer: time order whatever the arrival order, interpolation (lerp of
 // position and velocity, slerp of attitude), extrapolation limits and gaps.
-#include "graph/vio_buffer.h"
+#include "estimator/vio_buffer.h"
 
 #include <gtest/gtest.h>
 

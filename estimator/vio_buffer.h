@@ -1,6 +1,6 @@
 // A time-ordered buffer of one drone's VIO samples with interpolation.
-#ifndef SWARMFUSE_GRAPH_VIO_BUFFER_H_
-#define SWARMFUSE_GRAPH_VIO_BUFFER_H_
+#ifndef SWARMFUSE_ESTIMATOR_VIO_BUFFER_H_
+#define SWARMFUSE_ESTIMATOR_VIO_BUFFER_H_
 
 #include <deque>
 #include <optional>
@@ -32,4 +32,4 @@ class VioBuffer {
 
 }  // namespace swarmfuse
 
-#endif  // SWARMFUSE_GRAPH_VIO_BUFFER_H_
+#endif  // SWARMFUSE_ESTIMATOR_VIO_BUFFER_H_

@@ -7,7 +7,7 @@
 // detections. The end-to-end ones replay the first 30 s of the simulator's
 // three_drone and two_drone_aggressive scenarios through the decentralized
 // runner (eval::Replay) and score them with eval::Evaluate.
-#include "graph/estimator.h"
+#include "estimator/swarm_estimator.h"
 
 #include <gtest/gtest.h>
 
@@ -632,7 +632,7 @@ TEST(ReadmissionTest, GatedMeasurementsComeBackAfterAVioJump) {
   for (bool readmit : {false, true}) {
     EstimatorOptions o;
     o.self = 0;
-    o.init.lost_gated_fraction = readmit ? EstimatorOptions().init.lost_gated_fraction : 0.0;
+    o.health.lost_gated_fraction = readmit ? EstimatorOptions().health.lost_gated_fraction : 0.0;
     SwarmEstimator est(o);
     Driver drv(&est, log);
     drv.RunUntil(20.0);
@@ -785,7 +785,7 @@ TEST(NoLookAheadTest, EstimatesUpToTIgnoreDataAfterT) {
   auto up_to = [&](const eval::ReplayResult& r, bool before) {
     std::vector<RelativeEstimate> out;
     for (const auto& e : r.estimates) {
-      const bool early = e.t <= T - base.frame_delay_s + 1e-6;
+      const bool early = e.t <= T - base.frames.delay_s + 1e-6;
       if (early == before) out.push_back(e);
     }
     return out;
@@ -886,8 +886,8 @@ TEST(AnonymousTest, MatchingRecoversIdentities) {
   o.self = 0;
   // No gate behind the matching: a wrong identity would show as a factor
   // with a huge residual instead of being quietly dropped.
-  o.detection_gate_chi2 = 0;
-  o.detection_loss = {LossKind::kNone, 1.0};
+  o.factors.detection_gate_chi2 = 0;
+  o.factors.detection_loss = {LossKind::kNone, 1.0};
   // A window short enough to hold only keyframes after every initialization
   // (anonymous detections wait for it, identified ones do not).
   o.keyframes.window_size = 20;
@@ -1142,8 +1142,8 @@ TEST(StackingTest, SameEstimateAsOneBlockPerMeasurement) {
     SCOPED_TRACE(config);
     EstimatorOptions o;
     o.self = 0;
-    o.stack_measurements = config != kSingle;
-    if (config == kStackedAutodiff) o.jacobians = JacobianMode::kAutoDiff;
+    o.factors.stack_measurements = config != kSingle;
+    if (config == kStackedAutodiff) o.factors.jacobians = JacobianMode::kAutoDiff;
     SwarmEstimator est(o);
     Driver drv(&est, log);
     drv.RunUntil(12.0);

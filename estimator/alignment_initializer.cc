@@ -1,0 +1,248 @@
+#include "estimator/alignment_initializer.h"
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "factors/detection_factor.h"
+#include "factors/uwb_range_factor.h"
+
+namespace swarmfuse {
+namespace {
+
+// (x[2] − z)/σ on the alignment [x, y, z, yaw]: a known height difference of
+// two VIO frames.
+struct AlignmentHeightPrior {
+  AlignmentHeightPrior(double z, double sigma) : z(z), sigma(sigma) {}
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    r[0] = (x[2] - T(z)) / T(sigma);
+    return true;
+  }
+  double z, sigma;
+};
+
+// Largest distance between two of the poses' positions.
+double PositionSpan(const std::vector<Pose4>& poses) {
+  double span = 0;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    for (size_t j = i + 1; j < poses.size(); ++j) {
+      span = std::max(span, (poses[i].p() - poses[j].p()).norm());
+    }
+  }
+  return span;
+}
+
+}  // namespace
+
+// Constraints between `drone` and drones already placed in k's frame.
+struct AlignmentInitializer::Constraints {
+  std::vector<std::unique_ptr<AlignmentCost>> costs;
+  int n_ranges = 0, n_dets = 0;
+  double motion_self = 0, motion_drone = 0;
+  const Keyframe* ref = nullptr;                    // the newest keyframe with the drone
+  std::optional<Eigen::Vector3d> det_anchor_world;  // a detection's position of `drone`
+  std::optional<Pose4> det_anchor_vio;
+};
+
+AlignmentInitializer::AlignmentInitializer(DroneId self, InitializationOptions options,
+                                           InitSensors sensors)
+    : self_(self),
+      options_(std::move(options)),
+      sensors_(sensors),
+      rng_(options_.seed * 7919 + self) {}
+
+void AlignmentInitializer::GatherRanges(DroneId drone, const Keyframe& kf, const Pose4& V,
+                                        const SlidingWindowGraph& graph, const DroneStates& drones,
+                                        Constraints* c) const {
+  for (const auto& m : kf.ranges) {
+    if (m.a != drone && m.b != drone) continue;
+    const DroneId other = m.a == drone ? m.b : m.a;
+    if (!drones.IsInitialized(other) || !graph.HasVariable(kf.var.at(other))) continue;
+    UwbRangeMeasurement um;
+    um.range_m = m.range_m;
+    um.sigma_m = m.sigma_m;
+    um.bias_m = m.bias_m;
+    um.antenna_i = m.arm_a;
+    um.antenna_j = m.arm_b;
+    c->costs.push_back(std::make_unique<AlignmentCost>(std::make_unique<UwbRangeFactor>(um),
+                                                       m.a == drone ? 0 : 1, V,
+                                                       graph.Value(kf.var.at(other))));
+    ++c->n_ranges;
+  }
+}
+
+void AlignmentInitializer::GatherDetections(DroneId drone, const Keyframe& kf, const Pose4& V,
+                                            const SlidingWindowGraph& graph,
+                                            const DroneStates& drones, Constraints* c) const {
+  for (const auto& m : kf.detections) {
+    if (m.observer != drone && m.target != drone) continue;
+    const DroneId other = m.observer == drone ? m.target : m.observer;
+    if (!drones.IsInitialized(other) || !graph.HasVariable(kf.var.at(other))) continue;
+    // m.z is the target at the detection's own time: move the target's
+    // pose there with its VIO motion since its keyframe (target_delta),
+    // rather than at its keyframe (as the factors do, with the yaw).
+    auto at_detection = [&](const Pose4& P) {
+      return Pose4(P.p() + P.R() * m.target_delta, P.yaw());
+    };
+    const Pose4 P_other = graph.Value(kf.var.at(other));
+    const bool is_target = m.target == drone;
+    const Pose4 V_det = is_target ? at_detection(V) : V;
+    const Pose4 P_other_det = is_target ? P_other : at_detection(P_other);
+    c->costs.push_back(
+        std::make_unique<AlignmentCost>(std::make_unique<DetectionFactor>(m.z, m.cov, m.offset),
+                                        is_target ? 1 : 0, V_det, P_other_det));
+    ++c->n_dets;
+    if (is_target && !c->det_anchor_world) {
+      c->det_anchor_world = P_other.TransformFrom(m.z);
+      c->det_anchor_vio = V_det;
+    }
+  }
+}
+
+AlignmentInitializer::Constraints AlignmentInitializer::Gather(DroneId drone, const Window& window,
+                                                               const SlidingWindowGraph& graph,
+                                                               const DroneStates& drones) const {
+  Constraints c;
+  for (const auto& kf : window) {
+    if (!kf.var.count(drone)) continue;
+    if (c.ref) {
+      c.motion_drone += (kf.vio.at(drone).p - c.ref->vio.at(drone).p).norm();
+      c.motion_self += (kf.vio.at(self_).p - c.ref->vio.at(self_).p).norm();
+    }
+    c.ref = &kf;
+    const Pose4 V = ToPose4(window.var(kf.var.at(drone)).vio);
+    if (sensors_.ranges || options_.uses_uwb) GatherRanges(drone, kf, V, graph, drones, &c);
+    if (sensors_.detections) GatherDetections(drone, kf, V, graph, drones, &c);
+  }
+  return c;
+}
+
+std::optional<double> AlignmentInitializer::KnownZ(DroneId drone) const {
+  const auto& ho = options_.height_offsets;
+  auto oi = ho.find(drone), ok = ho.find(self_);
+  if (oi == ho.end() || ok == ho.end()) return std::nullopt;
+  return oi->second - ok->second;
+}
+
+std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId drone,
+                                                                         const Constraints& c,
+                                                                         const Window& window) {
+  const auto& io = options_;
+  std::vector<Trial> trials;
+  const int n_yaw = io.small_yaw_assumption ? 1 : std::max(1, io.yaw_hypotheses);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const Keyframe& ref = *c.ref;
+  const Pose4 P_self_ref = ToPose4(ref.vio.at(self_));
+  const Pose4 V_ref = ToPose4(window.var(ref.var.at(drone)).vio);
+  double ref_range = 2.0;
+  for (const auto& m : ref.ranges) {
+    if ((m.a == drone && m.b == self_) || (m.b == drone && m.a == self_)) {
+      ref_range = m.range_m - m.bias_m;
+    }
+  }
+  const std::optional<double> known_z = KnownZ(drone);
+  std::unique_ptr<ceres::CostFunction> height_prior;
+  if (known_z) {
+    if (!(io.height_sigma_m > 0)) throw std::invalid_argument("init.height_sigma_m must be > 0");
+    height_prior = std::make_unique<ceres::AutoDiffCostFunction<AlignmentHeightPrior, 1, 4>>(
+        new AlignmentHeightPrior(*known_z, io.height_sigma_m));
+  }
+  for (int h = 0; h < n_yaw; ++h) {
+    const double yaw0 = io.small_yaw_assumption ? 0.0 : -M_PI + (h + 0.5) * 2.0 * M_PI / n_yaw;
+    const int n_trans = c.det_anchor_world ? 1 : std::max(1, io.translation_trials);
+    for (int k = 0; k < n_trans; ++k) {
+      Eigen::Vector3d p_start;
+      Pose4 V0 = V_ref;
+      if (c.det_anchor_world) {
+        p_start = *c.det_anchor_world;
+        V0 = *c.det_anchor_vio;
+      } else {
+        Eigen::Vector3d u(unit(rng_), unit(rng_), 0.3 * unit(rng_));
+        p_start = P_self_ref.p() + ref_range * u.normalized();
+      }
+      double x[4];
+      // yaw0 is the drone's heading in k's frame, so T.yaw = yaw0 − ψ(V0);
+      // the small-yaw assumption is about the frames instead: T.yaw = 0.
+      // Then T.p = p_start − R(T.yaw)·p(V0) puts T·V0 at p_start.
+      const double T_yaw = io.small_yaw_assumption ? 0.0 : yaw0 - V0.yaw();
+      const Eigen::Vector3d tp = p_start - YawRotation(T_yaw) * V0.p();
+      x[0] = tp.x();
+      x[1] = tp.y();
+      x[2] = known_z ? *known_z : tp.z();
+      x[3] = T_yaw;
+      ceres::Problem::Options po;
+      po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      ceres::Problem problem(po);
+      for (auto& cost : c.costs) {
+        problem.AddResidualBlock(cost.get(), new ceres::CauchyLoss(1.0), x);
+      }
+      if (height_prior) problem.AddResidualBlock(height_prior.get(), nullptr, x);
+      ceres::Solver::Options so;
+      so.linear_solver_type = ceres::DENSE_QR;
+      so.max_num_iterations = 40;
+      so.logging_type = ceres::SILENT;
+      ceres::Solver::Summary summary;
+      ceres::Solve(so, &problem, &summary);
+      trials.push_back({Pose4(x[0], x[1], x[2], x[3]), summary.final_cost});
+    }
+  }
+  std::sort(trials.begin(), trials.end(),
+            [](const Trial& a, const Trial& b) { return a.cost < b.cost; });
+  return trials;
+}
+
+bool AlignmentInitializer::Ambiguous(DroneId drone, const std::vector<Trial>& trials,
+                                     const Window& window) const {
+  // Compare where two alignments put the drone over its keyframes, not the
+  // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
+  const Trial& best = trials.front();
+  std::vector<Pose4> V_window;
+  for (const auto& kf : window) {
+    auto v = kf.var.find(drone);
+    if (v != kf.var.end()) V_window.push_back(ToPose4(window.var(v->second).vio));
+  }
+  const bool yaw_counts = PositionSpan(V_window) >= options_.yaw_free_below_m;
+  for (size_t i = 1; i < trials.size(); ++i) {
+    double pd = 0;
+    for (const Pose4& V : V_window) {
+      pd = std::max(pd, ((trials[i].T * V).p() - (best.T * V).p()).norm());
+    }
+    const double yaw_d = std::abs(WrapAngle(trials[i].T.yaw() - best.T.yaw()));
+    if (pd > options_.distinct_position_m || (yaw_counts && yaw_d > options_.distinct_yaw_rad)) {
+      return trials[i].cost < options_.ambiguity_ratio * best.cost;
+    }
+  }
+  return false;
+}
+
+std::optional<InitResult> AlignmentInitializer::TryAlignment(DroneId drone, Time t,
+                                                             const Window& window,
+                                                             const SlidingWindowGraph& graph,
+                                                             const DroneStates& drones) {
+  auto last = last_attempt_.find(drone);
+  if (last != last_attempt_.end() && t - last->second < options_.retry_interval_s) {
+    return std::nullopt;
+  }
+  const Constraints c = Gather(drone, window, graph, drones);
+  const auto& io = options_;
+  const bool enough_ranges =
+      c.n_ranges >= io.min_ranges && c.motion_self + c.motion_drone >= io.min_motion_m;
+  const bool enough_dets =
+      c.n_dets >= io.min_detections && (c.n_dets + c.n_ranges) >= io.min_detections + 2;
+  if (!enough_ranges && !enough_dets) return std::nullopt;
+  last_attempt_[drone] = t;
+
+  const std::vector<Trial> trials = RunTrials(drone, c, window);
+  int residuals = 0;
+  for (const auto& cost : c.costs) residuals += cost->num_residuals();
+  if (KnownZ(drone)) ++residuals;  // the height prior
+  const double normalized = 2.0 * trials.front().cost / std::max(1, residuals);
+  if (normalized > io.max_normalized_cost) return std::nullopt;
+  if (Ambiguous(drone, trials, window)) return std::nullopt;
+  return InitResult{trials.front().T, normalized};
+}
+
+}  // namespace swarmfuse

@@ -1,0 +1,119 @@
+// AlignmentInitializer: places a new drone i in drone k's VIO frame.
+//
+// Drone i's poses are T ∘ V with V its VIO poses and T the unknown 4-DoF
+// alignment of its VIO frame in k's. T is found from the window's ranges and
+// detections between i and drones already placed, by a multi-start search:
+// yaw hypotheses over the full circle (or, under the paper's small-yaw
+// assumption, yaw 0 only) × random translation starts (one start at a
+// detection when there is one), each a small Ceres solve with a Cauchy loss.
+// The lowest cost wins, unless its normalized cost is too high or a distinct
+// trial is nearly as good (ambiguous: wait for more data).
+#ifndef SWARMFUSE_ESTIMATOR_ALIGNMENT_INITIALIZER_H_
+#define SWARMFUSE_ESTIMATOR_ALIGNMENT_INITIALIZER_H_
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "estimator/alignment_cost.h"
+#include "estimator/drone_states.h"
+#include "estimator/window.h"
+#include "graph/sliding_window_graph.h"
+
+namespace swarmfuse {
+
+struct InitializationOptions {
+  double min_motion_m = 1.5;  // path of k and i together, within the window
+  int min_ranges = 15;
+  int min_detections = 3;
+  int yaw_hypotheses = 8;      // evenly spaced over (−π, π]
+  int translation_trials = 3;  // random starts per yaw hypothesis
+  // Only try yaw near 0 (the original paper's small-yaw assumption).
+  bool small_yaw_assumption = false;
+  // Accept the best trial when 2·cost/residuals (robust) is below this.
+  double max_normalized_cost = 1.0;
+  // Reject when a distinct trial is nearly as good (cost below
+  // ambiguity_ratio × the best). Two trials are distinct when they put the
+  // drone more than distinct_position_m apart at any of its keyframes in the
+  // window, or their yaws differ by more than distinct_yaw_rad. The yaw only
+  // counts when the drone's own VIO positions in the window span at least
+  // yaw_free_below_m: a drone that barely moves has a yaw that ranges cannot
+  // see (it trades off with the translation), so trials that differ only
+  // there are the same answer, not an ambiguity.
+  double ambiguity_ratio = 1.3;
+  double distinct_position_m = 0.5;
+  double distinct_yaw_rad = 15.0 * M_PI / 180.0;
+  double yaw_free_below_m = 0.3;
+  // A rejected (ambiguous or costly) attempt is retried after this long.
+  double retry_interval_s = 0.5;
+  uint64_t seed = 1;
+  // Ranges serve the initialization even when use_uwb is off: the paper's
+  // "Without UWB".
+  bool uses_uwb = true;
+  // Optional height reference: o_d turns drone d's VIO z into a height shared
+  // by all drones (z_d + o_d), e.g. from altimeters or a common take-off
+  // floor. When both k and i have one, the alignment's z is known to be
+  // o_i − o_k and the initialization holds it there with σ height_sigma_m.
+  // Without it, drones that all move in horizontal planes leave a mirror
+  // ambiguity (i above or below k) that ranges cannot resolve.
+  std::map<DroneId, double> height_offsets;
+  double height_sigma_m = 0.1;
+};
+
+// Which measurements the estimator uses at all.
+struct InitSensors {
+  bool ranges = true;
+  bool detections = true;
+};
+
+struct InitResult {
+  Pose4 alignment;
+  double normalized_cost = 0.0;
+};
+
+class AlignmentInitializer {
+ public:
+  AlignmentInitializer(DroneId self, InitializationOptions options, InitSensors sensors);
+
+  // The alignment of `drone` from the window's measurements between it and
+  // drones already placed (their values in `graph`), or nullopt: too early
+  // after a rejected attempt, too few constraints, too costly or ambiguous.
+  std::optional<InitResult> TryAlignment(DroneId drone, Time t, const Window& window,
+                                         const SlidingWindowGraph& graph,
+                                         const DroneStates& drones);
+
+  const InitializationOptions& options() const { return options_; }
+
+ private:
+  struct Constraints;
+  struct Trial {
+    Pose4 T;
+    double cost;
+  };
+
+  Constraints Gather(DroneId drone, const Window& window, const SlidingWindowGraph& graph,
+                     const DroneStates& drones) const;
+  void GatherRanges(DroneId drone, const Keyframe& kf, const Pose4& V,
+                    const SlidingWindowGraph& graph, const DroneStates& drones,
+                    Constraints* c) const;
+  void GatherDetections(DroneId drone, const Keyframe& kf, const Pose4& V,
+                        const SlidingWindowGraph& graph, const DroneStates& drones,
+                        Constraints* c) const;
+  std::vector<Trial> RunTrials(DroneId drone, const Constraints& c, const Window& window);
+  // T.z from the height reference, when both k and `drone` have one.
+  std::optional<double> KnownZ(DroneId drone) const;
+  bool Ambiguous(DroneId drone, const std::vector<Trial>& trials, const Window& window) const;
+
+  DroneId self_;
+  InitializationOptions options_;
+  InitSensors sensors_;
+  std::mt19937_64 rng_;
+  std::map<DroneId, Time> last_attempt_;
+};
+
+}  // namespace swarmfuse
+
+#endif  // SWARMFUSE_ESTIMATOR_ALIGNMENT_INITIALIZER_H_

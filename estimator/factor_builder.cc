@@ -1,0 +1,390 @@
+#include "estimator/factor_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "factors/stacked_factor.h"
+#include "marginalization/fej_cost_function.h"
+
+namespace swarmfuse {
+namespace {
+
+// Keeps at most `n` measurements per drone pair, evenly spread over time and
+// always including the newest.
+template <typename M, typename PairOf>
+std::vector<M> SubsampleBy(std::vector<M> all, int n, PairOf pair_of) {
+  if (n <= 0) return {};
+  std::map<std::pair<DroneId, DroneId>, std::vector<M>> by_pair;
+  for (auto& m : all) by_pair[pair_of(m)].push_back(std::move(m));
+  std::vector<M> out;
+  for (auto& [p, list] : by_pair) {
+    std::stable_sort(list.begin(), list.end(), [](const M& a, const M& b) { return a.t < b.t; });
+    const int k = static_cast<int>(list.size());
+    if (k <= n) {
+      out.insert(out.end(), list.begin(), list.end());
+      continue;
+    }
+    for (int i = 0; i < n; ++i) {
+      // Indices k−1, k−1−step, ...: the newest always survives.
+      const int idx =
+          k - 1 - static_cast<int>(std::llround(i * (k - 1) / double(std::max(1, n - 1))));
+      out.push_back(list[std::clamp(idx, 0, k - 1)]);
+    }
+  }
+  return out;
+}
+
+// The measurements of `all` at most max_age old at tf, subsampled.
+template <typename M, typename PairOf>
+std::vector<M> Subsample(std::vector<M> all, Time tf, double max_age, int n, PairOf pair_of) {
+  std::vector<M> fresh;
+  for (auto& m : all) {
+    if (tf - m.t <= max_age) fresh.push_back(m);
+  }
+  return SubsampleBy(std::move(fresh), n, pair_of);
+}
+
+}  // namespace
+
+FactorBuilder::FactorBuilder(DroneId self, FactorOptions options,
+                             HoverPruningOptions::RangePolicy range_policy,
+                             bool first_estimate_jacobians, SlidingWindowGraph& graph,
+                             Window& window, const DroneStates& drones, const FrameBuilder& frames)
+    : self_(self),
+      options_(std::move(options)),
+      range_policy_(range_policy),
+      fej_(first_estimate_jacobians),
+      graph_(graph),
+      window_(window),
+      drones_(drones),
+      frames_(frames),
+      uwb_part_loss_(MakeLoss(options_.uwb_loss)),
+      detection_part_loss_(MakeLoss(options_.detection_loss)) {
+  ValidateVioNoiseOptions(options_.vio_noise);
+}
+
+void FactorBuilder::Collect(const Frame& frame) {
+  if (!options_.use_intermediate_measurements) return;
+  interval_ranges_.insert(interval_ranges_.end(), frame.ranges.begin(), frame.ranges.end());
+  interval_detections_.insert(interval_detections_.end(), frame.detections.begin(),
+                              frame.detections.end());
+}
+
+std::pair<std::vector<UwbRange>, std::vector<Detection>> FactorBuilder::TakeForKeyframe(
+    Frame frame) {
+  if (!options_.use_intermediate_measurements) {
+    return {std::move(frame.ranges), std::move(frame.detections)};
+  }
+  const double age = options_.max_measurement_age_s;
+  auto ranges = Subsample(std::move(interval_ranges_), frame.t, age, options_.max_ranges_per_pair,
+                          [](const UwbRange& r) {
+                            return std::make_pair(std::min(r.from, r.to), std::max(r.from, r.to));
+                          });
+  auto dets =
+      Subsample(std::move(interval_detections_), frame.t, age, options_.max_detections_per_pair,
+                [](const Detection& d) { return std::make_pair(d.observer, d.target); });
+  interval_ranges_.clear();
+  interval_detections_.clear();
+  return {std::move(ranges), std::move(dets)};
+}
+
+Eigen::Vector3d FactorBuilder::Antenna(DroneId d, int index) const {
+  auto it = options_.antennas.find(d);
+  if (it == options_.antennas.end() || index < 0 || index >= static_cast<int>(it->second.size())) {
+    return Eigen::Vector3d::Zero();
+  }
+  return it->second[index];
+}
+
+double FactorBuilder::RangeBias(DroneId a, DroneId b, double raw, double* scaled) const {
+  auto it = options_.range_calibration.find({a, b});
+  if (it == options_.range_calibration.end()) it = options_.range_calibration.find({b, a});
+  if (it == options_.range_calibration.end()) {
+    *scaled = raw;
+    return 0.0;
+  }
+  *scaled = it->second.scale * raw;
+  return it->second.bias_m;
+}
+
+std::pair<Pose4, Eigen::Matrix3d> FactorBuilder::MotionTo(const Keyframe& kf, DroneId d,
+                                                          Time t) const {
+  const VioSample& anchor = window_.var(kf.var.at(d)).vio;
+  auto s = frames_.VioAt(d, t);
+  const VioSample& at = s ? *s : kf.vio.at(d);
+  return {Between(ToPose4(anchor), ToPose4(at)), YawAlignedFromBody(at.q)};
+}
+
+RangeMeas FactorBuilder::Calibrated(const Keyframe& kf, const UwbRange& r) const {
+  RangeMeas m;
+  m.a = r.from;
+  m.b = r.to;
+  m.bias_m = RangeBias(r.from, r.to, r.range_m, &m.range_m);
+  m.sigma_m = std::isfinite(r.std_m) && r.std_m > 0 ? r.std_m : options_.uwb_sigma_m;
+  const auto [da, Ra] = MotionTo(kf, r.from, r.t);
+  const auto [db, Rb] = MotionTo(kf, r.to, r.t);
+  m.arm_a = da.TransformFrom(Ra * Antenna(r.from, r.from_antenna));
+  m.arm_b = db.TransformFrom(Rb * Antenna(r.to, r.to_antenna));
+  return m;
+}
+
+void FactorBuilder::MoveOnto(Keyframe& kf, const std::vector<UwbRange>& ranges,
+                             const std::vector<Detection>& detections) {
+  // Blocks these measurements would make without pruning: one per
+  // measurement, or with stacking one per drone pair.
+  std::set<std::pair<DroneId, DroneId>> unpruned_pairs;
+  auto count_unpruned = [&](DroneId a, DroneId b) {
+    if (options_.stack_measurements) {
+      unpruned_pairs.insert({std::min(a, b), std::max(a, b)});
+    } else {
+      ++kf.unpruned.residuals;
+    }
+  };
+  for (const auto& r : ranges) {
+    if (!kf.vio.count(r.from) || !kf.vio.count(r.to)) continue;
+    const RangeMeas m = Calibrated(kf, r);
+    count_unpruned(r.from, r.to);
+    if (kf.hover.at(r.from) && kf.hover.at(r.to)) {
+      // Both drones hover: the range adds (almost) nothing new.
+      if (range_policy_ == HoverPruningOptions::RangePolicy::kMerge) {
+        // A stack between the two variables exists already: the range
+        // becomes one more row of it, not a new block.
+        if (options_.stack_measurements) {
+          kf.ranges.push_back(m);
+        } else {
+          MergeRange(kf, m);
+        }
+      }
+      continue;
+    }
+    kf.ranges.push_back(m);
+  }
+  for (const auto& d : detections) {
+    if (!kf.vio.count(d.observer) || !kf.vio.count(d.target)) continue;
+    DetMeas m;
+    m.observer = d.observer;
+    m.target = d.target;
+    const Pose4 dobs = MotionTo(kf, d.observer, d.t).first;
+    m.target_delta = MotionTo(kf, d.target, d.t).first.p();
+    // Observer at t, in its variable's yaw frame: z' = δp + R(δψ)·z.
+    const Eigen::Matrix3d R = dobs.R();
+    m.z = dobs.p() + R * d.p;
+    m.cov = R * d.cov * R.transpose();
+    m.offset.setZero();
+    count_unpruned(d.observer, d.target);
+    kf.detections.push_back(m);
+  }
+  kf.unpruned.residuals += static_cast<int>(unpruned_pairs.size());
+}
+
+void FactorBuilder::MergeRange(const Keyframe& kf, const RangeMeas& m) {
+  // Fold into the newest range between the same two variables: the weighted
+  // mean of the corrected ranges carries the information of both.
+  auto& keyframes = window_.keyframes();
+  for (auto it = keyframes.rbegin(); it != keyframes.rend(); ++it) {
+    for (auto& o : it->ranges) {
+      const bool same = (o.a == m.a && o.b == m.b) || (o.a == m.b && o.b == m.a);
+      if (!same || o.pruned || it->var.at(o.a) != kf.var.at(o.a) ||
+          it->var.at(o.b) != kf.var.at(o.b)) {
+        continue;
+      }
+      const double wa = 1.0 / (o.sigma_m * o.sigma_m), wb = 1.0 / (m.sigma_m * m.sigma_m);
+      const double mean = (wa * (o.range_m - o.bias_m) + wb * (m.range_m - m.bias_m)) / (wa + wb);
+      o.range_m = mean + o.bias_m;
+      o.sigma_m = 1.0 / std::sqrt(wa + wb);
+      if (o.factor) {
+        graph_.RemoveFactor(*o.factor);
+        o.factor.reset();
+        AddFactors(*it, /*gate=*/false);
+      }
+      return;
+    }
+  }
+}
+
+void FactorBuilder::AddVioFactor(Keyframe& kf, DroneId d) {
+  if (d == self_ || kf.vio_factor.count(d) || kf.hover.at(d)) return;
+  const Keyframe* prev = window_.PreviousWith(kf, d);
+  if (!prev) return;
+  const VariableKey a = prev->var.at(d), b = kf.var.at(d);
+  if (a == b || !graph_.HasVariable(a) || !graph_.HasVariable(b)) return;
+  const Pose4 delta = Between(ToPose4(window_.var(a).vio), ToPose4(window_.var(b).vio));
+  const Matrix4 L = VioMotionSqrtInformation(delta.p().norm(), options_.vio_noise);
+  kf.vio_factor[d] = AddGraphFactor(
+      FactorKind::kVioMotion, MakeVioMotionCost(VioMotionMeasurement(delta, L), options_.jacobians),
+      nullptr, {a, b});
+}
+
+FactorId FactorBuilder::AddGraphFactor(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
+                                       std::unique_ptr<ceres::LossFunction> loss,
+                                       std::vector<VariableKey> keys) {
+  if (fej_ && first_estimates_.AnyOf(keys)) {
+    cost = std::make_unique<marginalization::FejCostFunction>(std::move(cost),
+                                                              first_estimates_.PointsFor(keys));
+  }
+  return graph_.AddFactor(kind, std::move(cost), std::move(loss), std::move(keys));
+}
+
+FactorId FactorBuilder::AddMeasurement(const Measurement& m, const VariableKey& a,
+                                       const VariableKey& b) {
+  const auto* range = std::get_if<UwbRangeMeasurement>(&m);
+  const auto* det = std::get_if<DetectionMeasurement>(&m);
+  if (!options_.stack_measurements) {
+    if (range) {
+      return AddGraphFactor(FactorKind::kUwb, MakeUwbRangeCost(*range, options_.jacobians),
+                            MakeLoss(options_.uwb_loss), {a, b});
+    }
+    return AddGraphFactor(FactorKind::kDetection, MakeDetectionCost(*det, options_.jacobians),
+                          MakeLoss(options_.detection_loss), {a, b});
+  }
+  const bool reversed = b < a;
+  const auto key = reversed ? std::make_pair(b, a) : std::make_pair(a, b);
+  const std::vector<VariableKey> keys = {key.first, key.second};
+  auto it = stacks_.find(key);
+  if (it != stacks_.end() && !graph_.HasFactor(it->second.factor)) {
+    stacks_.erase(it);
+    it = stacks_.end();
+  }
+  const bool fresh = it == stacks_.end();
+  if (fresh) it = stacks_.emplace(key, Stack{}).first;
+  Stack& st = it->second;
+  if (range) {
+    st.ranges.push_back({*range, reversed});
+  } else {
+    st.detections.push_back({*det, reversed});
+  }
+  if (fresh) {
+    st.factor = graph_.AddFactor(FactorKind::kMeasurementStack, StackCost(st, keys), nullptr, keys);
+  } else {
+    st.stale = true;  // rebuilt once, in FlushStacks, for all its new rows
+  }
+  return st.factor;
+}
+
+void FactorBuilder::FlushStacks() {
+  for (auto& [key, st] : stacks_) {
+    if (!st.stale) continue;
+    graph_.ReplaceCost(st.factor, StackCost(st, {key.first, key.second}));
+    st.stale = false;
+  }
+}
+
+std::unique_ptr<ceres::CostFunction> FactorBuilder::StackCost(
+    const Stack& st, const std::vector<VariableKey>& keys) const {
+  std::unique_ptr<ceres::CostFunction> cost;
+  if (options_.jacobians == JacobianMode::kAnalytic) {
+    cost = std::make_unique<PairStackFactor>(st.ranges, st.detections, uwb_part_loss_,
+                                             detection_part_loss_);
+  } else {
+    std::vector<StackedFactor::Part> parts;
+    for (const auto& r : st.ranges) {
+      parts.push_back(
+          {MakeUwbRangeCost(r.measurement, options_.jacobians), uwb_part_loss_, r.reversed});
+    }
+    for (const auto& d : st.detections) {
+      parts.push_back(
+          {MakeDetectionCost(d.measurement, options_.jacobians), detection_part_loss_, d.reversed});
+    }
+    cost = std::make_unique<StackedFactor>(std::move(parts));
+  }
+  if (fej_ && first_estimates_.AnyOf(keys)) {
+    cost = std::make_unique<marginalization::FejCostFunction>(std::move(cost),
+                                                              first_estimates_.PointsFor(keys));
+  }
+  return cost;
+}
+
+void FactorBuilder::PruneStacks() {
+  for (auto it = stacks_.begin(); it != stacks_.end();) {
+    it = graph_.HasFactor(it->second.factor) ? std::next(it) : stacks_.erase(it);
+  }
+}
+
+Eigen::Vector3d FactorBuilder::DetectionZ(const DetMeas& m, const Pose4& observer,
+                                          const Pose4& target) const {
+  // m.z is the target at the detection's time; the factor's variable is the
+  // target at its keyframe, target_delta (its own yaw frame) earlier.
+  return m.z - YawRotation(target.yaw() - observer.yaw()) * m.target_delta;
+}
+
+double FactorBuilder::RangeError(const Keyframe& kf, const RangeMeas& m) const {
+  return UwbPredictedRange(graph_.Value(kf.var.at(m.a)), graph_.Value(kf.var.at(m.b)), m.arm_a,
+                           m.arm_b) -
+         (m.range_m - m.bias_m);
+}
+
+Eigen::Vector3d FactorBuilder::DetectionError(const Keyframe& kf, const DetMeas& m) const {
+  const Pose4 Po = graph_.Value(kf.var.at(m.observer));
+  const Pose4 Pt = graph_.Value(kf.var.at(m.target));
+  return PredictDetection(Po, Pt, m.offset) - DetectionZ(m, Po, Pt);
+}
+
+std::pair<double, int> FactorBuilder::RawErrors(DroneId d) const {
+  double sum = 0;
+  int n = 0;
+  for (const auto& kf : window_) {
+    for (const auto& m : kf.ranges) {
+      if (!m.factor || (m.a != d && m.b != d)) continue;
+      const double e = RangeError(kf, m) / m.sigma_m;
+      sum += e * e;
+      ++n;
+    }
+    for (const auto& m : kf.detections) {
+      if (!m.factor || (m.observer != d && m.target != d)) continue;
+      const Eigen::Vector3d e = DetectionError(kf, m);
+      sum += e.dot(m.cov.ldlt().solve(e)) / 3.0;
+      ++n;
+    }
+  }
+  return {sum, n};
+}
+
+void FactorBuilder::AddFactors(Keyframe& kf, bool gate) {
+  for (const auto& [d, key] : kf.var) {
+    if (Ready(d)) AddVioFactor(kf, d);
+  }
+  if (options_.use_uwb) AddRanges(kf, gate);
+  if (options_.use_detections) AddDetections(kf, gate);
+  FlushStacks();
+}
+
+void FactorBuilder::AddRanges(Keyframe& kf, bool gate) {
+  for (auto& m : kf.ranges) {
+    if (m.factor || m.pruned || !Ready(m.a) || !Ready(m.b)) continue;
+    const VariableKey ka = kf.var.at(m.a), kb = kf.var.at(m.b);
+    if (graph_.IsConstant(ka) && graph_.IsConstant(kb)) continue;
+    UwbRangeMeasurement um;
+    um.range_m = m.range_m;
+    um.sigma_m = m.sigma_m;
+    um.bias_m = m.bias_m;
+    um.antenna_i = m.arm_a;
+    um.antenna_j = m.arm_b;
+    if (gate && options_.uwb_gate_m > 0) {
+      if (std::abs(RangeError(kf, m)) > options_.uwb_gate_m) {
+        m.pruned = true;  // an outlier for good: never retried
+        continue;
+      }
+    }
+    m.factor = AddMeasurement(um, ka, kb);
+  }
+}
+
+void FactorBuilder::AddDetections(Keyframe& kf, bool gate) {
+  for (auto& m : kf.detections) {
+    if (m.factor || !Ready(m.observer) || !Ready(m.target)) continue;
+    const VariableKey ko = kf.var.at(m.observer), kt = kf.var.at(m.target);
+    if (graph_.IsConstant(ko) && graph_.IsConstant(kt)) continue;
+    const DetectionMeasurement dm(DetectionZ(m, graph_.Value(ko), graph_.Value(kt)), m.cov,
+                                  m.offset);
+    if (gate && options_.detection_gate_chi2 > 0) {
+      const Eigen::Vector3d e = DetectionError(kf, m);
+      const double sp = options_.detection_gate_prediction_sigma_m;
+      const Eigen::Matrix3d S = m.cov + sp * sp * Eigen::Matrix3d::Identity();
+      if (e.dot(S.ldlt().solve(e)) > options_.detection_gate_chi2) continue;
+    }
+    m.factor = AddMeasurement(dm, ko, kt);
+  }
+}
+
+}  // namespace swarmfuse

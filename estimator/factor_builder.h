@@ -1,0 +1,166 @@
+// FactorBuilder: turns a keyframe's measurements into graph factors.
+//
+// Measurements taken between keyframes are kept and, when the next keyframe
+// comes, moved onto it through each drone's VIO motion from its variable's
+// keyframe to the measurement (lever-arm form), at most a few per drone
+// pair. Ranges are calibrated (per-pair bias and scale, antenna arms) and
+// gated against the current estimate; so are detections (Mahalanobis², with
+// the prediction's own σ). With stack_measurements every range and detection
+// between the same two variables is one more row of one PairStackFactor.
+// Every factor enters the graph here, so that schur_fej can wrap it.
+#ifndef SWARMFUSE_ESTIMATOR_FACTOR_BUILDER_H_
+#define SWARMFUSE_ESTIMATOR_FACTOR_BUILDER_H_
+
+#include <map>
+#include <memory>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "core/swarm_log.h"
+#include "estimator/drone_states.h"
+#include "estimator/frame_builder.h"
+#include "estimator/keyframe_policy.h"
+#include "estimator/window.h"
+#include "factors/detection_factor.h"
+#include "factors/jacobian_mode.h"
+#include "factors/loss.h"
+#include "factors/pair_stack_factor.h"
+#include "factors/uwb_range_factor.h"
+#include "factors/vio_motion_factor.h"
+#include "graph/sliding_window_graph.h"
+#include "marginalization/first_estimates.h"
+
+namespace swarmfuse {
+
+struct FactorOptions {
+  // Use measurements between keyframes too (not in the paper, which only
+  // uses those of the keyframe's own frame): each is moved onto the keyframe
+  // through the drones' VIO motion. At most this many per drone pair.
+  bool use_intermediate_measurements = true;
+  int max_ranges_per_pair = 4;
+  int max_detections_per_pair = 2;
+  double max_measurement_age_s = 1.0;  // older ones are dropped
+
+  JacobianMode jacobians = JacobianMode::kAnalytic;
+  // One Ceres residual block per pair of variables, holding all ranges and
+  // detections between them (factors/pair_stack_factor.h), each with its own
+  // robust loss. false: one block per measurement, as the original system.
+  bool stack_measurements = true;
+
+  // Residual switches (ablations).
+  bool use_uwb = true;
+  bool use_detections = true;
+
+  double uwb_sigma_m = 0.1;  // when a range carries no std
+  LossOptions uwb_loss{LossKind::kCauchy, 2.0};
+  LossOptions detection_loss{LossKind::kHuber, 2.0};
+  double uwb_gate_m = 0.6;            // after initialization; ≤ 0 disables
+  double detection_gate_chi2 = 30.0;  // 3-DoF Mahalanobis²; ≤ 0 disables
+  // σ of the predicted detection, added isotropically to the measurement's
+  // covariance in the gate: the estimate is uncertain too. Without it a
+  // drone whose estimate drifted by a few σ of the detection has every new
+  // detection gated, and with a marginal prior the bias then stays.
+  double detection_gate_prediction_sigma_m = 0.2;
+  VioNoiseOptions vio_noise;
+
+  // Known geometry and calibration, typically from the log's meta.
+  std::map<DroneId, std::vector<Eigen::Vector3d>> antennas;
+  std::map<std::pair<DroneId, DroneId>, RangeCalibration> range_calibration;
+};
+
+class FactorBuilder {
+ public:
+  // The graph, window, drone states and frames are the estimator's; this
+  // keeps references to them.
+  FactorBuilder(DroneId self, FactorOptions options, HoverPruningOptions::RangePolicy range_policy,
+                bool first_estimate_jacobians, SlidingWindowGraph& graph, Window& window,
+                const DroneStates& drones, const FrameBuilder& frames);
+
+  // Keeps the measurements of a frame that is no keyframe (with
+  // use_intermediate_measurements).
+  void Collect(const Frame& frame);
+  // The measurements a keyframe at `frame` gets: its own, or with
+  // use_intermediate_measurements, at most a few per pair of everything
+  // collected since the last keyframe.
+  std::pair<std::vector<UwbRange>, std::vector<Detection>> TakeForKeyframe(Frame frame);
+
+  // Moves ranges and detections onto `kf` (its variables assigned, not yet
+  // in the window), calibrated, and counts what they would add unpruned.
+  void MoveOnto(Keyframe& kf, const std::vector<UwbRange>& ranges,
+                const std::vector<Detection>& detections);
+
+  // Adds whatever factors of keyframe `kf` can go in (both drones ready),
+  // gated against the current estimate when `gate`.
+  void AddFactors(Keyframe& kf, bool gate);
+
+  // Unwhitened errors (predicted − measured) at the current values: range
+  // in m, detection in the observer's yaw frame.
+  double RangeError(const Keyframe& kf, const RangeMeas& m) const;
+  Eigen::Vector3d DetectionError(const Keyframe& kf, const DetMeas& m) const;
+  // Normalized squared errors (per scalar) of drone `d`'s measurements in
+  // the graph, without robust loss: (sum, count).
+  std::pair<double, int> RawErrors(DroneId d) const;
+
+  // Forgets stacks whose factor left the graph (marginalized or removed
+  // with a variable).
+  void PruneStacks();
+
+  marginalization::FirstEstimates& first_estimates() { return first_estimates_; }
+  const FactorOptions& options() const { return options_; }
+
+ private:
+  using Measurement = std::variant<UwbRangeMeasurement, DetectionMeasurement>;
+  struct Stack {
+    FactorId factor = 0;
+    bool stale = false;  // rows added since its cost was built
+    std::vector<PairStackFactor::Range> ranges;
+    std::vector<PairStackFactor::Detection> detections;
+  };
+
+  void AddVioFactor(Keyframe& kf, DroneId drone);
+  void AddRanges(Keyframe& kf, bool gate);
+  void AddDetections(Keyframe& kf, bool gate);
+  void MergeRange(const Keyframe& kf, const RangeMeas& m);
+  // Adds one range or detection between `a` and `b` (the measurement's own
+  // order: i or observer first): its own factor, or with stack_measurements
+  // one more row of the stack of that variable pair. Returns the factor.
+  FactorId AddMeasurement(const Measurement& m, const VariableKey& a, const VariableKey& b);
+  std::unique_ptr<ceres::CostFunction> StackCost(const Stack& st,
+                                                 const std::vector<VariableKey>& keys) const;
+  // Rebuilds the costs of stacks that gained rows (once per AddFactors, not
+  // once per measurement).
+  void FlushStacks();
+  FactorId AddGraphFactor(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
+                          std::unique_ptr<ceres::LossFunction> loss, std::vector<VariableKey> keys);
+  // The VIO motion of drone d from its variable's keyframe in kf to t, and
+  // the rotation into its yaw frame at t.
+  std::pair<Pose4, Eigen::Matrix3d> MotionTo(const Keyframe& kf, DroneId d, Time t) const;
+  RangeMeas Calibrated(const Keyframe& kf, const UwbRange& r) const;
+  Eigen::Vector3d DetectionZ(const DetMeas& m, const Pose4& observer, const Pose4& target) const;
+  Eigen::Vector3d Antenna(DroneId d, int index) const;
+  double RangeBias(DroneId a, DroneId b, double raw, double* scaled) const;
+  bool Ready(DroneId d) const { return drones_.IsInitialized(d); }
+
+  DroneId self_;
+  FactorOptions options_;
+  HoverPruningOptions::RangePolicy range_policy_;
+  bool fej_;
+  SlidingWindowGraph& graph_;
+  Window& window_;
+  const DroneStates& drones_;
+  const FrameBuilder& frames_;
+  std::vector<UwbRange> interval_ranges_;  // since the last keyframe
+  std::vector<Detection> interval_detections_;
+  // Measurement stacks by variable pair (smaller key first).
+  std::map<std::pair<VariableKey, VariableKey>, Stack> stacks_;
+  // One loss object per kind for all stack parts (losses are stateless):
+  // fewer objects to chase through memory in every evaluation.
+  std::shared_ptr<const ceres::LossFunction> uwb_part_loss_, detection_part_loss_;
+  // First estimates of the variables under the prior (schur_fej only).
+  marginalization::FirstEstimates first_estimates_;
+};
+
+}  // namespace swarmfuse
+
+#endif  // SWARMFUSE_ESTIMATOR_FACTOR_BUILDER_H_

@@ -1,0 +1,67 @@
+#include "estimator/health_monitor.h"
+
+#include <gtest/gtest.h>
+
+namespace swarmfuse {
+namespace {
+
+// A window whose keyframe holds `used` ranges 0–1 in the graph and `gated`
+// ones refused by the gate.
+Window RangesOf(int used, int gated) {
+  Window w;
+  Keyframe kf;
+  for (DroneId d : {0, 1}) kf.var[d] = {d, 0};
+  for (int i = 0; i < used + gated; ++i) {
+    RangeMeas m{};
+    m.a = 0;
+    m.b = 1;
+    if (i < used) {
+      m.factor = static_cast<FactorId>(i + 1);
+    } else {
+      m.pruned = true;
+    }
+    kf.ranges.push_back(m);
+  }
+  w.keyframes().push_back(kf);
+  return w;
+}
+
+DroneStates OneInitialized() {
+  DroneStates s(0);
+  s[1].initialized = true;
+  return s;
+}
+
+TEST(HealthMonitorTest, ADroneIsLostWhenTheGatesRefuseEnoughOfItsMeasurements) {
+  const HealthMonitor h(HealthOptions{}, InitSensors{});
+  const DroneStates drones = OneInitialized();
+  EXPECT_TRUE(h.LostDrones(RangesOf(10, 4), drones).empty()) << "fewer than lost_min_gated";
+  EXPECT_TRUE(h.LostDrones(RangesOf(20, 6), drones).empty()) << "6/26 < 25%";
+  EXPECT_EQ(h.LostDrones(RangesOf(15, 5), drones), std::vector<DroneId>{1});
+}
+
+TEST(HealthMonitorTest, IgnoresSensorsNotInUseAndUninitializedDrones) {
+  HealthOptions o;
+  EXPECT_TRUE(HealthMonitor(o, {false, true}).LostDrones(RangesOf(0, 9), OneInitialized()).empty());
+  EXPECT_TRUE(HealthMonitor(o, {}).LostDrones(RangesOf(0, 9), DroneStates(0)).empty());
+  o.lost_gated_fraction = 0;
+  EXPECT_TRUE(HealthMonitor(o, {}).LostDrones(RangesOf(0, 9), OneInitialized()).empty());
+}
+
+TEST(HealthMonitorTest, DivergesAfterConsecutiveBadSolvesOnly) {
+  HealthMonitor h(HealthOptions{}, InitSensors{});
+  const std::pair<double, int> bad{40.0 * 10, 10}, good{1.0 * 10, 10}, few{1e6, 4};
+  EXPECT_FALSE(h.Diverged(1, bad));
+  EXPECT_FALSE(h.Diverged(1, bad));
+  EXPECT_FALSE(h.Diverged(1, good)) << "resets the count";
+  EXPECT_FALSE(h.Diverged(1, bad));
+  EXPECT_FALSE(h.Diverged(1, few)) << "too few residuals to judge: resets too";
+  EXPECT_FALSE(h.Diverged(1, bad));
+  EXPECT_FALSE(h.Diverged(1, bad));
+  EXPECT_TRUE(h.Diverged(1, bad)) << "the third in a row";
+  h.Reset(1);
+  EXPECT_FALSE(h.Diverged(1, bad));
+}
+
+}  // namespace
+}  // namespace swarmfuse

@@ -1,0 +1,36 @@
+// Every option of the estimator of one drone, one struct per component.
+#ifndef SWARMFUSE_ESTIMATOR_OPTIONS_H_
+#define SWARMFUSE_ESTIMATOR_OPTIONS_H_
+
+#include "core/swarm_log.h"
+#include "estimator/alignment_initializer.h"
+#include "estimator/association.h"
+#include "estimator/factor_builder.h"
+#include "estimator/frame_builder.h"
+#include "estimator/health_monitor.h"
+#include "estimator/keyframe_policy.h"
+#include "graph/sliding_window_graph.h"
+#include "marginalization/marginalize.h"
+
+namespace swarmfuse {
+
+struct EstimatorOptions {
+  DroneId self = 0;
+  FrameOptions frames;
+  KeyframeOptions keyframes;
+  HoverPruningOptions pruning;
+  FactorOptions factors;
+  AssociationOptions association;
+  InitializationOptions init;
+  HealthOptions health;
+  SolverOptions solver;
+  // Strategy (drop, schur, schur_fej) and its numerical settings.
+  marginalization::MarginalizationOptions marginalization;
+};
+
+// Copies antennas, range calibration and the range σ from a log's meta.
+void ApplyLogMeta(const LogMeta& meta, EstimatorOptions* options);
+
+}  // namespace swarmfuse
+
+#endif  // SWARMFUSE_ESTIMATOR_OPTIONS_H_

@@ -1,0 +1,298 @@
+#include "estimator/swarm_estimator.h"
+
+#include <cmath>
+
+#include "marginalization/fej_cost_function.h"
+#include "marginalization/marginal_prior.h"
+
+namespace swarmfuse {
+
+void ApplyLogMeta(const LogMeta& meta, EstimatorOptions* options) {
+  options->factors.antennas = meta.antennas;
+  options->factors.range_calibration = meta.range_calibration;
+  if (std::isfinite(meta.noise.uwb_std_m) && meta.noise.uwb_std_m > 0) {
+    options->factors.uwb_sigma_m = meta.noise.uwb_std_m;
+  }
+}
+
+SwarmEstimator::SwarmEstimator(EstimatorOptions options)
+    : options_(std::move(options)),
+      drones_(options_.self),
+      frames_(options_.self, options_.frames),
+      policy_(options_.self, options_.keyframes, options_.pruning),
+      association_(options_.association),
+      factors_(options_.self, options_.factors, options_.pruning.range_policy, Fej(), graph_,
+               window_, drones_, frames_),
+      initializer_(options_.self, options_.init,
+                   {options_.factors.use_uwb, options_.factors.use_detections}),
+      health_(options_.health, {options_.factors.use_uwb, options_.factors.use_detections}),
+      telemetry_(options_.self, options_.pruning.enabled) {}
+
+SwarmEstimator::~SwarmEstimator() = default;
+
+KeyframeId SwarmEstimator::NewestKeyframeId() const {
+  return window_.empty() ? -1 : window_.back().id;
+}
+
+std::pair<Time, Time> SwarmEstimator::WindowTimes() const {
+  if (window_.empty()) return {0.0, 0.0};
+  return {window_.front().t, window_.back().t};
+}
+
+void SwarmEstimator::OnMessage(const BroadcastMessage& msg) { frames_.OnMessage(msg); }
+
+void SwarmEstimator::Advance(Time now, std::vector<RelativeEstimate>* solves) {
+  while (const auto tf = frames_.NextDue(now)) ProcessFrame(*tf, solves);
+}
+
+void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves) {
+  std::optional<Frame> frame = frames_.Build(tf);
+  if (!frame) return;
+  if (!options_.factors.use_detections) frame->detections.clear();
+  frame->detections = association_.Resolve(frame->detections, frame->vio, drones_);
+  factors_.Collect(*frame);
+  if (!policy_.IsKeyframe(window_, tf, frame->vio, frame->detections)) return;
+  std::map<DroneId, VioSample> vio = frame->vio;
+  const auto [ranges, detections] = factors_.TakeForKeyframe(std::move(*frame));
+  AddKeyframe(tf, std::move(vio), ranges, detections);
+
+  for (DroneId d : seen_) {
+    if (!IsInitialized(d)) TryInitialize(d, tf);
+  }
+  while (static_cast<int>(window_.size()) > options_.keyframes.window_size) Marginalize();
+
+  if (!drones_.AnyInitialized()) return;
+  SolveNow();
+  CheckHealth();
+  RefreshAlignments();
+  EmitSolve(window_.back(), solves);
+}
+
+void SwarmEstimator::AssignVariables(Keyframe& kf) {
+  std::optional<Eigen::Vector3d> self_p;
+  if (auto it = kf.vio.find(options_.self); it != kf.vio.end()) self_p = it->second.p;
+  for (const auto& [d, s] : kf.vio) {
+    seen_.insert(d);
+    const std::optional<VariableKey> prev = window_.NewestVariable(d);
+    const bool hover = prev && policy_.Hovers(d, window_.var(*prev), s, self_p);
+    kf.hover[d] = hover;
+    if (d != options_.self) {
+      ++kf.unpruned.variables;
+      if (prev) ++kf.unpruned.residuals;  // its VIO motion factor
+    }
+    if (hover) {
+      kf.var[d] = *prev;
+      ++window_.vars().at(*prev).refs;
+      continue;
+    }
+    const VariableKey key{d, kf.id};
+    window_.vars()[key] = PoseVar{key, s, 1, self_p};
+    kf.var[d] = key;
+    if (d == options_.self) {
+      graph_.AddVariable(key, ToPose4(s), /*constant=*/true);
+    } else if (IsInitialized(d)) {
+      graph_.AddVariable(key, *drones_.Alignment(d) * ToPose4(s));
+    }
+  }
+}
+
+void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
+                                 const std::vector<UwbRange>& ranges,
+                                 const std::vector<Detection>& detections) {
+  Keyframe kf;
+  kf.id = next_keyframe_id_++;
+  kf.t = tf;
+  kf.vio = std::move(vio);
+  AssignVariables(kf);
+  factors_.MoveOnto(kf, ranges, detections);
+  window_.keyframes().push_back(std::move(kf));
+  factors_.AddFactors(window_.back(), /*gate=*/true);
+}
+
+void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
+  DroneState& state = drones_[drone];
+  const std::optional<InitResult> r = initializer_.TryAlignment(drone, t, window_, graph_, drones_);
+  if (!r) return;
+  const bool reinit = state.reinit_pending;
+  InstallDrone(drone, r->alignment);
+  telemetry_.RecordInit(t, drone, reinit, r->normalized_cost);
+}
+
+void SwarmEstimator::InstallDrone(DroneId drone, const Pose4& alignment) {
+  DroneState& st = drones_[drone];
+  st.initialized = true;
+  st.alignment = alignment;
+  st.reinit_pending = false;
+  health_.Reset(drone);
+  for (const auto& [key, pv] : window_.vars()) {
+    if (key.drone == drone && !graph_.HasVariable(key)) {
+      graph_.AddVariable(key, alignment * ToPose4(pv.vio));
+    }
+  }
+  // Gated against the new alignment: an outlier of the window (e.g. a false
+  // positive detection) must not enter unchecked, where the health check's
+  // mean of raw squared residuals would see it and uninstall the drone again.
+  for (auto& kf : window_.keyframes()) factors_.AddFactors(kf, /*gate=*/true);
+}
+
+void SwarmEstimator::UninstallDrone(DroneId drone) {
+  drones_[drone].initialized = false;
+  drones_[drone].reinit_pending = true;  // the next initialization is a re-init
+  for (const auto& [key, pv] : window_.vars()) {
+    if (key.drone == drone && graph_.HasVariable(key)) {
+      graph_.RemoveVariable(key);
+      factors_.first_estimates().Forget(key);
+    }
+  }
+  for (auto& kf : window_.keyframes()) {
+    for (auto it = kf.vio_factor.begin(); it != kf.vio_factor.end();) {
+      it = (it->second && !graph_.HasFactor(*it->second)) ? kf.vio_factor.erase(it) : ++it;
+    }
+    for (auto& m : kf.ranges) {
+      if (m.factor && !graph_.HasFactor(*m.factor)) m.factor.reset();
+      // Refused against the old estimate: gate it again against the next.
+      if (m.a == drone || m.b == drone) m.pruned = false;
+    }
+    for (auto& m : kf.detections) {
+      if (m.factor && !graph_.HasFactor(*m.factor)) m.factor.reset();
+    }
+  }
+  if (prior_factor_ && !graph_.HasFactor(*prior_factor_)) prior_factor_.reset();
+  factors_.PruneStacks();
+}
+
+void SwarmEstimator::CheckHealth() {
+  for (DroneId d : health_.LostDrones(window_, drones_)) {
+    for (auto& kf : window_.keyframes()) {
+      for (auto& m : kf.ranges) {
+        if (m.a == d || m.b == d) m.pruned = false;
+      }
+      factors_.AddFactors(kf, /*gate=*/false);
+    }
+  }
+  for (auto& [d, st] : drones_.all()) {
+    if (!st.initialized) continue;
+    // Raw errors, not robustified: a wrong alignment shows in all of them.
+    if (health_.Diverged(d, factors_.RawErrors(d))) UninstallDrone(d);
+  }
+}
+
+void SwarmEstimator::RefreshAlignments() {
+  for (auto& [d, st] : drones_.all()) {
+    if (!st.initialized) continue;
+    for (auto it = window_.keyframes().rbegin(); it != window_.keyframes().rend(); ++it) {
+      auto v = it->var.find(d);
+      if (v == it->var.end() || !graph_.HasVariable(v->second)) continue;
+      st.alignment = graph_.Value(v->second) * ToPose4(window_.var(v->second).vio).Inverse();
+      break;
+    }
+  }
+}
+
+void SwarmEstimator::EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) const {
+  if (!out) return;
+  const Pose4 P_self = ToPose4(kf.vio.at(options_.self));
+  for (const auto& [d, s] : kf.vio) {
+    if (d == options_.self || !IsInitialized(d)) continue;
+    RelativeEstimate e;
+    e.t = kf.t;
+    e.observer = options_.self;
+    e.target = d;
+    e.pose = Between(P_self, *drones_.Alignment(d) * ToPose4(s));
+    e.kind = RelativeEstimate::Kind::kSolve;
+    out->push_back(e);
+  }
+}
+
+void SwarmEstimator::Predict(Time now, std::vector<RelativeEstimate>* out) const {
+  const double ext = options_.frames.max_prediction_extrapolation_s;
+  const auto s_self = frames_.VioAt(options_.self, now, ext);
+  if (!s_self) return;
+  const Pose4 P_self = ToPose4(*s_self);
+  for (const auto& [d, st] : drones_.all()) {
+    if (!st.initialized) continue;
+    const auto s = frames_.VioAt(d, now, ext);
+    if (!s) continue;
+    RelativeEstimate e;
+    e.t = now;
+    e.observer = options_.self;
+    e.target = d;
+    e.pose = Between(P_self, st.alignment * ToPose4(*s));
+    e.kind = RelativeEstimate::Kind::kPrediction;
+    out->push_back(e);
+  }
+}
+
+SolveReport SwarmEstimator::SolveNow() {
+  const SolveReport r = graph_.Solve(options_.solver);
+  telemetry_.RecordSolve(r, window_);
+  return r;
+}
+
+void SwarmEstimator::Marginalize() {
+  Keyframe& oldest = window_.keyframes().front();
+  std::vector<VariableKey> removed_free, removed_const;
+  for (const auto& [d, key] : oldest.var) {
+    PoseVar& pv = window_.vars().at(key);
+    if (--pv.refs > 0) continue;  // merged into a later keyframe: it stays
+    if (!graph_.HasVariable(key)) continue;
+    (graph_.IsConstant(key) ? removed_const : removed_free).push_back(key);
+  }
+  ApplyMarginalization(removed_free, removed_const);
+  for (const auto& [d, key] : oldest.var) {
+    auto& vars = window_.vars();
+    if (vars.count(key) && vars.at(key).refs <= 0) vars.erase(key);
+  }
+  window_.keyframes().pop_front();
+  // Factor ids in the remaining window may point at factors folded away.
+  if (prior_factor_ && !graph_.HasFactor(*prior_factor_)) prior_factor_.reset();
+  factors_.PruneStacks();
+}
+
+void SwarmEstimator::ApplyMarginalization(const std::vector<VariableKey>& removed_free,
+                                          const std::vector<VariableKey>& removed_const) {
+  auto remove_all = [&]() {
+    for (const auto& k : removed_free) graph_.RemoveVariable(k);
+    for (const auto& k : removed_const) graph_.RemoveVariable(k);
+  };
+  if (options_.marginalization.strategy == marginalization::MarginalizationStrategy::kDrop) {
+    remove_all();
+    return;
+  }
+  std::vector<VariableKey> removed = removed_free;
+  removed.insert(removed.end(), removed_const.begin(), removed_const.end());
+  std::vector<marginalization::FactorView> views = graph_.ViewsOfFactorsTouching(removed);
+  auto& first_estimates = factors_.first_estimates();
+  if (Fej()) {
+    for (auto& v : views) v.linearization_points = first_estimates.PointsFor(v.keys);
+  }
+  if (views.empty() || removed_free.empty()) {
+    remove_all();
+    return;
+  }
+  marginalization::MarginalizationTransaction tx =
+      marginalization::Marginalize(views, removed_free, options_.marginalization);
+  for (FactorId f : tx.removed_factors) {
+    if (graph_.HasFactor(f)) graph_.RemoveFactor(f);
+  }
+  remove_all();
+  for (const auto& k : removed_free) first_estimates.Forget(k);
+  if (!tx.prior || tx.prior->keys.empty()) return;
+  prior_factor_ = graph_.AddFactor(
+      FactorKind::kMarginalPrior, std::make_unique<marginalization::MarginalPriorFactor>(*tx.prior),
+      nullptr, tx.prior->keys);
+  if (!Fej()) return;
+  // Newly fixed first estimates: re-linearize their factors there.
+  for (const auto& key : first_estimates.Record(*tx.prior)) {
+    for (FactorId f : graph_.FactorsOf(key)) {
+      if (f == *prior_factor_) continue;
+      const auto keys = *graph_.Factor(f).keys;
+      graph_.TransformCost(f, [&](std::unique_ptr<ceres::CostFunction> c) {
+        return std::make_unique<marginalization::FejCostFunction>(std::move(c),
+                                                                  first_estimates.PointsFor(keys));
+      });
+    }
+  }
+}
+
+}  // namespace swarmfuse

@@ -1,0 +1,111 @@
+// The relative state estimator of one drone k (Xu et al., ICRA 2020, stage 2).
+//
+// Drone k estimates the 4-DoF poses of every drone, at every keyframe of a
+// sliding window, in its own VIO frame. Its own poses are held at its VIO
+// (the gauge). Measurements reach it as BroadcastMessages, so a log replay
+// and a network transport feed it identically.
+//
+// SwarmEstimator only orchestrates; each rule lives in one component:
+//   FrameBuilder         buffered messages → one Frame per tick
+//   Association          anonymous detections → drone ids
+//   KeyframePolicy       which frames are keyframes; which drones hover
+//   FactorBuilder        measurements → calibrated, gated, stacked factors
+//   AlignmentInitializer a new drone's VIO frame in k's
+//   HealthMonitor        lost and diverged drones
+//   SlidingWindowGraph   variables, factors, solve (graph/)
+//   Marginalize          the oldest keyframe → a prior (marginalization/)
+//   Telemetry            solve statistics and initialization events
+// Per frame: build it, associate, and if it is a keyframe add its variables
+// and factors, initialize the drones that can be, marginalize the oldest
+// keyframe when the window is full, solve, check health, and refresh the
+// alignments that the 100 Hz prediction composes with each drone's VIO.
+#ifndef SWARMFUSE_ESTIMATOR_SWARM_ESTIMATOR_H_
+#define SWARMFUSE_ESTIMATOR_SWARM_ESTIMATOR_H_
+
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/relative_estimator.h"
+#include "estimator/alignment_initializer.h"
+#include "estimator/association.h"
+#include "estimator/drone_states.h"
+#include "estimator/factor_builder.h"
+#include "estimator/frame_builder.h"
+#include "estimator/health_monitor.h"
+#include "estimator/keyframe_policy.h"
+#include "estimator/options.h"
+#include "estimator/telemetry.h"
+#include "estimator/window.h"
+#include "graph/sliding_window_graph.h"
+
+namespace swarmfuse {
+
+class SwarmEstimator : public RelativeEstimatorInterface {
+ public:
+  explicit SwarmEstimator(EstimatorOptions options);
+  ~SwarmEstimator() override;
+
+  DroneId self() const override { return options_.self; }
+  std::string name() const override { return "swarmfuse"; }
+  void OnMessage(const BroadcastMessage& msg) override;
+  void Advance(Time now, std::vector<RelativeEstimate>* solves) override;
+  void Predict(Time now, std::vector<RelativeEstimate>* out) const override;
+  std::vector<InitEvent> TakeInitEvents() override { return telemetry_.TakeInitEvents(); }
+  std::vector<SolveStats> TakeSolveStats() override { return telemetry_.TakeSolveStats(); }
+
+  // Introspection for tests and benchmarks.
+  bool IsInitialized(DroneId drone) const { return drones_.IsInitialized(drone); }
+  // The alignment T_i: drone i's VIO frame → drone k's VIO frame.
+  std::optional<Pose4> Alignment(DroneId drone) const { return drones_.Alignment(drone); }
+  size_t NumKeyframes() const { return window_.size(); }
+  KeyframeId NewestKeyframeId() const;
+  // Times of the oldest and newest keyframe in the window ({0, 0} if empty).
+  std::pair<Time, Time> WindowTimes() const;
+  const SlidingWindowGraph& graph() const { return graph_; }
+  SlidingWindowGraph& mutable_graph() { return graph_; }
+  const EstimatorOptions& options() const { return options_; }
+  // Runs one solve of the current window now (benchmarks).
+  SolveReport SolveNow();
+
+ private:
+  void ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves);
+  void AddKeyframe(Time tf, std::map<DroneId, VioSample> vio, const std::vector<UwbRange>& ranges,
+                   const std::vector<Detection>& detections);
+  // Gives every drone of `kf` its variable: a new one, or its previous one
+  // when it hovers. Counts the variables and VIO factors pruning saves.
+  void AssignVariables(Keyframe& kf);
+  void TryInitialize(DroneId drone, Time t);
+  void InstallDrone(DroneId drone, const Pose4& alignment);
+  void UninstallDrone(DroneId drone);
+  void Marginalize();
+  void ApplyMarginalization(const std::vector<VariableKey>& removed_free,
+                            const std::vector<VariableKey>& removed_const);
+  void CheckHealth();
+  void RefreshAlignments();
+  void EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) const;
+  bool Fej() const {
+    return options_.marginalization.strategy == marginalization::MarginalizationStrategy::kSchurFej;
+  }
+
+  EstimatorOptions options_;
+  SlidingWindowGraph graph_;
+  Window window_;
+  DroneStates drones_;
+  FrameBuilder frames_;
+  KeyframePolicy policy_;
+  Association association_;
+  FactorBuilder factors_;
+  AlignmentInitializer initializer_;
+  HealthMonitor health_;
+  Telemetry telemetry_;
+  std::set<DroneId> seen_;  // drones ever in the window
+  std::optional<FactorId> prior_factor_;
+  KeyframeId next_keyframe_id_ = 0;
+};
+
+}  // namespace swarmfuse
+
+#endif  // SWARMFUSE_ESTIMATOR_SWARM_ESTIMATOR_H_

@@ -1,0 +1,103 @@
+// The sliding window of keyframes, as the estimator's components share it.
+//
+// A keyframe maps every drone with VIO at its time to a pose variable: a new
+// one (key {drone, keyframe id}), or, for a hovering drone under pruning, the
+// drone's variable of an earlier keyframe (a merged variable). Each variable
+// keeps the VIO it was created at (its anchor): measurements are moved onto
+// the variable through the drone's VIO motion since then.
+#ifndef SWARMFUSE_ESTIMATOR_WINDOW_H_
+#define SWARMFUSE_ESTIMATOR_WINDOW_H_
+
+#include <deque>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "core/keys.h"
+#include "core/measurements.h"
+#include "core/pose4.h"
+
+namespace swarmfuse {
+
+// A range moved onto a keyframe: between antenna arm_a of drone a's variable
+// and arm_b of b's (arms in each variable's yaw-aligned frame).
+struct RangeMeas {
+  DroneId a, b;
+  double range_m, sigma_m, bias_m;
+  Eigen::Vector3d arm_a, arm_b;
+  std::optional<FactorId> factor;
+  bool pruned = false;
+};
+
+// A detection moved onto a keyframe: z is the target at the detection's
+// time, in the observer variable's yaw frame.
+struct DetMeas {
+  DroneId observer, target;
+  Eigen::Vector3d z, offset;
+  // Target's VIO motion from its variable's keyframe to the detection, in
+  // its own yaw frame; rotated into the observer's frame when the factor is
+  // made, with the estimated relative yaw.
+  Eigen::Vector3d target_delta = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov;
+  std::optional<FactorId> factor;
+};
+
+// What a keyframe would add to the window without hover pruning: the
+// experiment's "before pruning" counts.
+struct UnprunedCounts {
+  int residuals = 0;
+  int variables = 0;
+};
+
+struct Keyframe {
+  KeyframeId id = 0;
+  Time t = 0.0;
+  std::map<DroneId, VioSample> vio;
+  std::map<DroneId, VariableKey> var;
+  std::map<DroneId, bool> hover;
+  std::map<DroneId, std::optional<FactorId>> vio_factor;  // into this keyframe
+  std::vector<RangeMeas> ranges;
+  std::vector<DetMeas> detections;
+  UnprunedCounts unpruned;
+};
+
+// A pose variable's anchor: the drone's VIO at the variable's own keyframe
+// and drone k's VIO position there.
+struct PoseVar {
+  VariableKey key;
+  VioSample vio;
+  int refs = 0;  // keyframes using it (more than one when merged)
+  std::optional<Eigen::Vector3d> self_p;
+};
+
+class Window {
+ public:
+  bool empty() const { return keyframes_.empty(); }
+  size_t size() const { return keyframes_.size(); }
+  const Keyframe& front() const { return keyframes_.front(); }
+  const Keyframe& back() const { return keyframes_.back(); }
+  Keyframe& back() { return keyframes_.back(); }
+  std::deque<Keyframe>::const_iterator begin() const { return keyframes_.begin(); }
+  std::deque<Keyframe>::const_iterator end() const { return keyframes_.end(); }
+  std::deque<Keyframe>& keyframes() { return keyframes_; }
+  const std::deque<Keyframe>& keyframes() const { return keyframes_; }
+
+  // Drone d's variable in the newest keyframe that has one.
+  std::optional<VariableKey> NewestVariable(DroneId d) const;
+  // Whether any keyframe has a variable of drone d.
+  bool Contains(DroneId d) const;
+  // The keyframe before `kf` (by id) that has a variable of drone d.
+  const Keyframe* PreviousWith(const Keyframe& kf, DroneId d) const;
+
+  std::map<VariableKey, PoseVar>& vars() { return vars_; }
+  const std::map<VariableKey, PoseVar>& vars() const { return vars_; }
+  const PoseVar& var(const VariableKey& key) const { return vars_.at(key); }
+
+ private:
+  std::deque<Keyframe> keyframes_;
+  std::map<VariableKey, PoseVar> vars_;
+};
+
+}  // namespace swarmfuse
+
+#endif  // SWARMFUSE_ESTIMATOR_WINDOW_H_
