@@ -127,7 +127,7 @@ void BM_Solve(benchmark::State& state, SolveCase c) {
   SolverOptions so =
       c.paper_solver ? apps::PaperEstimatorOptions().solver : w->estimator->options().solver;
   so.num_threads = 2;
-  SlidingWindowGraph& g = w->estimator->mutable_graph();
+  SwarmEstimator& est = *w->estimator;
   const auto& start = c.warm ? w->warm : w->cold;
 
   std::vector<double> wall_ms, cpu_ms;
@@ -135,10 +135,10 @@ void BM_Solve(benchmark::State& state, SolveCase c) {
   SolveReport last;
   for (auto _ : state) {
     w->Restore(start);
-    // The graph's Solve is SwarmEstimator::SolveNow without its stats.
+    // SolveWith is SwarmEstimator::SolveNow without its stats.
     const double c0 = ProcessCpuSeconds();
     const auto t0 = Clock::now();
-    last = g.Solve(so);
+    last = est.SolveWith(so);
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     cpu_ms.push_back(1e3 * (ProcessCpuSeconds() - c0));
     state.SetIterationTime(s);

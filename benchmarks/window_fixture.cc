@@ -75,8 +75,7 @@ const SwarmLog& BenchLog(int n) {
 }
 
 void Window::Restore(const std::map<VariableKey, Pose4>& values) {
-  SlidingWindowGraph& g = estimator->mutable_graph();
-  for (const auto& [key, value] : values) g.SetValue(key, value);
+  estimator->SetFreeValues(values);
 }
 
 std::unique_ptr<Window> FillWindow(const SwarmLog& log, EstimatorOptions options, int keyframes) {

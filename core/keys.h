@@ -37,6 +37,12 @@ struct VariableKey {
 // A factor's id within one graph; monotonically increasing, never reused.
 using FactorId = uint64_t;
 
+// A measurement's handle within one estimator (a range or detection moved
+// onto a keyframe); never reused. Graph factors carry the handles of the
+// measurements they hold, so that what is in the graph is asked of the
+// graph, not mirrored.
+using MeasurementId = uint64_t;
+
 }  // namespace swarmfuse
 
 template <>

@@ -113,7 +113,7 @@ AlignmentInitializer::Constraints AlignmentInitializer::Gather(DroneId drone, co
       c.motion_self += (kf.vio.at(self_).p - c.ref->vio.at(self_).p).norm();
     }
     c.ref = &kf;
-    const Pose4 V = ToPose4(window.var(kf.var.at(drone)).vio);
+    const Pose4 V = ToPose4(window.anchor(kf.var.at(drone)).vio);
     if (sensors_.ranges || options_.uses_uwb) GatherRanges(drone, kf, V, graph, drones, &c);
     if (sensors_.detections) GatherDetections(drone, kf, V, graph, drones, &c);
   }
@@ -136,7 +136,7 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const Keyframe& ref = *c.ref;
   const Pose4 P_self_ref = ToPose4(ref.vio.at(self_));
-  const Pose4 V_ref = ToPose4(window.var(ref.var.at(drone)).vio);
+  const Pose4 V_ref = ToPose4(window.anchor(ref.var.at(drone)).vio);
   double ref_range = 2.0;
   for (const auto& m : ref.ranges) {
     if ((m.a == drone && m.b == self_) || (m.b == drone && m.a == self_)) {
@@ -202,7 +202,7 @@ bool AlignmentInitializer::Ambiguous(DroneId drone, const std::vector<Trial>& tr
   std::vector<Pose4> V_window;
   for (const auto& kf : window) {
     auto v = kf.var.find(drone);
-    if (v != kf.var.end()) V_window.push_back(ToPose4(window.var(v->second).vio));
+    if (v != kf.var.end()) V_window.push_back(ToPose4(window.anchor(v->second).vio));
   }
   const bool yaw_counts = PositionSpan(V_window) >= options_.yaw_free_below_m;
   for (size_t i = 1; i < trials.size(); ++i) {

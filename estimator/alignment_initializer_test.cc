@@ -36,7 +36,7 @@ struct Fixture {
       kf.vio[1] = Sample(1, k, kTrue.Inverse() * World1(k));
       for (DroneId d : {0, 1}) {
         kf.var[d] = {d, k};
-        window.vars()[{d, k}] = PoseVar{{d, k}, kf.vio[d], 1, P0.p()};
+        window.anchors()[{d, k}] = VariableAnchor{kf.vio[d], P0.p()};
       }
       graph.AddVariable({0, k}, P0, /*constant=*/true);
       if (detections) {

@@ -5,7 +5,6 @@
 #include <set>
 
 #include "factors/stacked_factor.h"
-#include "marginalization/fej_cost_function.h"
 
 namespace swarmfuse {
 namespace {
@@ -49,12 +48,11 @@ std::vector<M> Subsample(std::vector<M> all, Time tf, double max_age, int n, Pai
 
 FactorBuilder::FactorBuilder(DroneId self, FactorOptions options,
                              HoverPruningOptions::RangePolicy range_policy,
-                             bool first_estimate_jacobians, SlidingWindowGraph& graph,
-                             Window& window, const DroneStates& drones, const FrameBuilder& frames)
+                             SlidingWindowGraph& graph, Window& window, const DroneStates& drones,
+                             const FrameBuilder& frames)
     : self_(self),
       options_(std::move(options)),
       range_policy_(range_policy),
-      fej_(first_estimate_jacobians),
       graph_(graph),
       window_(window),
       drones_(drones),
@@ -62,6 +60,9 @@ FactorBuilder::FactorBuilder(DroneId self, FactorOptions options,
       uwb_part_loss_(MakeLoss(options_.uwb_loss)),
       detection_part_loss_(MakeLoss(options_.detection_loss)) {
   ValidateVioNoiseOptions(options_.vio_noise);
+  graph_.OnFactorRemoved([this](FactorId, const FactorInfo& info) {
+    for (MeasurementId m : *info.measurements) rows_.erase(m);
+  });
 }
 
 void FactorBuilder::Collect(const Frame& frame) {
@@ -110,7 +111,7 @@ double FactorBuilder::RangeBias(DroneId a, DroneId b, double raw, double* scaled
 
 std::pair<Pose4, Eigen::Matrix3d> FactorBuilder::MotionTo(const Keyframe& kf, DroneId d,
                                                           Time t) const {
-  const VioSample& anchor = window_.var(kf.var.at(d)).vio;
+  const VioSample& anchor = window_.anchor(kf.var.at(d)).vio;
   auto s = frames_.VioAt(d, t);
   const VioSample& at = s ? *s : kf.vio.at(d);
   return {Between(ToPose4(anchor), ToPose4(at)), YawAlignedFromBody(at.q)};
@@ -143,7 +144,8 @@ void FactorBuilder::MoveOnto(Keyframe& kf, const std::vector<UwbRange>& ranges,
   };
   for (const auto& r : ranges) {
     if (!kf.vio.count(r.from) || !kf.vio.count(r.to)) continue;
-    const RangeMeas m = Calibrated(kf, r);
+    RangeMeas m = Calibrated(kf, r);
+    m.id = next_measurement_++;
     count_unpruned(r.from, r.to);
     if (kf.hover.at(r.from) && kf.hover.at(r.to)) {
       // Both drones hover: the range adds (almost) nothing new.
@@ -163,6 +165,7 @@ void FactorBuilder::MoveOnto(Keyframe& kf, const std::vector<UwbRange>& ranges,
   for (const auto& d : detections) {
     if (!kf.vio.count(d.observer) || !kf.vio.count(d.target)) continue;
     DetMeas m;
+    m.id = next_measurement_++;
     m.observer = d.observer;
     m.target = d.target;
     const Pose4 dobs = MotionTo(kf, d.observer, d.t).first;
@@ -193,9 +196,8 @@ void FactorBuilder::MergeRange(const Keyframe& kf, const RangeMeas& m) {
       const double mean = (wa * (o.range_m - o.bias_m) + wb * (m.range_m - m.bias_m)) / (wa + wb);
       o.range_m = mean + o.bias_m;
       o.sigma_m = 1.0 / std::sqrt(wa + wb);
-      if (o.factor) {
-        graph_.RemoveFactor(*o.factor);
-        o.factor.reset();
+      if (const auto f = graph_.FactorOf(o.id)) {
+        graph_.RemoveFactor(*f);
         AddFactors(*it, /*gate=*/false);
       }
       return;
@@ -204,101 +206,89 @@ void FactorBuilder::MergeRange(const Keyframe& kf, const RangeMeas& m) {
 }
 
 void FactorBuilder::AddVioFactor(Keyframe& kf, DroneId d) {
-  if (d == self_ || kf.vio_factor.count(d) || kf.hover.at(d)) return;
+  if (d == self_ || kf.hover.at(d)) return;
   const Keyframe* prev = window_.PreviousWith(kf, d);
   if (!prev) return;
   const VariableKey a = prev->var.at(d), b = kf.var.at(d);
   if (a == b || !graph_.HasVariable(a) || !graph_.HasVariable(b)) return;
-  const Pose4 delta = Between(ToPose4(window_.var(a).vio), ToPose4(window_.var(b).vio));
-  const Matrix4 L = VioMotionSqrtInformation(delta.p().norm(), options_.vio_noise);
-  kf.vio_factor[d] = AddGraphFactor(
-      FactorKind::kVioMotion, MakeVioMotionCost(VioMotionMeasurement(delta, L), options_.jacobians),
-      nullptr, {a, b});
-}
-
-FactorId FactorBuilder::AddGraphFactor(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
-                                       std::unique_ptr<ceres::LossFunction> loss,
-                                       std::vector<VariableKey> keys) {
-  if (fej_ && first_estimates_.AnyOf(keys)) {
-    cost = std::make_unique<marginalization::FejCostFunction>(std::move(cost),
-                                                              first_estimates_.PointsFor(keys));
+  for (FactorId f : graph_.FactorsBetween(a, b)) {
+    if (graph_.Factor(f).kind == FactorKind::kVioMotion) return;  // added before
   }
-  return graph_.AddFactor(kind, std::move(cost), std::move(loss), std::move(keys));
+  const Pose4 delta = Between(ToPose4(window_.anchor(a).vio), ToPose4(window_.anchor(b).vio));
+  const Matrix4 L = VioMotionSqrtInformation(delta.p().norm(), options_.vio_noise);
+  graph_.AddFactor(FactorKind::kVioMotion,
+                   MakeVioMotionCost(VioMotionMeasurement(delta, L), options_.jacobians), nullptr,
+                   {a, b});
 }
 
-FactorId FactorBuilder::AddMeasurement(const Measurement& m, const VariableKey& a,
-                                       const VariableKey& b) {
+void FactorBuilder::AddMeasurement(MeasurementId id, const Measurement& m, const VariableKey& a,
+                                   const VariableKey& b) {
   const auto* range = std::get_if<UwbRangeMeasurement>(&m);
   const auto* det = std::get_if<DetectionMeasurement>(&m);
   if (!options_.stack_measurements) {
     if (range) {
-      return AddGraphFactor(FactorKind::kUwb, MakeUwbRangeCost(*range, options_.jacobians),
-                            MakeLoss(options_.uwb_loss), {a, b});
+      graph_.AddFactor(FactorKind::kUwb, MakeUwbRangeCost(*range, options_.jacobians),
+                       MakeLoss(options_.uwb_loss), {a, b}, {id});
+    } else {
+      graph_.AddFactor(FactorKind::kDetection, MakeDetectionCost(*det, options_.jacobians),
+                       MakeLoss(options_.detection_loss), {a, b}, {id});
     }
-    return AddGraphFactor(FactorKind::kDetection, MakeDetectionCost(*det, options_.jacobians),
-                          MakeLoss(options_.detection_loss), {a, b});
+    return;
   }
   const bool reversed = b < a;
-  const auto key = reversed ? std::make_pair(b, a) : std::make_pair(a, b);
-  const std::vector<VariableKey> keys = {key.first, key.second};
-  auto it = stacks_.find(key);
-  if (it != stacks_.end() && !graph_.HasFactor(it->second.factor)) {
-    stacks_.erase(it);
-    it = stacks_.end();
+  const Pair pair = reversed ? std::make_pair(b, a) : std::make_pair(a, b);
+  rows_[id] = Row{m, reversed};
+  if (StackOf(pair)) {
+    pending_[pair].push_back(id);  // rebuilt once, in FlushStacks, for all its new rows
+    return;
   }
-  const bool fresh = it == stacks_.end();
-  if (fresh) it = stacks_.emplace(key, Stack{}).first;
-  Stack& st = it->second;
-  if (range) {
-    st.ranges.push_back({*range, reversed});
-  } else {
-    st.detections.push_back({*det, reversed});
+  graph_.AddFactor(FactorKind::kMeasurementStack, StackCost({id}), nullptr,
+                   {pair.first, pair.second}, {id});
+}
+
+std::optional<FactorId> FactorBuilder::StackOf(const Pair& pair) const {
+  for (FactorId f : graph_.FactorsBetween(pair.first, pair.second)) {
+    if (graph_.Factor(f).kind == FactorKind::kMeasurementStack) return f;
   }
-  if (fresh) {
-    st.factor = graph_.AddFactor(FactorKind::kMeasurementStack, StackCost(st, keys), nullptr, keys);
-  } else {
-    st.stale = true;  // rebuilt once, in FlushStacks, for all its new rows
-  }
-  return st.factor;
+  return std::nullopt;
 }
 
 void FactorBuilder::FlushStacks() {
-  for (auto& [key, st] : stacks_) {
-    if (!st.stale) continue;
-    graph_.ReplaceCost(st.factor, StackCost(st, {key.first, key.second}));
-    st.stale = false;
+  for (auto& [pair, added] : pending_) {
+    const FactorId f = *StackOf(pair);
+    std::vector<MeasurementId> rows = *graph_.Factor(f).measurements;
+    rows.insert(rows.end(), added.begin(), added.end());
+    graph_.ReplaceCost(f, StackCost(rows), rows);
   }
+  pending_.clear();
 }
 
 std::unique_ptr<ceres::CostFunction> FactorBuilder::StackCost(
-    const Stack& st, const std::vector<VariableKey>& keys) const {
-  std::unique_ptr<ceres::CostFunction> cost;
+    const std::vector<MeasurementId>& ids) const {
+  std::vector<PairStackFactor::Range> ranges;
+  std::vector<PairStackFactor::Detection> detections;
+  for (MeasurementId id : ids) {
+    const Row& row = rows_.at(id);
+    if (const auto* r = std::get_if<UwbRangeMeasurement>(&row.measurement)) {
+      ranges.push_back({*r, row.reversed});
+    } else {
+      detections.push_back({std::get<DetectionMeasurement>(row.measurement), row.reversed});
+    }
+  }
   if (options_.jacobians == JacobianMode::kAnalytic) {
-    cost = std::make_unique<PairStackFactor>(st.ranges, st.detections, uwb_part_loss_,
+    return std::make_unique<PairStackFactor>(ranges, detections, uwb_part_loss_,
                                              detection_part_loss_);
-  } else {
-    std::vector<StackedFactor::Part> parts;
-    for (const auto& r : st.ranges) {
-      parts.push_back(
-          {MakeUwbRangeCost(r.measurement, options_.jacobians), uwb_part_loss_, r.reversed});
-    }
-    for (const auto& d : st.detections) {
-      parts.push_back(
-          {MakeDetectionCost(d.measurement, options_.jacobians), detection_part_loss_, d.reversed});
-    }
-    cost = std::make_unique<StackedFactor>(std::move(parts));
   }
-  if (fej_ && first_estimates_.AnyOf(keys)) {
-    cost = std::make_unique<marginalization::FejCostFunction>(std::move(cost),
-                                                              first_estimates_.PointsFor(keys));
+  std::vector<StackedFactor::Part> parts;
+  for (const auto& r : ranges) {
+    parts.push_back(
+        {MakeUwbRangeCost(r.measurement, options_.jacobians), uwb_part_loss_, r.reversed});
   }
-  return cost;
-}
-
-void FactorBuilder::PruneStacks() {
-  for (auto it = stacks_.begin(); it != stacks_.end();) {
-    it = graph_.HasFactor(it->second.factor) ? std::next(it) : stacks_.erase(it);
+  for (const auto& d : detections) {
+    parts.push_back(
+        {MakeDetectionCost(d.measurement, options_.jacobians), detection_part_loss_, d.reversed});
   }
+  return std::make_unique<StackedFactor>(std::move(parts));
 }
 
 Eigen::Vector3d FactorBuilder::DetectionZ(const DetMeas& m, const Pose4& observer,
@@ -325,13 +315,13 @@ std::pair<double, int> FactorBuilder::RawErrors(DroneId d) const {
   int n = 0;
   for (const auto& kf : window_) {
     for (const auto& m : kf.ranges) {
-      if (!m.factor || (m.a != d && m.b != d)) continue;
+      if (!InGraph(m.id) || (m.a != d && m.b != d)) continue;
       const double e = RangeError(kf, m) / m.sigma_m;
       sum += e * e;
       ++n;
     }
     for (const auto& m : kf.detections) {
-      if (!m.factor || (m.observer != d && m.target != d)) continue;
+      if (!InGraph(m.id) || (m.observer != d && m.target != d)) continue;
       const Eigen::Vector3d e = DetectionError(kf, m);
       sum += e.dot(m.cov.ldlt().solve(e)) / 3.0;
       ++n;
@@ -351,7 +341,7 @@ void FactorBuilder::AddFactors(Keyframe& kf, bool gate) {
 
 void FactorBuilder::AddRanges(Keyframe& kf, bool gate) {
   for (auto& m : kf.ranges) {
-    if (m.factor || m.pruned || !Ready(m.a) || !Ready(m.b)) continue;
+    if (InGraph(m.id) || m.pruned || !Ready(m.a) || !Ready(m.b)) continue;
     const VariableKey ka = kf.var.at(m.a), kb = kf.var.at(m.b);
     if (graph_.IsConstant(ka) && graph_.IsConstant(kb)) continue;
     UwbRangeMeasurement um;
@@ -366,13 +356,13 @@ void FactorBuilder::AddRanges(Keyframe& kf, bool gate) {
         continue;
       }
     }
-    m.factor = AddMeasurement(um, ka, kb);
+    AddMeasurement(m.id, um, ka, kb);
   }
 }
 
 void FactorBuilder::AddDetections(Keyframe& kf, bool gate) {
   for (auto& m : kf.detections) {
-    if (m.factor || !Ready(m.observer) || !Ready(m.target)) continue;
+    if (InGraph(m.id) || !Ready(m.observer) || !Ready(m.target)) continue;
     const VariableKey ko = kf.var.at(m.observer), kt = kf.var.at(m.target);
     if (graph_.IsConstant(ko) && graph_.IsConstant(kt)) continue;
     const DetectionMeasurement dm(DetectionZ(m, graph_.Value(ko), graph_.Value(kt)), m.cov,
@@ -383,7 +373,7 @@ void FactorBuilder::AddDetections(Keyframe& kf, bool gate) {
       const Eigen::Matrix3d S = m.cov + sp * sp * Eigen::Matrix3d::Identity();
       if (e.dot(S.ldlt().solve(e)) > options_.detection_gate_chi2) continue;
     }
-    m.factor = AddMeasurement(dm, ko, kt);
+    AddMeasurement(m.id, dm, ko, kt);
   }
 }
 

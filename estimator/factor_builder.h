@@ -7,12 +7,15 @@
 // gated against the current estimate; so are detections (Mahalanobis², with
 // the prediction's own σ). With stack_measurements every range and detection
 // between the same two variables is one more row of one PairStackFactor.
-// Every factor enters the graph here, so that schur_fej can wrap it.
+// Measurements carry handles (MeasurementId): which are in the graph, and
+// which stack links two variables, is asked of the graph.
 #ifndef SWARMFUSE_ESTIMATOR_FACTOR_BUILDER_H_
 #define SWARMFUSE_ESTIMATOR_FACTOR_BUILDER_H_
 
 #include <map>
 #include <memory>
+#include <optional>
+#include <unordered_map>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -29,7 +32,6 @@
 #include "factors/uwb_range_factor.h"
 #include "factors/vio_motion_factor.h"
 #include "graph/sliding_window_graph.h"
-#include "marginalization/first_estimates.h"
 
 namespace swarmfuse {
 
@@ -74,11 +76,13 @@ class FactorBuilder {
   // The graph, window, drone states and frames are the estimator's; this
   // keeps references to them.
   FactorBuilder(DroneId self, FactorOptions options, HoverPruningOptions::RangePolicy range_policy,
-                bool first_estimate_jacobians, SlidingWindowGraph& graph, Window& window,
-                const DroneStates& drones, const FrameBuilder& frames);
+                SlidingWindowGraph& graph, Window& window, const DroneStates& drones,
+                const FrameBuilder& frames);
+  FactorBuilder(const FactorBuilder&) = delete;
+  FactorBuilder& operator=(const FactorBuilder&) = delete;
 
-  // Keeps the measurements of a frame that is no keyframe (with
-  // use_intermediate_measurements).
+  // Keeps the measurements of every frame (with
+  // use_intermediate_measurements), for the next keyframe.
   void Collect(const Frame& frame);
   // The measurements a keyframe at `frame` gets: its own, or with
   // use_intermediate_measurements, at most a few per pair of everything
@@ -102,21 +106,20 @@ class FactorBuilder {
   // the graph, without robust loss: (sum, count).
   std::pair<double, int> RawErrors(DroneId d) const;
 
-  // Forgets stacks whose factor left the graph (marginalized or removed
-  // with a variable).
-  void PruneStacks();
+  // Whether a measurement is in the graph.
+  bool InGraph(MeasurementId id) const { return graph_.FactorOf(id).has_value(); }
 
-  marginalization::FirstEstimates& first_estimates() { return first_estimates_; }
   const FactorOptions& options() const { return options_; }
 
  private:
   using Measurement = std::variant<UwbRangeMeasurement, DetectionMeasurement>;
-  struct Stack {
-    FactorId factor = 0;
-    bool stale = false;  // rows added since its cost was built
-    std::vector<PairStackFactor::Range> ranges;
-    std::vector<PairStackFactor::Detection> detections;
+  // A measurement as it went into the graph (a detection's z depends on the
+  // estimate then), and whether its own order is the stack's reversed.
+  struct Row {
+    Measurement measurement;
+    bool reversed = false;
   };
+  using Pair = std::pair<VariableKey, VariableKey>;  // smaller key first
 
   void AddVioFactor(Keyframe& kf, DroneId drone);
   void AddRanges(Keyframe& kf, bool gate);
@@ -124,15 +127,15 @@ class FactorBuilder {
   void MergeRange(const Keyframe& kf, const RangeMeas& m);
   // Adds one range or detection between `a` and `b` (the measurement's own
   // order: i or observer first): its own factor, or with stack_measurements
-  // one more row of the stack of that variable pair. Returns the factor.
-  FactorId AddMeasurement(const Measurement& m, const VariableKey& a, const VariableKey& b);
-  std::unique_ptr<ceres::CostFunction> StackCost(const Stack& st,
-                                                 const std::vector<VariableKey>& keys) const;
+  // one more row of the stack of that variable pair.
+  void AddMeasurement(MeasurementId id, const Measurement& m, const VariableKey& a,
+                      const VariableKey& b);
+  // The stack factor between the pair, if there is one.
+  std::optional<FactorId> StackOf(const Pair& pair) const;
+  std::unique_ptr<ceres::CostFunction> StackCost(const std::vector<MeasurementId>& rows) const;
   // Rebuilds the costs of stacks that gained rows (once per AddFactors, not
   // once per measurement).
   void FlushStacks();
-  FactorId AddGraphFactor(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
-                          std::unique_ptr<ceres::LossFunction> loss, std::vector<VariableKey> keys);
   // The VIO motion of drone d from its variable's keyframe in kf to t, and
   // the rotation into its yaw frame at t.
   std::pair<Pose4, Eigen::Matrix3d> MotionTo(const Keyframe& kf, DroneId d, Time t) const;
@@ -145,20 +148,20 @@ class FactorBuilder {
   DroneId self_;
   FactorOptions options_;
   HoverPruningOptions::RangePolicy range_policy_;
-  bool fej_;
   SlidingWindowGraph& graph_;
   Window& window_;
   const DroneStates& drones_;
   const FrameBuilder& frames_;
   std::vector<UwbRange> interval_ranges_;  // since the last keyframe
   std::vector<Detection> interval_detections_;
-  // Measurement stacks by variable pair (smaller key first).
-  std::map<std::pair<VariableKey, VariableKey>, Stack> stacks_;
+  MeasurementId next_measurement_ = 1;
+  // The rows of every stack in the graph, forgotten when their factor leaves.
+  std::unordered_map<MeasurementId, Row> rows_;
+  // Rows added to existing stacks since their cost was built.
+  std::map<Pair, std::vector<MeasurementId>> pending_;
   // One loss object per kind for all stack parts (losses are stateless):
   // fewer objects to chase through memory in every evaluation.
   std::shared_ptr<const ceres::LossFunction> uwb_part_loss_, detection_part_loss_;
-  // First estimates of the variables under the prior (schur_fej only).
-  marginalization::FirstEstimates first_estimates_;
 };
 
 }  // namespace swarmfuse

@@ -31,8 +31,8 @@ struct Fixture {
   explicit Fixture(FactorOptions o = FactorOptions{})
       : drones(0),
         frames(0, FrameOptions{}),
-        builder(0, std::move(o), HoverPruningOptions::RangePolicy::kDrop, false, graph, window,
-                drones, frames) {
+        builder(0, std::move(o), HoverPruningOptions::RangePolicy::kDrop, graph, window, drones,
+                frames) {
     for (int i = 0; i <= 200; ++i) {
       const Time t = i / 100.0;
       frames.OnMessage({0, t, At(0, t, {0, 0, 0})});
@@ -45,7 +45,7 @@ struct Fixture {
       kf.vio[d] = *frames.VioAt(d, 1.0);
       kf.var[d] = {d, 0};
       kf.hover[d] = false;
-      window.vars()[{d, 0}] = PoseVar{{d, 0}, kf.vio[d], 1, Eigen::Vector3d::Zero()};
+      window.anchors()[{d, 0}] = VariableAnchor{kf.vio[d], Eigen::Vector3d::Zero()};
       graph.AddVariable({d, 0}, ToPose4(kf.vio[d]), d == 0);
     }
   }
@@ -116,7 +116,9 @@ TEST(FactorBuilderTest, GatesOutliersAndStacksTheRestIntoOneFactor) {
   EXPECT_EQ(f.graph.NumFactors(FactorKind::kMeasurementStack), 1u);
   EXPECT_EQ(f.graph.NumResiduals(), 2u) << "two rows";
   const auto& ranges = f.window.back().ranges;
-  EXPECT_TRUE(ranges[0].factor && ranges[1].factor && *ranges[0].factor == *ranges[1].factor);
+  ASSERT_TRUE(f.graph.FactorOf(ranges[0].id) && f.graph.FactorOf(ranges[1].id));
+  EXPECT_EQ(*f.graph.FactorOf(ranges[0].id), *f.graph.FactorOf(ranges[1].id));
+  EXPECT_FALSE(f.graph.FactorOf(ranges[2].id));
   EXPECT_TRUE(ranges[2].pruned) << "2 m off: beyond uwb_gate_m";
   EXPECT_NEAR(f.builder.RangeError(f.window.back(), ranges[2]), 4.1 - 6.0, 1e-9);
   const auto [sum, n] = f.builder.RawErrors(1);

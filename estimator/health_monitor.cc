@@ -6,12 +6,14 @@ HealthMonitor::HealthMonitor(HealthOptions options, InitSensors sensors)
     : options_(options), sensors_(sensors) {}
 
 std::vector<DroneId> HealthMonitor::LostDrones(const Window& window,
+                                               const SlidingWindowGraph& graph,
                                                const DroneStates& drones) const {
   std::vector<DroneId> lost;
   if (options_.lost_gated_fraction <= 0) return lost;
   auto ready = [&](DroneId a, DroneId b) {
     return drones.IsInitialized(a) && drones.IsInitialized(b);
   };
+  auto in_graph = [&](MeasurementId id) { return graph.FactorOf(id).has_value(); };
   for (const auto& [d, st] : drones.all()) {
     if (!st.initialized) continue;
     int used = 0, gated = 0;
@@ -19,15 +21,16 @@ std::vector<DroneId> HealthMonitor::LostDrones(const Window& window,
       if (sensors_.ranges) {
         for (const auto& m : kf.ranges) {
           if ((m.a != d && m.b != d) || !ready(m.a, m.b)) continue;
-          used += m.factor.has_value();
+          used += in_graph(m.id);
           gated += m.pruned;
         }
       }
       if (sensors_.detections) {
         for (const auto& m : kf.detections) {
           if ((m.observer != d && m.target != d) || !ready(m.observer, m.target)) continue;
-          used += m.factor.has_value();
-          gated += !m.factor.has_value();  // refused by the detection gate
+          const bool in = in_graph(m.id);
+          used += in;
+          gated += !in;  // refused by the detection gate
         }
       }
     }

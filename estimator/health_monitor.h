@@ -16,6 +16,7 @@
 #include "estimator/alignment_initializer.h"
 #include "estimator/drone_states.h"
 #include "estimator/window.h"
+#include "graph/sliding_window_graph.h"
 
 namespace swarmfuse {
 
@@ -41,8 +42,10 @@ class HealthMonitor {
  public:
   HealthMonitor(HealthOptions options, InitSensors sensors);
 
-  // Initialized drones whose window measurements the gates mostly refused.
-  std::vector<DroneId> LostDrones(const Window& window, const DroneStates& drones) const;
+  // Initialized drones whose window measurements the gates mostly refused
+  // (measurements not in `graph`).
+  std::vector<DroneId> LostDrones(const Window& window, const SlidingWindowGraph& graph,
+                                  const DroneStates& drones) const;
 
   // Counts one solve of drone d with these raw errors (sum of normalized
   // squares, count). True when d has diverged and must be re-initialized.

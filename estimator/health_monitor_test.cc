@@ -2,29 +2,39 @@
 
 #include <gtest/gtest.h>
 
+#include "factors/uwb_range_factor.h"
+
 namespace swarmfuse {
 namespace {
 
 // A window whose keyframe holds `used` ranges 0–1 in the graph and `gated`
 // ones refused by the gate.
-Window RangesOf(int used, int gated) {
-  Window w;
-  Keyframe kf;
-  for (DroneId d : {0, 1}) kf.var[d] = {d, 0};
-  for (int i = 0; i < used + gated; ++i) {
-    RangeMeas m{};
-    m.a = 0;
-    m.b = 1;
-    if (i < used) {
-      m.factor = static_cast<FactorId>(i + 1);
-    } else {
-      m.pruned = true;
+struct RangesOf {
+  RangesOf(int used, int gated) {
+    Keyframe kf;
+    for (DroneId d : {0, 1}) {
+      kf.var[d] = {d, 0};
+      graph.AddVariable({d, 0}, Pose4(3.0 * d, 0, 0, 0), d == 0);
     }
-    kf.ranges.push_back(m);
+    for (int i = 0; i < used + gated; ++i) {
+      RangeMeas m{};
+      m.id = static_cast<MeasurementId>(i + 1);
+      m.a = 0;
+      m.b = 1;
+      if (i < used) {
+        UwbRangeMeasurement um;
+        um.range_m = 3.0;
+        graph.AddFactor(FactorKind::kUwb, MakeUwbRangeCost(um), nullptr, {{0, 0}, {1, 0}}, {m.id});
+      } else {
+        m.pruned = true;
+      }
+      kf.ranges.push_back(m);
+    }
+    window.keyframes().push_back(kf);
   }
-  w.keyframes().push_back(kf);
-  return w;
-}
+  Window window;
+  SlidingWindowGraph graph;
+};
 
 DroneStates OneInitialized() {
   DroneStates s(0);
@@ -32,20 +42,24 @@ DroneStates OneInitialized() {
   return s;
 }
 
+std::vector<DroneId> Lost(const HealthMonitor& h, const RangesOf& r, const DroneStates& drones) {
+  return h.LostDrones(r.window, r.graph, drones);
+}
+
 TEST(HealthMonitorTest, ADroneIsLostWhenTheGatesRefuseEnoughOfItsMeasurements) {
   const HealthMonitor h(HealthOptions{}, InitSensors{});
   const DroneStates drones = OneInitialized();
-  EXPECT_TRUE(h.LostDrones(RangesOf(10, 4), drones).empty()) << "fewer than lost_min_gated";
-  EXPECT_TRUE(h.LostDrones(RangesOf(20, 6), drones).empty()) << "6/26 < 25%";
-  EXPECT_EQ(h.LostDrones(RangesOf(15, 5), drones), std::vector<DroneId>{1});
+  EXPECT_TRUE(Lost(h, RangesOf(10, 4), drones).empty()) << "fewer than lost_min_gated";
+  EXPECT_TRUE(Lost(h, RangesOf(20, 6), drones).empty()) << "6/26 < 25%";
+  EXPECT_EQ(Lost(h, RangesOf(15, 5), drones), std::vector<DroneId>{1});
 }
 
 TEST(HealthMonitorTest, IgnoresSensorsNotInUseAndUninitializedDrones) {
   HealthOptions o;
-  EXPECT_TRUE(HealthMonitor(o, {false, true}).LostDrones(RangesOf(0, 9), OneInitialized()).empty());
-  EXPECT_TRUE(HealthMonitor(o, {}).LostDrones(RangesOf(0, 9), DroneStates(0)).empty());
+  EXPECT_TRUE(Lost(HealthMonitor(o, {false, true}), RangesOf(0, 9), OneInitialized()).empty());
+  EXPECT_TRUE(Lost(HealthMonitor(o, {}), RangesOf(0, 9), DroneStates(0)).empty());
   o.lost_gated_fraction = 0;
-  EXPECT_TRUE(HealthMonitor(o, {}).LostDrones(RangesOf(0, 9), OneInitialized()).empty());
+  EXPECT_TRUE(Lost(HealthMonitor(o, {}), RangesOf(0, 9), OneInitialized()).empty());
 }
 
 TEST(HealthMonitorTest, DivergesAfterConsecutiveBadSolvesOnly) {

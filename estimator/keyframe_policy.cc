@@ -43,7 +43,7 @@ bool KeyframePolicy::IsKeyframe(const Window& window, Time tf,
   return keyframes_.max_interval_s > 0 && tf - last.t >= keyframes_.max_interval_s - 1e-9;
 }
 
-bool KeyframePolicy::Hovers(DroneId d, const PoseVar& v, const VioSample& s,
+bool KeyframePolicy::Hovers(DroneId d, const VariableAnchor& v, const VioSample& s,
                             const std::optional<Eigen::Vector3d>& self_p) const {
   if (!pruning_.enabled) return false;
   const Pose4 delta = Between(ToPose4(v.vio), ToPose4(s));

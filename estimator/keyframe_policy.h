@@ -69,7 +69,7 @@ class KeyframePolicy {
   // it hovers (VIO motion since v's keyframe below the thresholds), v spans
   // at most max_span_s, and k itself (at self_p) has moved at most
   // max_self_motion_m since.
-  bool Hovers(DroneId d, const PoseVar& v, const VioSample& s,
+  bool Hovers(DroneId d, const VariableAnchor& v, const VioSample& s,
               const std::optional<Eigen::Vector3d>& self_p) const;
 
   const KeyframeOptions& options() const { return keyframes_; }

@@ -82,7 +82,7 @@ TEST(KeyframePolicyTest, HoverNeedsPruningSmallMotionShortSpanAndAStillDroneK) {
   HoverPruningOptions pr;
   pr.enabled = true;
   const KeyframePolicy p(0, PaperRules(), pr);
-  PoseVar v{{1, 0}, At(1, 0.0, 0.0), 1, Eigen::Vector3d(0, 0, 1)};
+  const VariableAnchor v{At(1, 0.0, 0.0), Eigen::Vector3d(0, 0, 1)};
   const Eigen::Vector3d k_still(0, 0, 1), k_moved(0.2, 0, 1);
   EXPECT_TRUE(p.Hovers(1, v, At(1, 1.0, 0.01), k_still));
   EXPECT_FALSE(p.Hovers(1, v, At(1, 1.0, 0.03), k_still)) << "moved 3 cm";

@@ -1,9 +1,7 @@
 #include "estimator/swarm_estimator.h"
 
 #include <cmath>
-
-#include "marginalization/fej_cost_function.h"
-#include "marginalization/marginal_prior.h"
+#include <stdexcept>
 
 namespace swarmfuse {
 
@@ -21,8 +19,8 @@ SwarmEstimator::SwarmEstimator(EstimatorOptions options)
       frames_(options_.self, options_.frames),
       policy_(options_.self, options_.keyframes, options_.pruning),
       association_(options_.association),
-      factors_(options_.self, options_.factors, options_.pruning.range_policy, Fej(), graph_,
-               window_, drones_, frames_),
+      factors_(options_.self, options_.factors, options_.pruning.range_policy, graph_, window_,
+               drones_, frames_),
       initializer_(options_.self, options_.init,
                    {options_.factors.use_uwb, options_.factors.use_detections}),
       health_(options_.health, {options_.factors.use_uwb, options_.factors.use_detections}),
@@ -74,7 +72,7 @@ void SwarmEstimator::AssignVariables(Keyframe& kf) {
   for (const auto& [d, s] : kf.vio) {
     seen_.insert(d);
     const std::optional<VariableKey> prev = window_.NewestVariable(d);
-    const bool hover = prev && policy_.Hovers(d, window_.var(*prev), s, self_p);
+    const bool hover = prev && policy_.Hovers(d, window_.anchor(*prev), s, self_p);
     kf.hover[d] = hover;
     if (d != options_.self) {
       ++kf.unpruned.variables;
@@ -82,11 +80,10 @@ void SwarmEstimator::AssignVariables(Keyframe& kf) {
     }
     if (hover) {
       kf.var[d] = *prev;
-      ++window_.vars().at(*prev).refs;
       continue;
     }
     const VariableKey key{d, kf.id};
-    window_.vars()[key] = PoseVar{key, s, 1, self_p};
+    window_.anchors()[key] = VariableAnchor{s, self_p};
     kf.var[d] = key;
     if (d == options_.self) {
       graph_.AddVariable(key, ToPose4(s), /*constant=*/true);
@@ -124,9 +121,9 @@ void SwarmEstimator::InstallDrone(DroneId drone, const Pose4& alignment) {
   st.alignment = alignment;
   st.reinit_pending = false;
   health_.Reset(drone);
-  for (const auto& [key, pv] : window_.vars()) {
+  for (const auto& [key, anchor] : window_.anchors()) {
     if (key.drone == drone && !graph_.HasVariable(key)) {
-      graph_.AddVariable(key, alignment * ToPose4(pv.vio));
+      graph_.AddVariable(key, alignment * ToPose4(anchor.vio));
     }
   }
   // Gated against the new alignment: an outlier of the window (e.g. a false
@@ -138,31 +135,19 @@ void SwarmEstimator::InstallDrone(DroneId drone, const Pose4& alignment) {
 void SwarmEstimator::UninstallDrone(DroneId drone) {
   drones_[drone].initialized = false;
   drones_[drone].reinit_pending = true;  // the next initialization is a re-init
-  for (const auto& [key, pv] : window_.vars()) {
-    if (key.drone == drone && graph_.HasVariable(key)) {
-      graph_.RemoveVariable(key);
-      factors_.first_estimates().Forget(key);
-    }
+  for (const auto& [key, anchor] : window_.anchors()) {
+    if (key.drone == drone && graph_.HasVariable(key)) graph_.RemoveVariable(key);
   }
+  // Refused against the old estimate: gate them again against the next.
   for (auto& kf : window_.keyframes()) {
-    for (auto it = kf.vio_factor.begin(); it != kf.vio_factor.end();) {
-      it = (it->second && !graph_.HasFactor(*it->second)) ? kf.vio_factor.erase(it) : ++it;
-    }
     for (auto& m : kf.ranges) {
-      if (m.factor && !graph_.HasFactor(*m.factor)) m.factor.reset();
-      // Refused against the old estimate: gate it again against the next.
       if (m.a == drone || m.b == drone) m.pruned = false;
     }
-    for (auto& m : kf.detections) {
-      if (m.factor && !graph_.HasFactor(*m.factor)) m.factor.reset();
-    }
   }
-  if (prior_factor_ && !graph_.HasFactor(*prior_factor_)) prior_factor_.reset();
-  factors_.PruneStacks();
 }
 
 void SwarmEstimator::CheckHealth() {
-  for (DroneId d : health_.LostDrones(window_, drones_)) {
+  for (DroneId d : health_.LostDrones(window_, graph_, drones_)) {
     for (auto& kf : window_.keyframes()) {
       for (auto& m : kf.ranges) {
         if (m.a == d || m.b == d) m.pruned = false;
@@ -183,7 +168,7 @@ void SwarmEstimator::RefreshAlignments() {
     for (auto it = window_.keyframes().rbegin(); it != window_.keyframes().rend(); ++it) {
       auto v = it->var.find(d);
       if (v == it->var.end() || !graph_.HasVariable(v->second)) continue;
-      st.alignment = graph_.Value(v->second) * ToPose4(window_.var(v->second).vio).Inverse();
+      st.alignment = graph_.Value(v->second) * ToPose4(window_.anchor(v->second).vio).Inverse();
       break;
     }
   }
@@ -229,70 +214,41 @@ SolveReport SwarmEstimator::SolveNow() {
   return r;
 }
 
+void SwarmEstimator::SetFreeValues(const std::map<VariableKey, Pose4>& values) {
+  for (const auto& [key, value] : values) {
+    if (graph_.IsConstant(key)) {
+      throw std::invalid_argument("SetFreeValues: " + key.ToString() + " is held constant");
+    }
+    graph_.SetValue(key, value);
+  }
+}
+
+SolveReport SwarmEstimator::SolveWith(const SolverOptions& options) {
+  return graph_.Solve(options);
+}
+
 void SwarmEstimator::Marginalize() {
-  Keyframe& oldest = window_.keyframes().front();
+  const Keyframe& oldest = window_.front();
   std::vector<VariableKey> removed_free, removed_const;
   for (const auto& [d, key] : oldest.var) {
-    PoseVar& pv = window_.vars().at(key);
-    if (--pv.refs > 0) continue;  // merged into a later keyframe: it stays
+    if (window_.References(key) > 1) continue;  // merged into a later keyframe: it stays
     if (!graph_.HasVariable(key)) continue;
     (graph_.IsConstant(key) ? removed_const : removed_free).push_back(key);
   }
-  ApplyMarginalization(removed_free, removed_const);
-  for (const auto& [d, key] : oldest.var) {
-    auto& vars = window_.vars();
-    if (vars.count(key) && vars.at(key).refs <= 0) vars.erase(key);
-  }
-  window_.keyframes().pop_front();
-  // Factor ids in the remaining window may point at factors folded away.
-  if (prior_factor_ && !graph_.HasFactor(*prior_factor_)) prior_factor_.reset();
-  factors_.PruneStacks();
-}
-
-void SwarmEstimator::ApplyMarginalization(const std::vector<VariableKey>& removed_free,
-                                          const std::vector<VariableKey>& removed_const) {
-  auto remove_all = [&]() {
-    for (const auto& k : removed_free) graph_.RemoveVariable(k);
-    for (const auto& k : removed_const) graph_.RemoveVariable(k);
-  };
-  if (options_.marginalization.strategy == marginalization::MarginalizationStrategy::kDrop) {
-    remove_all();
-    return;
-  }
   std::vector<VariableKey> removed = removed_free;
   removed.insert(removed.end(), removed_const.begin(), removed_const.end());
-  std::vector<marginalization::FactorView> views = graph_.ViewsOfFactorsTouching(removed);
-  auto& first_estimates = factors_.first_estimates();
-  if (Fej()) {
-    for (auto& v : views) v.linearization_points = first_estimates.PointsFor(v.keys);
+  std::vector<marginalization::FactorView> views;
+  if (options_.marginalization.strategy != marginalization::MarginalizationStrategy::kDrop &&
+      !removed_free.empty()) {
+    views = graph_.ViewsOfFactorsTouching(removed);
   }
-  if (views.empty() || removed_free.empty()) {
-    remove_all();
-    return;
+  graph_.Apply(views.empty()
+                   ? marginalization::Removal(removed)
+                   : marginalization::Marginalize(views, removed, options_.marginalization));
+  for (const auto& [d, key] : oldest.var) {
+    if (window_.References(key) == 1) window_.anchors().erase(key);
   }
-  marginalization::MarginalizationTransaction tx =
-      marginalization::Marginalize(views, removed_free, options_.marginalization);
-  for (FactorId f : tx.removed_factors) {
-    if (graph_.HasFactor(f)) graph_.RemoveFactor(f);
-  }
-  remove_all();
-  for (const auto& k : removed_free) first_estimates.Forget(k);
-  if (!tx.prior || tx.prior->keys.empty()) return;
-  prior_factor_ = graph_.AddFactor(
-      FactorKind::kMarginalPrior, std::make_unique<marginalization::MarginalPriorFactor>(*tx.prior),
-      nullptr, tx.prior->keys);
-  if (!Fej()) return;
-  // Newly fixed first estimates: re-linearize their factors there.
-  for (const auto& key : first_estimates.Record(*tx.prior)) {
-    for (FactorId f : graph_.FactorsOf(key)) {
-      if (f == *prior_factor_) continue;
-      const auto keys = *graph_.Factor(f).keys;
-      graph_.TransformCost(f, [&](std::unique_ptr<ceres::CostFunction> c) {
-        return std::make_unique<marginalization::FejCostFunction>(std::move(c),
-                                                                  first_estimates.PointsFor(keys));
-      });
-    }
-  }
+  window_.keyframes().pop_front();
 }
 
 }  // namespace swarmfuse

@@ -65,10 +65,14 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   // Times of the oldest and newest keyframe in the window ({0, 0} if empty).
   std::pair<Time, Time> WindowTimes() const;
   const SlidingWindowGraph& graph() const { return graph_; }
-  SlidingWindowGraph& mutable_graph() { return graph_; }
   const EstimatorOptions& options() const { return options_; }
-  // Runs one solve of the current window now (benchmarks).
+  // Runs one solve of the current window now, recorded as any other.
   SolveReport SolveNow();
+  // Benchmarks: sets free variables of the window (every key must be one)
+  // and solves with other options, unrecorded; the window itself is left as
+  // it was.
+  void SetFreeValues(const std::map<VariableKey, Pose4>& values);
+  SolveReport SolveWith(const SolverOptions& options);
 
  private:
   void ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves);
@@ -80,15 +84,11 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   void TryInitialize(DroneId drone, Time t);
   void InstallDrone(DroneId drone, const Pose4& alignment);
   void UninstallDrone(DroneId drone);
+  // Marginalizes the oldest keyframe out of the window (or drops it).
   void Marginalize();
-  void ApplyMarginalization(const std::vector<VariableKey>& removed_free,
-                            const std::vector<VariableKey>& removed_const);
   void CheckHealth();
   void RefreshAlignments();
   void EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) const;
-  bool Fej() const {
-    return options_.marginalization.strategy == marginalization::MarginalizationStrategy::kSchurFej;
-  }
 
   EstimatorOptions options_;
   SlidingWindowGraph graph_;
@@ -102,7 +102,6 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   HealthMonitor health_;
   Telemetry telemetry_;
   std::set<DroneId> seen_;  // drones ever in the window
-  std::optional<FactorId> prior_factor_;
   KeyframeId next_keyframe_id_ = 0;
 };
 

@@ -26,4 +26,13 @@ const Keyframe* Window::PreviousWith(const Keyframe& kf, DroneId d) const {
   return prev;
 }
 
+int Window::References(const VariableKey& key) const {
+  int n = 0;
+  for (const auto& kf : keyframes_) {
+    auto v = kf.var.find(key.drone);
+    n += v != kf.var.end() && v->second == key;
+  }
+  return n;
+}
+
 }  // namespace swarmfuse

@@ -20,18 +20,20 @@
 namespace swarmfuse {
 
 // A range moved onto a keyframe: between antenna arm_a of drone a's variable
-// and arm_b of b's (arms in each variable's yaw-aligned frame).
+// and arm_b of b's (arms in each variable's yaw-aligned frame). Whether it is
+// in the graph is the graph's to say (SlidingWindowGraph::FactorOf(id)).
 struct RangeMeas {
+  MeasurementId id = 0;
   DroneId a, b;
   double range_m, sigma_m, bias_m;
   Eigen::Vector3d arm_a, arm_b;
-  std::optional<FactorId> factor;
-  bool pruned = false;
+  bool pruned = false;  // refused by the gate: an outlier for good
 };
 
 // A detection moved onto a keyframe: z is the target at the detection's
 // time, in the observer variable's yaw frame.
 struct DetMeas {
+  MeasurementId id = 0;
   DroneId observer, target;
   Eigen::Vector3d z, offset;
   // Target's VIO motion from its variable's keyframe to the detection, in
@@ -39,7 +41,6 @@ struct DetMeas {
   // made, with the estimated relative yaw.
   Eigen::Vector3d target_delta = Eigen::Vector3d::Zero();
   Eigen::Matrix3d cov;
-  std::optional<FactorId> factor;
 };
 
 // What a keyframe would add to the window without hover pruning: the
@@ -55,18 +56,16 @@ struct Keyframe {
   std::map<DroneId, VioSample> vio;
   std::map<DroneId, VariableKey> var;
   std::map<DroneId, bool> hover;
-  std::map<DroneId, std::optional<FactorId>> vio_factor;  // into this keyframe
   std::vector<RangeMeas> ranges;
   std::vector<DetMeas> detections;
   UnprunedCounts unpruned;
 };
 
 // A pose variable's anchor: the drone's VIO at the variable's own keyframe
-// and drone k's VIO position there.
-struct PoseVar {
-  VariableKey key;
+// and drone k's VIO position there. It outlives that keyframe while a later
+// one still uses the variable (merged).
+struct VariableAnchor {
   VioSample vio;
-  int refs = 0;  // keyframes using it (more than one when merged)
   std::optional<Eigen::Vector3d> self_p;
 };
 
@@ -88,14 +87,18 @@ class Window {
   bool Contains(DroneId d) const;
   // The keyframe before `kf` (by id) that has a variable of drone d.
   const Keyframe* PreviousWith(const Keyframe& kf, DroneId d) const;
+  // How many keyframes use the variable (more than one when merged).
+  int References(const VariableKey& key) const;
 
-  std::map<VariableKey, PoseVar>& vars() { return vars_; }
-  const std::map<VariableKey, PoseVar>& vars() const { return vars_; }
-  const PoseVar& var(const VariableKey& key) const { return vars_.at(key); }
+  // Anchors of every variable of the window, whether or not its drone is
+  // initialized (in the graph).
+  std::map<VariableKey, VariableAnchor>& anchors() { return anchors_; }
+  const std::map<VariableKey, VariableAnchor>& anchors() const { return anchors_; }
+  const VariableAnchor& anchor(const VariableKey& key) const { return anchors_.at(key); }
 
  private:
   std::deque<Keyframe> keyframes_;
-  std::map<VariableKey, PoseVar> vars_;
+  std::map<VariableKey, VariableAnchor> anchors_;
 };
 
 }  // namespace swarmfuse

@@ -3,6 +3,9 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "marginalization/fej_cost_function.h"
+#include "marginalization/marginal_prior.h"
+
 namespace swarmfuse {
 
 const char* ToString(FactorKind kind) {
@@ -19,6 +22,8 @@ const char* ToString(FactorKind kind) {
       return "marginal_prior";
     case FactorKind::kMeasurementStack:
       return "measurement_stack";
+    case FactorKind::kGeneric:
+      return "generic";
     case FactorKind::kCount:
       break;
   }
@@ -127,6 +132,11 @@ const std::set<FactorId>& SlidingWindowGraph::FactorsOf(const VariableKey& key) 
   return Get(key).factors;
 }
 
+const Vector4* SlidingWindowGraph::FirstEstimate(const VariableKey& key) const {
+  const auto& fe = Get(key).first_estimate;
+  return fe ? &*fe : nullptr;
+}
+
 size_t SlidingWindowGraph::NumFreeVariables() const {
   size_t n = 0;
   for (const auto& [k, v] : variables_) n += (!v->constant && !v->factors.empty());
@@ -135,7 +145,7 @@ size_t SlidingWindowGraph::NumFreeVariables() const {
 
 size_t SlidingWindowGraph::NumResiduals() const {
   size_t n = 0;
-  for (const auto& [id, f] : factors_) n += f->cost->num_residuals();
+  for (const auto& [id, f] : factors_) n += f->cost()->num_residuals();
   return n;
 }
 
@@ -148,15 +158,60 @@ std::vector<double*> SlidingWindowGraph::Blocks(const FactorRecord& f) {
 
 void SlidingWindowGraph::AddToProblem(ceres::Problem* problem, FactorRecord* f) {
   const std::vector<double*> blocks = Blocks(*f);
-  f->block = problem->AddResidualBlock(f->cost.get(), f->loss.get(), blocks);
+  f->block = problem->AddResidualBlock(f->layers.back().get(), f->loss.get(), blocks);
   for (const auto& k : f->keys) {
     if (Get(k).constant) problem->SetParameterBlockConstant(Get(k).value.data());
   }
 }
 
+SlidingWindowGraph::FactorRecord& SlidingWindowGraph::GetFactor(FactorId id) {
+  auto it = factors_.find(id);
+  if (it == factors_.end()) throw std::out_of_range("graph has no factor " + std::to_string(id));
+  return *it->second;
+}
+
+const SlidingWindowGraph::FactorRecord& SlidingWindowGraph::GetFactor(FactorId id) const {
+  auto it = factors_.find(id);
+  if (it == factors_.end()) throw std::out_of_range("graph has no factor " + std::to_string(id));
+  return *it->second;
+}
+
+FactorInfo SlidingWindowGraph::InfoOf(const FactorRecord& f) {
+  return FactorInfo{f.kind,       f.cost(), f.layers.front().get(),
+                    f.loss.get(), &f.keys,  &f.measurements};
+}
+
+std::vector<std::optional<Vector4>> SlidingWindowGraph::FirstEstimatesOf(
+    const std::vector<VariableKey>& keys) const {
+  std::vector<std::optional<Vector4>> out;
+  out.reserve(keys.size());
+  for (const auto& k : keys) out.push_back(Get(k).first_estimate);
+  return out;
+}
+
+std::unique_ptr<ceres::CostFunction> SlidingWindowGraph::FejWrapper(
+    const ceres::CostFunction& cost, const std::vector<VariableKey>& keys) const {
+  bool any = false;
+  for (const auto& k : keys) any = any || Get(k).first_estimate.has_value();
+  if (!any) return nullptr;
+  return std::make_unique<marginalization::FejCostFunction>(&cost, FirstEstimatesOf(keys));
+}
+
+void SlidingWindowGraph::IndexMeasurements(FactorId id,
+                                           const std::vector<MeasurementId>& measurements) {
+  for (MeasurementId m : measurements) {
+    auto [it, inserted] = measurement_factor_.emplace(m, id);
+    if (!inserted && it->second != id) {
+      throw std::invalid_argument("measurement " + std::to_string(m) + " is already in factor " +
+                                  std::to_string(it->second));
+    }
+  }
+}
+
 FactorId SlidingWindowGraph::AddFactor(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
                                        std::unique_ptr<ceres::LossFunction> loss,
-                                       std::vector<VariableKey> keys) {
+                                       std::vector<VariableKey> keys,
+                                       std::vector<MeasurementId> measurements) {
   if (!cost) throw std::invalid_argument("AddFactor: null cost function");
   const auto& sizes = cost->parameter_block_sizes();
   if (sizes.size() != keys.size()) {
@@ -172,14 +227,25 @@ FactorId SlidingWindowGraph::AddFactor(FactorKind kind, std::unique_ptr<ceres::C
       }
     }
   }
+  for (MeasurementId m : measurements) {
+    if (measurement_factor_.count(m)) {
+      throw std::invalid_argument("AddFactor: measurement " + std::to_string(m) +
+                                  " is already in the graph");
+    }
+  }
   auto f = std::make_unique<FactorRecord>();
   f->kind = kind;
-  f->cost = std::move(cost);
+  f->layers.push_back(std::move(cost));
+  if (kind != FactorKind::kMarginalPrior) {
+    if (auto fej = FejWrapper(*f->layers.back(), keys)) f->layers.push_back(std::move(fej));
+  }
   f->loss = std::move(loss);
   f->keys = std::move(keys);
+  f->measurements = std::move(measurements);
   const FactorId id = next_factor_id_++;
   AddToProblem(problem_.get(), f.get());
   for (const auto& k : f->keys) Get(k).factors.insert(id);
+  IndexMeasurements(id, f->measurements);
   ++kind_count_[static_cast<int>(kind)];
   factors_.emplace(id, std::move(f));
   return id;
@@ -189,6 +255,7 @@ void SlidingWindowGraph::RemoveFactor(FactorId id) {
   auto it = factors_.find(id);
   if (it == factors_.end()) throw std::out_of_range("graph has no factor " + std::to_string(id));
   FactorRecord& f = *it->second;
+  for (const auto& listener : removal_listeners_) listener(id, InfoOf(f));
   problem_->RemoveResidualBlock(f.block);
   for (const auto& k : f.keys) {
     Variable& v = Get(k);
@@ -198,45 +265,52 @@ void SlidingWindowGraph::RemoveFactor(FactorId id) {
       problem_->RemoveParameterBlock(v.value.data());
     }
   }
+  for (MeasurementId m : f.measurements) measurement_factor_.erase(m);
   --kind_count_[static_cast<int>(f.kind)];
   factors_.erase(it);
 }
 
 void SlidingWindowGraph::TransformCost(FactorId id, const CostTransform& f) {
-  auto it = factors_.find(id);
-  if (it == factors_.end()) throw std::out_of_range("graph has no factor " + std::to_string(id));
-  FactorRecord& rec = *it->second;
-  problem_->RemoveResidualBlock(rec.block);
-  const int residuals = rec.cost->num_residuals();
-  const auto sizes = rec.cost->parameter_block_sizes();
-  rec.cost = f(std::move(rec.cost));
-  if (!rec.cost || rec.cost->num_residuals() != residuals ||
-      rec.cost->parameter_block_sizes() != sizes) {
+  FactorRecord& rec = GetFactor(id);
+  std::unique_ptr<ceres::CostFunction> next = f(*rec.cost());
+  if (!next || next->num_residuals() != rec.cost()->num_residuals() ||
+      next->parameter_block_sizes() != rec.cost()->parameter_block_sizes()) {
     throw std::logic_error("TransformCost must keep the residual and parameter block sizes");
   }
+  problem_->RemoveResidualBlock(rec.block);
+  rec.layers.push_back(std::move(next));
   AddToProblem(problem_.get(), &rec);
 }
 
-void SlidingWindowGraph::ReplaceCost(FactorId id, std::unique_ptr<ceres::CostFunction> cost) {
-  auto it = factors_.find(id);
-  if (it == factors_.end()) throw std::out_of_range("graph has no factor " + std::to_string(id));
-  FactorRecord& rec = *it->second;
-  if (!cost || cost->parameter_block_sizes() != rec.cost->parameter_block_sizes()) {
+void SlidingWindowGraph::ReplaceCost(FactorId id, std::unique_ptr<ceres::CostFunction> cost,
+                                     std::vector<MeasurementId> measurements) {
+  FactorRecord& rec = GetFactor(id);
+  if (!cost || cost->parameter_block_sizes() != rec.layers.front()->parameter_block_sizes()) {
     throw std::invalid_argument("ReplaceCost must keep the parameter blocks");
   }
+  for (MeasurementId m : measurements) {
+    auto it = measurement_factor_.find(m);
+    if (it != measurement_factor_.end() && it->second != id) {
+      throw std::invalid_argument("ReplaceCost: measurement " + std::to_string(m) +
+                                  " is already in factor " + std::to_string(it->second));
+    }
+  }
+  std::vector<std::unique_ptr<ceres::CostFunction>> layers;
+  layers.push_back(std::move(cost));
+  if (rec.kind != FactorKind::kMarginalPrior) {
+    if (auto fej = FejWrapper(*layers.back(), rec.keys)) layers.push_back(std::move(fej));
+  }
   problem_->RemoveResidualBlock(rec.block);
-  rec.cost = std::move(cost);
+  rec.layers = std::move(layers);
+  for (MeasurementId m : rec.measurements) measurement_factor_.erase(m);
+  rec.measurements = std::move(measurements);
+  IndexMeasurements(id, rec.measurements);
   AddToProblem(problem_.get(), &rec);
 }
 
 bool SlidingWindowGraph::HasFactor(FactorId id) const { return factors_.count(id) > 0; }
 
-FactorInfo SlidingWindowGraph::Factor(FactorId id) const {
-  auto it = factors_.find(id);
-  if (it == factors_.end()) throw std::out_of_range("graph has no factor " + std::to_string(id));
-  const auto& f = *it->second;
-  return FactorInfo{f.kind, f.cost.get(), f.loss.get(), &f.keys};
-}
+FactorInfo SlidingWindowGraph::Factor(FactorId id) const { return InfoOf(GetFactor(id)); }
 
 std::vector<FactorId> SlidingWindowGraph::Factors() const {
   std::vector<FactorId> out;
@@ -245,122 +319,28 @@ std::vector<FactorId> SlidingWindowGraph::Factors() const {
   return out;
 }
 
-std::vector<marginalization::FactorView> SlidingWindowGraph::ViewsOfFactorsTouching(
-    const std::vector<VariableKey>& keys) const {
-  std::set<FactorId> ids;
-  for (const auto& k : keys) {
-    for (FactorId f : Get(k).factors) ids.insert(f);
-  }
-  std::vector<marginalization::FactorView> views;
-  views.reserve(ids.size());
-  for (FactorId id : ids) {
-    const FactorRecord& f = *factors_.at(id);
-    marginalization::FactorView v;
-    v.id = id;
-    v.cost = f.cost.get();
-    v.loss = f.loss.get();
-    v.keys = f.keys;
-    for (const auto& k : v.keys) {
-      v.values.push_back(Get(k).value.data());
-      v.constant.push_back(Get(k).constant);
+std::vector<FactorId> SlidingWindowGraph::FactorsBetween(const VariableKey& a,
+                                                         const VariableKey& b) const {
+  std::vector<FactorId> out;
+  auto it = variables_.find(a);
+  if (it == variables_.end() || !HasVariable(b)) return out;
+  for (FactorId id : it->second->factors) {
+    const auto& keys = factors_.at(id)->keys;
+    if (keys.size() == 2 && ((keys[0] == a && keys[1] == b) || (keys[0] == b && keys[1] == a))) {
+      out.push_back(id);
     }
-    views.push_back(std::move(v));
   }
-  return views;
+  return out;
 }
 
-Eigen::VectorXd SlidingWindowGraph::FactorResidual(FactorId id) const {
-  auto it = factors_.find(id);
-  if (it == factors_.end()) throw std::out_of_range("graph has no factor " + std::to_string(id));
-  const auto& f = *it->second;
-  std::vector<const double*> blocks;
-  for (const auto& k : f.keys) blocks.push_back(Get(k).value.data());
-  Eigen::VectorXd r(f.cost->num_residuals());
-  if (!f.cost->Evaluate(const_cast<double* const*>(blocks.data()), r.data(), nullptr)) {
-    r.setConstant(std::numeric_limits<double>::infinity());
-  }
-  return r;
+std::optional<FactorId> SlidingWindowGraph::FactorOf(MeasurementId measurement) const {
+  auto it = measurement_factor_.find(measurement);
+  if (it == measurement_factor_.end()) return std::nullopt;
+  return it->second;
 }
 
-double SlidingWindowGraph::FactorCost(FactorId id, bool with_loss) const {
-  const Eigen::VectorXd r = FactorResidual(id);
-  const double s = r.squaredNorm();
-  const auto* loss = factors_.at(id)->loss.get();
-  if (with_loss && loss) {
-    double rho[3];
-    loss->Evaluate(s, rho);
-    return 0.5 * rho[0];
-  }
-  return 0.5 * s;
-}
-
-double SlidingWindowGraph::TotalCost(const std::vector<FactorId>* subset) const {
-  double c = 0.0;
-  if (subset) {
-    for (FactorId id : *subset) c += FactorCost(id, true);
-  } else {
-    for (const auto& [id, f] : factors_) c += FactorCost(id, true);
-  }
-  return c;
-}
-
-void SlidingWindowGraph::WrapYaws() {
-  for (auto& [k, v] : variables_) v->value[3] = WrapAngle(v->value[3]);
-}
-
-SolveReport SlidingWindowGraph::Solve(const SolverOptions& options) {
-  SolveReport report;
-  ceres::Problem* problem = problem_.get();
-  std::unique_ptr<ceres::Problem> fresh;
-  if (!options.reuse_problem) {
-    const auto t0 = std::chrono::steady_clock::now();
-    fresh = std::make_unique<ceres::Problem>(ProblemOptions());
-    for (auto& [id, f] : factors_) {
-      ceres::ResidualBlockId persistent = f->block;
-      AddToProblem(fresh.get(), f.get());
-      f->block = persistent;  // ids of the persistent problem stay valid
-    }
-    problem = fresh.get();
-    report.build_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  }
-  report.residual_blocks = problem->NumResidualBlocks();
-  report.residuals = problem->NumResiduals();
-  report.variables = static_cast<int>(NumFreeVariables());
-  if (report.residual_blocks == 0 || report.variables == 0) {
-    report.usable = true;
-    report.message = "nothing to solve";
-    return report;
-  }
-
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  so.trust_region_strategy_type = options.trust_region == SolverOptions::TrustRegion::kDogleg
-                                      ? ceres::DOGLEG
-                                      : ceres::LEVENBERG_MARQUARDT;
-  so.num_threads = options.num_threads;
-  so.max_num_iterations = options.max_iterations;
-  so.max_solver_time_in_seconds = options.max_time_s;
-  so.function_tolerance = options.function_tolerance;
-  so.gradient_tolerance = options.gradient_tolerance;
-  so.parameter_tolerance = options.parameter_tolerance;
-  so.minimizer_progress_to_stdout = false;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, problem, &summary);
-  WrapYaws();
-
-  report.usable = summary.IsSolutionUsable();
-  report.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  report.initial_cost = summary.initial_cost;
-  report.final_cost = summary.final_cost;
-  report.total_ms = 1e3 * summary.total_time_in_seconds + report.build_ms;
-  report.jacobian_ms = 1e3 * summary.jacobian_evaluation_time_in_seconds;
-  report.residual_ms = 1e3 * summary.residual_evaluation_time_in_seconds;
-  report.linear_solver_ms = 1e3 * summary.linear_solver_time_in_seconds;
-  report.message = summary.message;
-  return report;
+void SlidingWindowGraph::OnFactorRemoved(FactorListener listener) {
+  removal_listeners_.push_back(std::move(listener));
 }
 
 }  // namespace swarmfuse

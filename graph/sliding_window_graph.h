@@ -5,6 +5,15 @@
 // VariableKey and FactorId; Ceres only ever sees pointers into that storage.
 // The Ceres problem persists across solves and is edited incrementally, so a
 // solve costs the optimization alone and is warm-started from the last one.
+//
+// The graph is the one source of truth of what the window holds: each
+// factor carries its tag (FactorKind) and the handles of the measurements in
+// it, so a user asks which measurements are in (FactorOf), which factors link
+// two variables (FactorsBetween), and hears of removals (OnFactorRemoved)
+// instead of mirroring them. First estimates live with the variables (as
+// basalt keeps them in its state), and the graph itself wraps every factor
+// on them for first-estimate Jacobians. A marginalization result from
+// marginalization/ is applied by Apply, as fuse's Graph::update does.
 #ifndef SWARMFUSE_GRAPH_SLIDING_WINDOW_GRAPH_H_
 #define SWARMFUSE_GRAPH_SLIDING_WINDOW_GRAPH_H_
 
@@ -14,18 +23,22 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/keys.h"
 #include "core/pose4.h"
 #include "marginalization/linearize.h"
+#include "marginalization/marginalize.h"
 
 namespace swarmfuse {
 
-// kMeasurementStack: ranges and detections between the same two variables in
-// one block (factors/stacked_factor.h).
+// A factor's tag. kMeasurementStack: ranges and detections between the same
+// two variables in one block (factors/pair_stack_factor.h); kGeneric: any
+// other cost (tests, extensions).
 enum class FactorKind {
   kUwb = 0,
   kDetection,
@@ -33,6 +46,7 @@ enum class FactorKind {
   kPosePrior,
   kMarginalPrior,
   kMeasurementStack,
+  kGeneric,
   kCount
 };
 const char* ToString(FactorKind kind);
@@ -73,9 +87,13 @@ struct SolveReport {
 // A read-only view of one factor.
 struct FactorInfo {
   FactorKind kind;
+  // What Ceres evaluates: `base`, or a wrapper of it (first-estimate
+  // Jacobians, TransformCost).
   const ceres::CostFunction* cost;
+  const ceres::CostFunction* base;  // the cost as added
   const ceres::LossFunction* loss;  // may be null
   const std::vector<VariableKey>* keys;
+  const std::vector<MeasurementId>* measurements;  // the measurements it holds
 };
 
 class SlidingWindowGraph {
@@ -89,7 +107,7 @@ class SlidingWindowGraph {
   bool HasVariable(const VariableKey& key) const;
   // Adds a pose variable. Throws std::invalid_argument if it exists.
   void AddVariable(const VariableKey& key, const Pose4& initial, bool constant = false);
-  // Removes a variable and every factor attached to it.
+  // Removes a variable, its first estimate and every factor attached to it.
   void RemoveVariable(const VariableKey& key);
   Pose4 Value(const VariableKey& key) const;
   const double* ValueData(const VariableKey& key) const;
@@ -98,38 +116,73 @@ class SlidingWindowGraph {
   bool IsConstant(const VariableKey& key) const;
   std::vector<VariableKey> Variables() const;
   const std::set<FactorId>& FactorsOf(const VariableKey& key) const;
+  // The first estimate x̄ of a variable under a marginal prior (schur_fej):
+  // every factor on it is linearized there. nullptr if it has none.
+  const Vector4* FirstEstimate(const VariableKey& key) const;
 
   // --- Factors ----------------------------------------------------------
   // Takes ownership of `cost` and `loss` (loss may be null). Every key must
-  // exist and the cost's parameter blocks must all have size 4.
+  // exist and the cost's parameter blocks must all have size 4. A
+  // measurement may be held by one factor only. A factor on a variable with
+  // a first estimate is wrapped for first-estimate Jacobians (marginal
+  // priors excepted: they are affine).
   FactorId AddFactor(FactorKind kind, std::unique_ptr<ceres::CostFunction> cost,
-                     std::unique_ptr<ceres::LossFunction> loss, std::vector<VariableKey> keys);
+                     std::unique_ptr<ceres::LossFunction> loss, std::vector<VariableKey> keys,
+                     std::vector<MeasurementId> measurements = {});
   void RemoveFactor(FactorId id);
-  // Replaces a factor's cost in place (same id, keys and loss), e.g. to wrap
-  // it for first-estimate Jacobians. `f` receives the old cost.
+  // Replaces what Ceres evaluates for a factor by f(current), which may
+  // refer to the current cost: the graph keeps it. The result must keep the
+  // residual and parameter block sizes; it is checked before the factor
+  // leaves the problem, so a bad transform (std::logic_error) changes nothing.
   using CostTransform =
-      std::function<std::unique_ptr<ceres::CostFunction>(std::unique_ptr<ceres::CostFunction>)>;
+      std::function<std::unique_ptr<ceres::CostFunction>(const ceres::CostFunction& current)>;
   void TransformCost(FactorId id, const CostTransform& f);
-  // Replaces a factor's cost (same id, keys and loss) by one that may have a
-  // different number of residuals, e.g. a stack grown by one measurement.
-  void ReplaceCost(FactorId id, std::unique_ptr<ceres::CostFunction> cost);
+  // Replaces a factor's cost and measurements (same id, keys and loss) by a
+  // cost that may have a different number of residuals, e.g. a stack grown
+  // by one measurement. Wrapped for first estimates as AddFactor does.
+  void ReplaceCost(FactorId id, std::unique_ptr<ceres::CostFunction> cost,
+                   std::vector<MeasurementId> measurements);
   bool HasFactor(FactorId id) const;
   FactorInfo Factor(FactorId id) const;
   std::vector<FactorId> Factors() const;
+  // Factors on exactly the variables a and b (either order), by id.
+  std::vector<FactorId> FactorsBetween(const VariableKey& a, const VariableKey& b) const;
+  // The factor holding a measurement, if it is in the graph.
+  std::optional<FactorId> FactorOf(MeasurementId measurement) const;
+  // `listener` is called with every factor just before it leaves the graph
+  // (RemoveFactor, RemoveVariable or Apply), e.g. to forget its measurements.
+  using FactorListener = std::function<void(FactorId, const FactorInfo&)>;
+  void OnFactorRemoved(FactorListener listener);
   // Unwhitened-by-loss squared norm ½‖r‖² of one factor at the current values.
   double FactorCost(FactorId id, bool with_loss = false) const;
   // Residual vector of one factor at the current values (no loss).
   Eigen::VectorXd FactorResidual(FactorId id) const;
 
+  // --- Marginalization --------------------------------------------------
   // What the marginalizer needs of every factor touching any of `keys`, at
-  // the current values (linearization points are left for the caller).
+  // the current values, with each variable's first estimate as its
+  // linearization point.
   std::vector<marginalization::FactorView> ViewsOfFactorsTouching(
       const std::vector<VariableKey>& keys) const;
+  // Applies a marginalization result, as fuse's Graph::update does: removes
+  // its factors and variables and adds its prior as a MarginalPriorFactor.
+  // When the transaction fixes first estimates (schur_fej), the prior's x̄
+  // become the first estimates of its keys, and every factor on a key that
+  // had none is re-linearized there from now on. std::logic_error when a key
+  // that had one comes back with another (Marginalize did not see it).
+  void Apply(const marginalization::MarginalizationTransaction& tx);
 
   // --- Solve ------------------------------------------------------------
   SolveReport Solve(const SolverOptions& options);
+  // With any Ceres options (tests, studies); `reuse_problem` as in
+  // SolverOptions.
+  SolveReport Solve(const ceres::Solver::Options& options, bool reuse_problem = true);
   // Total cost ½Σρ(‖r‖²) at the current values, optionally restricted to factors.
   double TotalCost(const std::vector<FactorId>* subset = nullptr) const;
+  // Residuals and Jacobian of the whole graph as Ceres evaluates them (loss-
+  // corrected, wrappers included); columns are the free variables with
+  // factors, in key order, 4 each.
+  Eigen::MatrixXd EvaluateJacobian(Eigen::VectorXd* residuals = nullptr);
 
   size_t NumVariables() const { return variables_.size(); }
   size_t NumFreeVariables() const;
@@ -142,26 +195,45 @@ class SlidingWindowGraph {
     std::array<double, 4> value{};
     bool constant = false;
     std::set<FactorId> factors;
+    std::optional<Vector4> first_estimate;
   };
   struct FactorRecord {
     FactorKind kind;
-    std::unique_ptr<ceres::CostFunction> cost;
+    // layers[0] is the cost as added; each further layer wraps the one
+    // before it. Ceres evaluates the last.
+    std::vector<std::unique_ptr<ceres::CostFunction>> layers;
     std::unique_ptr<ceres::LossFunction> loss;
     std::vector<VariableKey> keys;
+    std::vector<MeasurementId> measurements;
     ceres::ResidualBlockId block = nullptr;
+    const ceres::CostFunction* cost() const { return layers.back().get(); }
   };
 
   Variable& Get(const VariableKey& key);
   const Variable& Get(const VariableKey& key) const;
+  FactorRecord& GetFactor(FactorId id);
+  const FactorRecord& GetFactor(FactorId id) const;
+  static FactorInfo InfoOf(const FactorRecord& f);
   void AddToProblem(ceres::Problem* problem, FactorRecord* f);
   std::vector<double*> Blocks(const FactorRecord& f);
   void WrapYaws();
+  // The first estimate of every key (nullopt where none).
+  std::vector<std::optional<Vector4>> FirstEstimatesOf(const std::vector<VariableKey>& keys) const;
+  // A first-estimate wrapper of `cost` on `keys`, or nullptr without any.
+  std::unique_ptr<ceres::CostFunction> FejWrapper(const ceres::CostFunction& cost,
+                                                  const std::vector<VariableKey>& keys) const;
+  void IndexMeasurements(FactorId id, const std::vector<MeasurementId>& measurements);
+  // Takes x̄ of every prior key as its first estimate; returns the keys that
+  // had none.
+  std::vector<VariableKey> RecordFirstEstimates(const marginalization::MarginalPrior& prior);
 
   static ceres::Problem::Options ProblemOptions();
 
   // unique_ptr keeps each value's address fixed while the maps change.
   std::map<VariableKey, std::unique_ptr<Variable>> variables_;
   std::map<FactorId, std::unique_ptr<FactorRecord>> factors_;
+  std::unordered_map<MeasurementId, FactorId> measurement_factor_;
+  std::vector<FactorListener> removal_listeners_;
   std::array<size_t, static_cast<int>(FactorKind::kCount)> kind_count_{};
   FactorId next_factor_id_ = 1;
   std::unique_ptr<ceres::Problem> problem_;

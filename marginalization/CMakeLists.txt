@@ -2,7 +2,6 @@
 # on core, Ceres and Eigen only.
 add_library(swarmfuse_marginalization
   fej_cost_function.cc
-  first_estimates.cc
   linearize.cc
   marginal_prior.cc
   marginalize.cc
@@ -15,16 +14,15 @@ target_link_libraries(swarmfuse_marginalization PUBLIC swarmfuse_core Ceres::cer
 swarmfuse_test(marginalization_test
   SOURCES
     fej_cost_function_test.cc
-    first_estimates_test.cc
     linearize_test.cc
     marginal_prior_test.cc
     marginalize_test.cc
     schur_test.cc
     strategy_test.cc
-  LIBS swarmfuse_marginalization swarmfuse_factors)
+  LIBS swarmfuse_marginalization swarmfuse_factors swarmfuse_graph)
 
 if(SWARMFUSE_BUILD_BENCHMARKS)
   add_executable(marginalization_benchmark marginalize_benchmark.cc)
   target_link_libraries(marginalization_benchmark PRIVATE
-    swarmfuse_marginalization swarmfuse_factors benchmark::benchmark_main)
+    swarmfuse_marginalization swarmfuse_factors swarmfuse_graph benchmark::benchmark_main)
 endif()

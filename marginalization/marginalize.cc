@@ -78,6 +78,15 @@ void ValidateMarginalizationOptions(const MarginalizationOptions& options) {
   }
 }
 
+MarginalizationTransaction Removal(const std::vector<VariableKey>& to_remove) {
+  MarginalizationTransaction tx;
+  std::unordered_set<VariableKey> seen;
+  for (const VariableKey& k : to_remove) {
+    if (seen.insert(k).second) tx.removed_variables.push_back(k);
+  }
+  return tx;
+}
+
 MarginalizationTransaction Marginalize(const std::vector<FactorView>& factors,
                                        const std::vector<VariableKey>& to_remove,
                                        const MarginalizationOptions& options) {
@@ -94,6 +103,7 @@ MarginalizationTransaction Marginalize(const std::vector<FactorView>& factors,
   if (options.strategy == MarginalizationStrategy::kDrop) return tx;
 
   const bool fej = options.strategy == MarginalizationStrategy::kSchurFej;
+  tx.fixes_first_estimates = fej;
   const std::unordered_map<VariableKey, VariableInfo> vars =
       CollectVariables(factors, removed, fej);
 

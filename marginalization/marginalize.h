@@ -46,8 +46,14 @@ struct MarginalizationTransaction {
   // Under kSchurFej, prior->x_bar[i] is the first estimate of prior->keys[i]:
   // the graph must linearize every factor on that key there from now on.
   std::optional<MarginalPrior> prior;
+  // Set under kSchurFej: prior->x_bar are first estimates (see above).
+  bool fixes_first_estimates = false;
   MarginalizationSummary summary;
 };
+
+// The transaction that only removes `to_remove` (their factors go with them):
+// the oldest keyframe under kDrop, or when nothing touches it.
+MarginalizationTransaction Removal(const std::vector<VariableKey>& to_remove);
 
 // Marginalizes `to_remove` out of `factors`, linearized at their values (and,
 // under kSchurFej, with Jacobians at each variable's first estimate, taken from

@@ -378,8 +378,7 @@ TEST(FejTest, PriorGradientAtTheCurrentEstimateIsTheSchurGradient) {
   ASSERT_TRUE(tx.prior);
   std::vector<VariableKey> ordering = removed;
   ordering.insert(ordering.end(), tx.prior->keys.begin(), tx.prior->keys.end());
-  const NormalEquations ne =
-      BuildNormalEquations(views, ordering, graph.first_estimates().points());
+  const NormalEquations ne = BuildNormalEquations(views, ordering, graph.first_estimates());
   const SchurComplementResult schur = SchurComplement(ne.H, ne.b, 8, 1e-8);
   Eigen::VectorXd x(tx.prior->dim());
   bool moved = false;

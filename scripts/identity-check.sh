@@ -9,6 +9,9 @@
 #         MiLUV cirObstacles_3_random_0 and MURP trial 16, imported as
 #         `swarmfuse results` imports them (VIO seed 1; MURP: calibration trial
 #         13, VIO at 100 Hz), with the proposed and paper presets.
+#       Beyond those (paths the demo never takes): five_drone_sequential (seed
+#       2026) with hover pruning (range_policy merge), with pruning and one
+#       block per measurement (merged ranges), and with schur_fej.
 #       solver.max_time_s is lifted (1e9 s) so that no solve depends on timing.
 #       DATA defaults to $SWARMFUSE_DATA, then ../shared/datasets.
 #   scripts/identity-check.sh compare BEFORE AFTER
@@ -41,6 +44,36 @@ estimator:
   solver:
     max_time_s: 1.0e9
 EOF
+  cat >"$out/config/pruning.yaml" <<'EOF'
+comm:
+  seed: 2026
+estimator:
+  pruning:
+    enabled: true
+    range_policy: merge
+  solver:
+    max_time_s: 1.0e9
+EOF
+  cat >"$out/config/pruning_single.yaml" <<'EOF'
+comm:
+  seed: 2026
+estimator:
+  stack_measurements: false
+  pruning:
+    enabled: true
+    range_policy: merge
+  solver:
+    max_time_s: 1.0e9
+EOF
+  cat >"$out/config/fej.yaml" <<'EOF'
+comm:
+  seed: 2026
+estimator:
+  marginalization:
+    strategy: schur_fej
+  solver:
+    max_time_s: 1.0e9
+EOF
   local sc preset
   for sc in two_drone_aggressive three_drone five_drone_formation; do
     rm -rf "$out/logs/$sc"
@@ -50,6 +83,12 @@ EOF
     done
   done
   run_case "$bin" "$out" three_drone paper sim
+  rm -rf "$out/logs/five_drone_sequential"
+  "$bin" simulate --scenario five_drone_sequential --seed 2026 \
+    --out "$out/logs/five_drone_sequential" >/dev/null 2>&1
+  for config in pruning pruning_single fej; do
+    run_case "$bin" "$out" five_drone_sequential proposed "$config" "$config"
+  done
   if [[ -d "$data/miluv" ]]; then
     rm -rf "$out/logs/miluv"
     "$bin" import miluv --src "$data/miluv" --seed 1 --quiet --out "$out/logs/miluv"
@@ -67,9 +106,9 @@ EOF
 
 run_case() {
   local bin=$1 out=$2 log=$3 preset=$4 config=$5
-  local dir="$out/runs/$log/$preset"
+  local dir="$out/runs/$log/${6:-$preset}"
   rm -rf "$dir"
-  echo "identity-check: $log / $preset" >&2
+  echo "identity-check: $log / ${6:-$preset}" >&2
   "$bin" run --log "$out/logs/$log" --preset "$preset" --config "$out/config/$config.yaml" \
     --out "$dir" >/dev/null 2>&1
 }

@@ -1,0 +1,122 @@
+// SlidingWindowGraph: costs, the solve and the Jacobian.
+#include <chrono>
+#include <limits>
+
+#include "graph/sliding_window_graph.h"
+
+namespace swarmfuse {
+
+Eigen::VectorXd SlidingWindowGraph::FactorResidual(FactorId id) const {
+  const FactorRecord& f = GetFactor(id);
+  std::vector<const double*> blocks;
+  for (const auto& k : f.keys) blocks.push_back(Get(k).value.data());
+  Eigen::VectorXd r(f.cost()->num_residuals());
+  if (!f.cost()->Evaluate(const_cast<double* const*>(blocks.data()), r.data(), nullptr)) {
+    r.setConstant(std::numeric_limits<double>::infinity());
+  }
+  return r;
+}
+
+double SlidingWindowGraph::FactorCost(FactorId id, bool with_loss) const {
+  const Eigen::VectorXd r = FactorResidual(id);
+  const double s = r.squaredNorm();
+  const auto* loss = GetFactor(id).loss.get();
+  if (with_loss && loss) {
+    double rho[3];
+    loss->Evaluate(s, rho);
+    return 0.5 * rho[0];
+  }
+  return 0.5 * s;
+}
+
+double SlidingWindowGraph::TotalCost(const std::vector<FactorId>* subset) const {
+  double c = 0.0;
+  if (subset) {
+    for (FactorId id : *subset) c += FactorCost(id, true);
+  } else {
+    for (const auto& [id, f] : factors_) c += FactorCost(id, true);
+  }
+  return c;
+}
+
+void SlidingWindowGraph::WrapYaws() {
+  for (auto& [k, v] : variables_) v->value[3] = WrapAngle(v->value[3]);
+}
+
+SolveReport SlidingWindowGraph::Solve(const SolverOptions& options) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  so.trust_region_strategy_type = options.trust_region == SolverOptions::TrustRegion::kDogleg
+                                      ? ceres::DOGLEG
+                                      : ceres::LEVENBERG_MARQUARDT;
+  so.num_threads = options.num_threads;
+  so.max_num_iterations = options.max_iterations;
+  so.max_solver_time_in_seconds = options.max_time_s;
+  so.function_tolerance = options.function_tolerance;
+  so.gradient_tolerance = options.gradient_tolerance;
+  so.parameter_tolerance = options.parameter_tolerance;
+  so.minimizer_progress_to_stdout = false;
+  so.logging_type = ceres::SILENT;
+  return Solve(so, options.reuse_problem);
+}
+
+SolveReport SlidingWindowGraph::Solve(const ceres::Solver::Options& options, bool reuse_problem) {
+  SolveReport report;
+  ceres::Problem* problem = problem_.get();
+  std::unique_ptr<ceres::Problem> fresh;
+  if (!reuse_problem) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fresh = std::make_unique<ceres::Problem>(ProblemOptions());
+    for (auto& [id, f] : factors_) {
+      ceres::ResidualBlockId persistent = f->block;
+      AddToProblem(fresh.get(), f.get());
+      f->block = persistent;  // ids of the persistent problem stay valid
+    }
+    problem = fresh.get();
+    report.build_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+  report.residual_blocks = problem->NumResidualBlocks();
+  report.residuals = problem->NumResiduals();
+  report.variables = static_cast<int>(NumFreeVariables());
+  if (report.residual_blocks == 0 || report.variables == 0) {
+    report.usable = true;
+    report.message = "nothing to solve";
+    return report;
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, problem, &summary);
+  WrapYaws();
+
+  report.usable = summary.IsSolutionUsable();
+  report.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  report.initial_cost = summary.initial_cost;
+  report.final_cost = summary.final_cost;
+  report.total_ms = 1e3 * summary.total_time_in_seconds + report.build_ms;
+  report.jacobian_ms = 1e3 * summary.jacobian_evaluation_time_in_seconds;
+  report.residual_ms = 1e3 * summary.residual_evaluation_time_in_seconds;
+  report.linear_solver_ms = 1e3 * summary.linear_solver_time_in_seconds;
+  report.message = summary.message;
+  return report;
+}
+
+Eigen::MatrixXd SlidingWindowGraph::EvaluateJacobian(Eigen::VectorXd* residuals) {
+  ceres::Problem::EvaluateOptions eo;
+  for (auto& [k, v] : variables_) {
+    if (!v->constant && problem_->HasParameterBlock(v->value.data())) {
+      eo.parameter_blocks.push_back(v->value.data());
+    }
+  }
+  ceres::CRSMatrix crs;
+  std::vector<double> r;
+  problem_->Evaluate(eo, nullptr, &r, nullptr, &crs);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row) {
+    for (int i = crs.rows[row]; i < crs.rows[row + 1]; ++i) J(row, crs.cols[i]) = crs.values[i];
+  }
+  if (residuals != nullptr) *residuals = Eigen::Map<Eigen::VectorXd>(r.data(), r.size());
+  return J;
+}
+
+}  // namespace swarmfuse
