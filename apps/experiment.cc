@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 #include <fmt/os.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <atomic>
@@ -19,6 +18,8 @@
 #include <thread>
 #include <tuple>
 
+#include "eval/statistics.h"
+#include "io/yaml_field.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 
@@ -30,109 +31,34 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Top-level fields handed to ParseRunConfig, so that the estimator block has
-// exactly the schema (and the error messages) of a run config.
-const std::set<std::string>& RunConfigKeys() {
-  static const std::set<std::string> keys = {"preset", "estimator", "comm", "threads",
-                                             "prediction_hz"};
+const std::vector<std::string>& ExperimentKeys() {
+  static const std::vector<std::string> keys = {"scenarios",  "seeds",    "windows",      "pruning",
+                                                "strategies", "settle_s", "timeseries_hz"};
   return keys;
-}
-const std::set<std::string>& ExperimentKeys() {
-  static const std::set<std::string> keys = {"scenarios",  "seeds",    "windows",      "pruning",
-                                             "strategies", "settle_s", "timeseries_hz"};
-  return keys;
-}
-
-[[noreturn]] void Fail(const std::string& file, const YAML::Node& n, const std::string& msg) {
-  throw ConfigError(fmt::format("{}:{}: {}", file, n.Mark().line + 1, msg));
-}
-
-std::string ScalarText(const YAML::Node& n) {
-  return n.IsScalar() ? n.Scalar() : std::string("<non-scalar>");
-}
-
-std::string Join(const std::set<std::string>& s) {
-  std::string out;
-  for (const auto& k : s) out += (out.empty() ? "" : ", ") + k;
-  return out;
-}
-
-// The run-config part of the experiment file, for ParseRunConfig. Lines of
-// the other top-level fields are blanked rather than removed, so that its
-// error messages keep the experiment file's line numbers.
-std::string RunConfigText(const std::string& text, const YAML::Node& root, std::string* label) {
-  std::vector<std::pair<int, bool>> starts;  // (line, keep) of each top-level key
-  for (const auto& kv : root) {
-    starts.emplace_back(kv.first.Mark().line, RunConfigKeys().count(kv.first.Scalar()) > 0);
-  }
-  std::sort(starts.begin(), starts.end());
-  bool block_style = true;
-  for (size_t i = 0; i < starts.size(); ++i) {
-    if (starts[i].first < 0 || (i > 0 && starts[i].first == starts[i - 1].first)) {
-      block_style = false;
-    }
-  }
-  if (!block_style) {
-    // A flow-style top level ({a: 1, b: 2}): re-emit the kept fields; line
-    // numbers then refer to the re-emitted text.
-    YAML::Emitter e;
-    e << YAML::BeginMap;
-    for (const auto& kv : root) {
-      if (!RunConfigKeys().count(kv.first.Scalar())) continue;
-      e << YAML::Key << kv.first.Scalar() << YAML::Value << kv.second;
-    }
-    if (!root["estimator"])
-      e << YAML::Key << "estimator" << YAML::Value << YAML::Node(YAML::NodeType::Map);
-    e << YAML::EndMap;
-    *label += " (estimator/comm block, re-emitted)";
-    return e.c_str();
-  }
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  for (size_t i = 0; i < starts.size(); ++i) {
-    if (starts[i].second) continue;
-    const size_t end = i + 1 < starts.size() ? starts[i + 1].first : lines.size();
-    for (size_t l = starts[i].first; l < end && l < lines.size(); ++l) lines[l].clear();
-  }
-  std::string out;
-  for (const auto& l : lines) out += l + "\n";
-  // ParseRunConfig rejects a config with other fields but no estimator block
-  // ("file:0: expected a mapping", a bug in its MapReader::Child); an empty
-  // block at the end keeps the line numbers.
-  if (!root["estimator"] &&
-      std::any_of(starts.begin(), starts.end(), [](const auto& s) { return s.second; })) {
-    out += "estimator: {}\n";
-  }
-  return out;
 }
 
 // An axis: a list (or a single scalar) of distinct values, each read by
-// `parse(node, field_path)`.
+// `parse(field)`.
 template <typename T, typename Parse>
-std::vector<T> ReadAxis(const YAML::Node& root, const std::string& key, const std::string& file,
-                        std::vector<T> fallback, Parse parse) {
-  const YAML::Node& node = root[key];
-  if (!node) return fallback;
-  std::vector<YAML::Node> items;
+std::vector<T> ReadAxis(const io::YamlField& root, const std::string& key, std::vector<T> fallback,
+                        Parse parse) {
+  if (!root.Has(key)) return fallback;
+  const io::YamlField node = root[key];
+  std::vector<io::YamlField> items;
   if (node.IsSequence()) {
-    for (const auto& n : node) items.push_back(n);
+    for (size_t i = 0; i < node.size(); ++i) items.push_back(node[i]);
   } else if (node.IsScalar()) {
     items.push_back(node);
   } else {
-    Fail(file, node, fmt::format("field '{}': expected a list", key));
+    node.Fail("expected a list");
   }
-  if (items.empty()) Fail(file, node, fmt::format("field '{}': needs at least one value", key));
+  if (items.empty()) node.Fail("needs at least one value");
   std::vector<T> out;
-  for (size_t i = 0; i < items.size(); ++i) {
-    const std::string path = node.IsSequence() ? fmt::format("{}[{}]", key, i) : key;
-    if (!items[i].IsScalar()) {
-      Fail(file, items[i], fmt::format("field '{}': expected a scalar", path));
-    }
-    T v = parse(items[i], path);
+  for (const io::YamlField& item : items) {
+    if (!item.IsScalar()) item.Fail("expected a scalar");
+    T v = parse(item);
     if (std::find(out.begin(), out.end(), v) != out.end()) {
-      Fail(file, items[i],
-           fmt::format("field '{}': '{}' is listed twice", path, ScalarText(items[i])));
+      item.Fail(fmt::format("'{}' is listed twice", item.Text()));
     }
     out.push_back(v);
   }
@@ -140,56 +66,62 @@ std::vector<T> ReadAxis(const YAML::Node& root, const std::string& key, const st
 }
 
 // A number ≥ min (> min when `strict`).
-double ReadNumber(const YAML::Node& root, const std::string& key, const std::string& file,
-                  double fallback, double min, bool strict) {
-  const YAML::Node& n = root[key];
-  if (!n) return fallback;
-  double v = 0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    Fail(file, n, fmt::format("field '{}': cannot read '{}' as a number", key, ScalarText(n)));
-  }
-  if (!std::isfinite(v) || v < min || (strict && v == min)) {
-    Fail(file, n,
-         fmt::format("field '{}': must be {} {}, got {}", key, strict ? ">" : "≥", min,
-                     ScalarText(n)));
+double ReadNumber(const io::YamlField& root, const std::string& key, double fallback, double min,
+                  bool strict) {
+  if (!root.Has(key)) return fallback;
+  const double v = root[key].Double();
+  if (v < min || (strict && v == min)) {
+    root[key].Fail(fmt::format("must be {} {}, got {}", strict ? ">" : "≥", min, root[key].Text()));
   }
   return v;
 }
 
 // The grid sets these; the same field in the estimator block would be
 // silently overridden, so it is an error instead.
-void RejectAxisFields(const YAML::Node& root, const std::string& file) {
-  const YAML::Node& est = root["estimator"];
-  if (!est || !est.IsMap()) return;
+void RejectAxisFields(const io::YamlField& root) {
   const std::tuple<const char*, const char*, const char*> axes[] = {
       {"keyframes", "window_size", "windows"},
       {"pruning", "enabled", "pruning"},
       {"marginalization", "strategy", "strategies"}};
   for (const auto& [group, field, axis] : axes) {
-    const YAML::Node& g = est[group];
-    if (!g || !g.IsMap()) continue;
-    const YAML::Node& f = g[field];
-    if (f) {
-      Fail(file, f,
-           fmt::format("field 'estimator.{}.{}': set by the grid; list the values under '{}'",
-                       group, field, axis));
+    const io::YamlField f = root["estimator"][group];
+    if (f.Has(field)) {
+      f[field].Fail(fmt::format("set by the grid; list the values under '{}'", axis));
     }
   }
+}
+
+ExperimentScenario ReadScenario(const io::YamlField& n, const fs::path& base_dir,
+                                std::set<std::string>* names) {
+  const std::string s = n.String();
+  const auto& builtins = sim::BuiltinScenarioNames();
+  ExperimentScenario sc;
+  sc.source = s;
+  if (std::find(builtins.begin(), builtins.end(), s) == builtins.end()) {
+    fs::path p(s);
+    if (p.is_relative()) p = base_dir / p;
+    if (!fs::exists(p)) {
+      std::string list;
+      for (const auto& b : builtins) list += (list.empty() ? "" : ", ") + b;
+      n.Fail(fmt::format(
+          "'{}' is neither a built-in scenario ({}) nor a file (relative paths are from {})", s,
+          list, base_dir.string()));
+    }
+    sc.source = p.lexically_normal().string();
+  }
+  try {
+    sc.name = sim::LoadScenario(sc.source).name;
+  } catch (const std::exception& e) {
+    n.Fail(e.what());
+  }
+  if (!names->insert(sc.name).second) n.Fail(fmt::format("a second scenario named '{}'", sc.name));
+  return sc;
 }
 
 std::string SanitizeId(const std::string& s) {
   std::string out;
   for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-') ? c : '_';
   return out;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // Empty ErrorStats (nothing scored) read as NaN rather than a perfect 0.
@@ -201,131 +133,70 @@ eval::ErrorStats OrNaN(eval::ErrorStats s) {
 
 }  // namespace
 
-ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::string& filename,
-                                       const fs::path& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(fmt::format("{}:{}:{}: invalid YAML: {}", filename, e.mark.line + 1,
-                                  e.mark.column + 1, e.msg));
-  }
-  if (!root || !root.IsMap()) {
-    throw ConfigError(filename + ":1: an experiment file must be a mapping of fields");
-  }
-  std::set<std::string> known = ExperimentKeys();
-  known.insert(RunConfigKeys().begin(), RunConfigKeys().end());
-  for (const auto& kv : root) {
-    const std::string key = kv.first.Scalar();
-    if (!known.count(key)) {
-      Fail(filename, kv.first, fmt::format("unknown field '{}' (known: {})", key, Join(known)));
-    }
-  }
-  const YAML::Node& const_root = root;  // lookups below must not insert keys
-  ExperimentConfig c;
+namespace {
 
-  // The base run options first: a preset or estimator block sets the
-  // default window size.
-  RejectAxisFields(const_root, filename);
-  if (const YAML::Node& preset = const_root["preset"]) {
-    // PresetConfig's own error has no line number.
-    try {
-      PresetConfig(ScalarText(preset));
-    } catch (const ConfigError& e) {
-      Fail(filename, preset, fmt::format("field 'preset': {}", e.what()));
-    }
-  }
-  std::string label = filename;
-  const std::string run_text = RunConfigText(yaml_text, const_root, &label);
-  c.base = ParseRunConfig(run_text, label, RunConfig{});
-  if (c.base.method != "swarmfuse" && c.base.method != "paper") {
-    Fail(filename, const_root["preset"],
-         fmt::format("field 'preset': method '{}' has no sliding window to sweep (use proposed, "
-                     "paper, no_uwb or no_detection)",
-                     c.base.method));
-  }
-  c.windows = {c.base.estimator.keyframes.window_size};
-
-  if (!const_root["scenarios"]) {
-    throw ConfigError(filename +
-                      ":1: missing field 'scenarios' (a list of built-in names or "
-                      "scenario YAML files)");
+void ReadGrid(const io::YamlField& root, const fs::path& base_dir, ExperimentConfig* c) {
+  if (!root.Has("scenarios")) {
+    root["scenarios"].Fail("missing (a list of built-in names or scenario YAML files)");
   }
   std::set<std::string> names;
-  c.scenarios = ReadAxis<ExperimentScenario>(
-      const_root, "scenarios", filename, {}, [&](const YAML::Node& n, const std::string& path) {
-        const std::string s = n.Scalar();
-        const auto& builtins = sim::BuiltinScenarioNames();
-        ExperimentScenario sc;
-        sc.source = s;
-        if (std::find(builtins.begin(), builtins.end(), s) == builtins.end()) {
-          fs::path p(s);
-          if (p.is_relative()) p = base_dir / p;
-          if (!fs::exists(p)) {
-            std::string list;
-            for (const auto& b : builtins) list += (list.empty() ? "" : ", ") + b;
-            Fail(filename, n,
-                 fmt::format("field '{}': '{}' is neither a built-in scenario ({}) nor a file "
-                             "(relative paths are from {})",
-                             path, s, list, base_dir.string()));
-          }
-          sc.source = p.lexically_normal().string();
-        }
+  // Equal sources are caught by the name check.
+  c->scenarios = ReadAxis<ExperimentScenario>(root, "scenarios", {}, [&](const io::YamlField& n) {
+    return ReadScenario(n, base_dir, &names);
+  });
+  c->seeds = ReadAxis<uint64_t>(root, "seeds", c->seeds, [](const io::YamlField& n) {
+    uint64_t v = 0;
+    n.Read(&v);
+    return v;
+  });
+  c->windows = ReadAxis<int>(root, "windows", c->windows, [](const io::YamlField& n) {
+    int w = 0;
+    n.Read(&w);
+    if (w < 2) n.Fail("a window needs ≥ 2 keyframes");
+    return w;
+  });
+  c->pruning =
+      ReadAxis<bool>(root, "pruning", c->pruning, [](const io::YamlField& n) { return n.Bool(); });
+  c->strategies = ReadAxis<MarginalizationStrategy>(
+      root, "strategies", c->strategies, [](const io::YamlField& n) {
         try {
-          sc.name = sim::LoadScenario(sc.source).name;
-        } catch (const std::exception& e) {
-          Fail(filename, n, fmt::format("field '{}': {}", path, e.what()));
-        }
-        if (!names.insert(sc.name).second) {
-          Fail(filename, n, fmt::format("field '{}': a second scenario named '{}'", path, sc.name));
-        }
-        return sc;
-      });
-  // Equal sources are caught by the name check above.
-  c.seeds = ReadAxis<uint64_t>(
-      const_root, "seeds", filename, c.seeds, [&](const YAML::Node& n, const std::string& path) {
-        const std::string& s = n.Scalar();
-        if (s.empty() || s.size() > 19 || s.find_first_not_of("0123456789") != std::string::npos) {
-          Fail(filename, n,
-               fmt::format("field '{}': cannot read '{}' as a non-negative integer", path, s));
-        }
-        return static_cast<uint64_t>(std::stoull(s));
-      });
-  c.windows = ReadAxis<int>(
-      const_root, "windows", filename, c.windows,
-      [&](const YAML::Node& n, const std::string& path) {
-        int w = 0;
-        try {
-          w = n.as<int>();
-        } catch (const YAML::Exception&) {
-          Fail(filename, n,
-               fmt::format("field '{}': cannot read '{}' as an integer", path, n.Scalar()));
-        }
-        if (w < 2) Fail(filename, n, fmt::format("field '{}': a window needs ≥ 2 keyframes", path));
-        return w;
-      });
-  c.pruning = ReadAxis<bool>(
-      const_root, "pruning", filename, c.pruning,
-      [&](const YAML::Node& n, const std::string& path) {
-        try {
-          return n.as<bool>();
-        } catch (const YAML::Exception&) {
-          Fail(filename, n,
-               fmt::format("field '{}': cannot read '{}' as a boolean", path, n.Scalar()));
+          return marginalization::ParseMarginalizationStrategy(n.String());
+        } catch (const std::invalid_argument& e) {
+          n.Fail(e.what());
         }
       });
-  c.strategies = ReadAxis<MarginalizationStrategy>(
-      const_root, "strategies", filename, c.strategies,
-      [&](const YAML::Node& n, const std::string& path) {
-        try {
-          return marginalization::ParseMarginalizationStrategy(n.Scalar());
-        } catch (const std::exception& e) {
-          Fail(filename, n, fmt::format("field '{}': {}", path, e.what()));
-        }
-      });
-  c.eval.settle_s = ReadNumber(const_root, "settle_s", filename, c.eval.settle_s, 0.0, false);
-  c.timeseries_hz = ReadNumber(const_root, "timeseries_hz", filename, c.timeseries_hz, 0.0, true);
-  return c;
+  c->eval.settle_s = ReadNumber(root, "settle_s", c->eval.settle_s, 0.0, false);
+  c->timeseries_hz = ReadNumber(root, "timeseries_hz", c->timeseries_hz, 0.0, true);
+}
+
+}  // namespace
+
+ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::string& filename,
+                                       const fs::path& base_dir) {
+  try {
+    const io::YamlDocument doc = io::YamlDocument::Parse(yaml_text, filename);
+    const io::YamlField root = doc.root();
+    if (doc.empty() || !root.IsMap()) root.Fail("an experiment file must be a mapping of fields");
+    std::vector<std::string> known = ExperimentKeys();
+    known.insert(known.end(), RunConfigFields().begin(), RunConfigFields().end());
+    root.ExpectMap(known);
+    ExperimentConfig c;
+    // The base run options first: a preset or estimator block sets the
+    // default window size.
+    RejectAxisFields(root);
+    c.base = ReadRunConfig(root, RunConfig{});
+    if (c.base.method != "swarmfuse" && c.base.method != "paper") {
+      root["preset"].Fail(
+          fmt::format("method '{}' has no sliding window to sweep (use proposed, paper, no_uwb or "
+                      "no_detection)",
+                      c.base.method));
+    }
+    c.windows = {c.base.estimator.keyframes.window_size};
+    ReadGrid(root, base_dir, &c);
+    return c;
+  } catch (const io::YamlError& e) {
+    throw ConfigError(e.what());
+  }
 }
 
 ExperimentConfig LoadExperimentConfig(const fs::path& path) {
@@ -394,6 +265,7 @@ RunRow SummarizeRun(const ExperimentConfig& config, const ExperimentCell& cell,
     var0.push_back(s.variables_before_pruning);
     kf.push_back(s.keyframes);
   }
+  using eval::Median;
   r.residuals = Median(res);
   r.residuals_before_pruning = Median(res0);
   r.variables = Median(var);

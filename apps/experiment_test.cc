@@ -93,7 +93,7 @@ TEST(ExperimentConfigTest, PresetOrCommWithoutEstimatorBlock) {
 TEST(ExperimentConfigTest, UnknownTopLevelFieldNamesFileLineAndField) {
   const std::string e = ParseError("scenarios: [three_drone]\nwindos: [10]\n");
   EXPECT_NE(e.find("exp.yaml:2:"), std::string::npos) << e;
-  EXPECT_NE(e.find("unknown field 'windos'"), std::string::npos) << e;
+  EXPECT_NE(e.find("field 'windos': unknown field"), std::string::npos) << e;
 }
 
 TEST(ExperimentConfigTest, UnknownEstimatorFieldKeepsTheFilesLineNumber) {

@@ -1,7 +1,6 @@
 #include "apps/run_config.h"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <fstream>
 #include <set>
@@ -10,95 +9,53 @@
 #include "eval/baselines/ground_truth_alignment.h"
 #include "eval/baselines/range_ekf_estimator.h"
 #include "eval/baselines/vio_only_estimator.h"
+#include "io/yaml_field.h"
 #include "sim/comm_model.h"
 
 namespace swarmfuse::apps {
 namespace {
 
-// Reads a YAML map into fields, rejecting unknown keys (usually typos) and
-// values of the wrong type, with the file and line of the offending node.
-class MapReader {
+// The fields of one YAML mapping, read one by one; Done() rejects every key
+// that was not read (usually a typo) and keys given twice.
+class Section {
  public:
-  MapReader(const YAML::Node& node, std::string path, const std::string& file)
-      : node_(node), path_(std::move(path)), file_(file) {
-    // An absent or empty section (`estimator:` with nothing under it) is no
-    // section at all.
-    if (node_ && node_.IsNull()) node_ = YAML::Node(YAML::NodeType::Undefined);
-    if (node_ && !node_.IsMap()) Fail(node_, "expected a mapping");
-  }
-  ~MapReader() noexcept(false) {
-    if (!node_ || std::uncaught_exceptions() > 0) return;
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
-      if (!known_.count(key)) {
-        std::string list;
-        for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
-        Fail(kv.first, fmt::format("unknown field '{}' (known: {})", Path(key), list));
-      }
-    }
-  }
+  explicit Section(io::YamlField f) : f_(std::move(f)) {}
 
   template <typename T>
   void Get(const std::string& key, T* out) {
-    known_.insert(key);
-    if (!node_) return;
-    const YAML::Node v = node_[key];
-    if (!v) return;
-    try {
-      *out = v.as<T>();
-    } catch (const YAML::Exception&) {
-      Fail(v,
-           fmt::format("field '{}': cannot read '{}' as {}", Path(key), Scalar(v), TypeName<T>()));
-    }
+    keys_.push_back(key);
+    f_.Get(key, out);
   }
   void GetEnum(const std::string& key, const std::function<void(const std::string&)>& set) {
+    keys_.push_back(key);
     std::string s;
-    known_.insert(key);
-    if (!node_ || !node_[key]) return;
-    Get(key, &s);
+    if (!f_.Has(key) || !f_[key].Read(&s)) return;
     try {
       set(s);
-    } catch (const std::exception& e) {
-      Fail(node_[key], fmt::format("field '{}': {}", Path(key), e.what()));
+    } catch (const std::invalid_argument& e) {
+      f_[key].Fail(e.what());
     }
   }
-  YAML::Node Child(const std::string& key) {
-    known_.insert(key);
-    if (node_ && node_[key]) return node_[key];
-    return YAML::Node(YAML::NodeType::Undefined);
+  io::YamlField Child(const std::string& key) {
+    keys_.push_back(key);
+    return f_[key];
   }
-  std::string Path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  [[noreturn]] void Fail(const YAML::Node& n, const std::string& msg) const {
-    throw ConfigError(fmt::format("{}:{}: {}", file_, n.Mark().line + 1, msg));
-  }
-  const std::string& file() const { return file_; }
+  void Done() const { f_.ExpectMap(keys_); }
 
  private:
-  static std::string Scalar(const YAML::Node& n) {
-    return n.IsScalar() ? n.Scalar() : std::string("<non-scalar>");
-  }
-  template <typename T>
-  static const char* TypeName() {
-    if constexpr (std::is_same_v<T, bool>) return "a boolean";
-    if constexpr (std::is_integral_v<T>) return "an integer";
-    if constexpr (std::is_floating_point_v<T>) return "a number";
-    return "a string";
-  }
-
-  YAML::Node node_;
-  std::string path_;
-  const std::string& file_;
-  std::set<std::string> known_;
+  io::YamlField f_;
+  std::vector<std::string> keys_;
 };
 
-void ReadLoss(MapReader& parent, const std::string& key, LossOptions* loss) {
-  MapReader r(parent.Child(key), parent.Path(key), parent.file());
+void ReadLoss(Section& parent, const std::string& key, LossOptions* loss) {
+  Section r(parent.Child(key));
   r.GetEnum("kind", [&](const std::string& s) { loss->kind = ParseLossKind(s); });
   r.Get("scale", &loss->scale);
+  r.Done();
 }
 
-void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOptions* o) {
-  MapReader r(node, "estimator", file);
+void ReadEstimator(const io::YamlField& node, EstimatorOptions* o) {
+  Section r(node);
   r.Get("frame_rate_hz", &o->frames.rate_hz);
   r.Get("frame_delay_s", &o->frames.delay_s);
   r.Get("max_vio_gap_s", &o->frames.max_vio_gap_s);
@@ -107,7 +64,7 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
   double prediction_rate_hz = 0;  // dead: the prediction runs at the replay's rate
   r.Get("prediction_rate_hz", &prediction_rate_hz);
   {
-    MapReader k(r.Child("keyframes"), "estimator.keyframes", file);
+    Section k(r.Child("keyframes"));
     k.Get("td0_m", &o->keyframes.td0_m);
     k.Get("td1_m", &o->keyframes.td1_m);
     k.Get("max_interval_s", &o->keyframes.max_interval_s);
@@ -117,26 +74,21 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
     k.Get("max_ranges_per_pair", &o->factors.max_ranges_per_pair);
     k.Get("max_detections_per_pair", &o->factors.max_detections_per_pair);
     k.Get("max_measurement_age_s", &o->factors.max_measurement_age_s);
+    k.Done();
   }
   {
-    MapReader p(r.Child("pruning"), "estimator.pruning", file);
+    Section p(r.Child("pruning"));
     p.Get("enabled", &o->pruning.enabled);
     p.Get("max_displacement_m", &o->pruning.max_displacement_m);
     p.Get("max_yaw_change_rad", &o->pruning.max_yaw_change_rad);
     p.Get("max_span_s", &o->pruning.max_span_s);
     p.Get("max_self_motion_m", &o->pruning.max_self_motion_m);
-    p.GetEnum("range_policy", [&](const std::string& s) {
-      if (s == "drop") {
-        o->pruning.range_policy = HoverPruningOptions::RangePolicy::kDrop;
-      } else if (s == "merge") {
-        o->pruning.range_policy = HoverPruningOptions::RangePolicy::kMerge;
-      } else {
-        throw std::invalid_argument("expected 'drop' or 'merge', got '" + s + "'");
-      }
-    });
+    p.GetEnum("range_policy",
+              [&](const std::string& s) { o->pruning.range_policy = ParseRangePolicy(s); });
+    p.Done();
   }
   {
-    MapReader i(r.Child("init"), "estimator.init", file);
+    Section i(r.Child("init"));
     i.Get("min_motion_m", &o->init.min_motion_m);
     i.Get("min_ranges", &o->init.min_ranges);
     i.Get("min_detections", &o->init.min_detections);
@@ -155,9 +107,10 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
     i.Get("lost_gated_fraction", &o->health.lost_gated_fraction);
     i.Get("lost_min_gated", &o->health.lost_min_gated);
     i.Get("seed", &o->init.seed);
+    i.Done();
   }
   {
-    MapReader s(r.Child("solver"), "estimator.solver", file);
+    Section s(r.Child("solver"));
     s.GetEnum("trust_region",
               [&](const std::string& v) { o->solver.trust_region = ParseTrustRegion(v); });
     s.Get("num_threads", &o->solver.num_threads);
@@ -167,13 +120,15 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
     s.Get("gradient_tolerance", &o->solver.gradient_tolerance);
     s.Get("parameter_tolerance", &o->solver.parameter_tolerance);
     s.Get("reuse_problem", &o->solver.reuse_problem);
+    s.Done();
   }
   {
-    MapReader m(r.Child("marginalization"), "estimator.marginalization", file);
+    Section m(r.Child("marginalization"));
     m.GetEnum("strategy", [&](const std::string& v) {
       o->marginalization.strategy = marginalization::ParseMarginalizationStrategy(v);
     });
     m.Get("eigenvalue_threshold", &o->marginalization.eigenvalue_threshold);
+    m.Done();
   }
   r.GetEnum("jacobians",
             [&](const std::string& v) { o->factors.jacobians = ParseJacobianMode(v); });
@@ -189,12 +144,14 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
   r.Get("detection_gate_prediction_sigma_m", &o->factors.detection_gate_prediction_sigma_m);
   r.Get("anonymous_match_gate_m", &o->association.match_gate_m);
   {
-    MapReader v(r.Child("vio_noise"), "estimator.vio_noise", file);
+    Section v(r.Child("vio_noise"));
     v.Get("c_p", &o->factors.vio_noise.c_p);
     v.Get("c_psi", &o->factors.vio_noise.c_psi);
     v.Get("min_pos_sigma_m", &o->factors.vio_noise.min_pos_sigma_m);
     v.Get("min_yaw_sigma_rad", &o->factors.vio_noise.min_yaw_sigma_rad);
+    v.Done();
   }
+  r.Done();
 }
 
 // The baselines get ground-truth start alignments (VIO only) or heights
@@ -263,38 +220,54 @@ RunConfig PresetConfig(const std::string& name) {
                     "' (expected proposed, paper, no_uwb, no_detection, vio_only or ekf)");
 }
 
-RunConfig ParseRunConfig(const std::string& yaml_text, const std::string& filename,
-                         RunConfig base) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(
-        fmt::format("{}:{}:{}: {}", filename, e.mark.line + 1, e.mark.column + 1, e.msg));
-  }
-  if (!root || root.IsNull()) return base;
-  MapReader r(root, "", filename);
+const std::vector<std::string>& RunConfigFields() {
+  static const std::vector<std::string> keys = {"preset", "method",  "estimator",
+                                                "comm",   "threads", "prediction_hz"};
+  return keys;
+}
+
+RunConfig ReadRunConfig(const io::YamlField& root, RunConfig base) {
   std::string preset;
-  r.Get("preset", &preset);
-  RunConfig c = preset.empty() ? base : PresetConfig(preset);
-  r.GetEnum("method", [&](const std::string& m) {
+  root.Get("preset", &preset);
+  RunConfig c = base;
+  if (!preset.empty()) {
+    try {
+      c = PresetConfig(preset);
+    } catch (const ConfigError& e) {
+      root["preset"].Fail(e.what());
+    }
+  }
+  if (root.Has("method")) {
+    const std::string m = root["method"].String();
     if (m != "swarmfuse" && m != "paper" && m != "vio_only" && m != "ekf") {
-      throw std::invalid_argument("expected swarmfuse, paper, vio_only or ekf, got '" + m + "'");
+      root["method"].Fail("expected swarmfuse, paper, vio_only or ekf, got '" + m + "'");
     }
     c.method = m;
-  });
-  ReadEstimator(r.Child("estimator"), filename, &c.estimator);
-  {
-    MapReader m(r.Child("comm"), "comm", filename);
-    m.Get("enabled", &c.use_comm_model);
-    m.Get("loss_rate", &c.comm.link.loss_rate);
-    m.Get("latency_ms", &c.comm.link.latency_ms);
-    m.Get("jitter_ms", &c.comm.link.jitter_ms);
-    m.Get("seed", &c.comm_seed);
   }
-  r.Get("threads", &c.threads);
-  r.Get("prediction_hz", &c.prediction_hz);
+  ReadEstimator(root["estimator"], &c.estimator);
+  Section m(root["comm"]);
+  m.Get("enabled", &c.use_comm_model);
+  m.Get("loss_rate", &c.comm.link.loss_rate);
+  m.Get("latency_ms", &c.comm.link.latency_ms);
+  m.Get("jitter_ms", &c.comm.link.jitter_ms);
+  m.Get("seed", &c.comm_seed);
+  m.Done();
+  root.Get("threads", &c.threads);
+  root.Get("prediction_hz", &c.prediction_hz);
   return c;
+}
+
+RunConfig ParseRunConfig(const std::string& yaml_text, const std::string& filename,
+                         RunConfig base) {
+  try {
+    const io::YamlDocument doc = io::YamlDocument::Parse(yaml_text, filename);
+    if (doc.empty()) return base;
+    const io::YamlField root = doc.root();
+    root.ExpectMap(RunConfigFields());
+    return ReadRunConfig(root, std::move(base));
+  } catch (const io::YamlError& e) {
+    throw ConfigError(e.what());
+  }
 }
 
 RunConfig LoadRunConfig(const std::filesystem::path& path, RunConfig base) {

@@ -9,10 +9,12 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/swarm_log.h"
-#include "eval/replay.h"
 #include "estimator/swarm_estimator.h"
+#include "eval/replay.h"
+#include "io/yaml_field.h"
 #include "sim/comm_model.h"
 
 namespace swarmfuse::apps {
@@ -45,6 +47,10 @@ RunConfig PresetConfig(const std::string& name);
 
 RunConfig ParseRunConfig(const std::string& yaml_text, const std::string& filename,
                          RunConfig base = {});
+// The top-level fields of a run config, and reading them from a YAML
+// mapping whose other keys the caller checks (an experiment file).
+const std::vector<std::string>& RunConfigFields();
+RunConfig ReadRunConfig(const io::YamlField& root, RunConfig base);
 RunConfig LoadRunConfig(const std::filesystem::path& path, RunConfig base = {});
 
 // Replays `log` with the configured method, one estimator per drone.

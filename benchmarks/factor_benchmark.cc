@@ -37,10 +37,10 @@ Eigen::Vector3d RandomVector(std::mt19937& rng, double scale) {
 
 Sample MakeUwb(std::mt19937& rng, JacobianMode mode) {
   const Pose4 a = RandomPose(rng), b = RandomPose(rng);
-  UwbRangeMeasurement m;
-  m.antenna_i = RandomVector(rng, 0.2);
-  m.antenna_j = RandomVector(rng, 0.2);
-  m.range_m = UwbPredictedRange(a, b, m.antenna_i, m.antenna_j) + 0.1;
+  RangeObservation m;
+  m.arm_i = RandomVector(rng, 0.2);
+  m.arm_j = RandomVector(rng, 0.2);
+  m.range_m = UwbPredictedRange(a, b, m.arm_i, m.arm_j) + 0.1;
   m.sigma_m = 0.1;
   return {MakeUwbRangeCost(m, mode), {a.ToVector(), b.ToVector()}};
 }
@@ -48,15 +48,15 @@ Sample MakeUwb(std::mt19937& rng, JacobianMode mode) {
 Sample MakeDetection(std::mt19937& rng, JacobianMode mode) {
   const Pose4 a = RandomPose(rng), b = RandomPose(rng);
   const Eigen::Vector3d z = PredictDetection(a, b) + RandomVector(rng, 0.2);
-  const DetectionMeasurement m(z, DetectionCovariance(z, DetectionNoiseOptions()),
-                               RandomVector(rng, 0.1));
+  const DetectionObservation m = MakeDetectionObservation(
+      z, DetectionCovariance(z, DetectionNoiseOptions()), RandomVector(rng, 0.1));
   return {MakeDetectionCost(m, mode), {a.ToVector(), b.ToVector()}};
 }
 
 Sample MakeVio(std::mt19937& rng, JacobianMode mode) {
   const Pose4 a = RandomPose(rng), b = RandomPose(rng);
   const Pose4 z = Between(a, b).Boxplus(Vector4(0.05, -0.03, 0.02, 0.01));
-  const VioMotionMeasurement m(z, VioMotionSqrtInformation(1.0, VioNoiseOptions()));
+  const VioMotionObservation m{z, VioMotionSqrtInformation(1.0, VioNoiseOptions())};
   return {MakeVioMotionCost(m, mode), {a.ToVector(), b.ToVector()}};
 }
 

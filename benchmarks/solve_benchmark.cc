@@ -29,6 +29,7 @@
 
 #include "apps/run_config.h"
 #include "benchmarks/window_fixture.h"
+#include "eval/statistics.h"
 #include "marginalization/marginalize.h"
 #include "sim/simulator.h"
 
@@ -112,13 +113,9 @@ Window* GetWindow(benchmark::State& state, const std::string& key, int n, int m,
   }
 }
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(pos);
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+// Quantiles as every table computes them; no sample reads as 0 ms.
+double Percentile(const std::vector<double>& v, double q) {
+  return v.empty() ? 0.0 : eval::Quantile(v, q);
 }
 
 void BM_Solve(benchmark::State& state, SolveCase c) {

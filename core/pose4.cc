@@ -72,9 +72,11 @@ Pose4 Pose4::Boxplus(const Vector4& delta) const {
   return Pose4(p_ + delta.head<3>(), yaw_ + delta[3]);
 }
 
-Vector4 Pose4::Boxminus(const Pose4& other) const {
-  Vector4 d;
-  d << p_ - other.p_, WrapAngle(yaw_ - other.yaw_);
+Vector4 Pose4::Boxminus(const Pose4& other) const { return Boxminus(ToVector(), other.ToVector()); }
+
+Vector4 Pose4::Boxminus(const Vector4& x, const Vector4& x_bar) {
+  Vector4 d = x - x_bar;
+  d[3] = WrapAngle(d[3]);
   return d;
 }
 

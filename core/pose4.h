@@ -61,6 +61,9 @@ class Pose4 {
   // Tangent-space operators (see the file comment).
   Pose4 Boxplus(const Vector4& delta) const;
   Vector4 Boxminus(const Pose4& other) const;
+  // x ⊟ x̄ on stored parameter blocks [x, y, z, ψ], whose yaws a solver may
+  // have moved out of (−π, π]: the difference, its yaw wrapped.
+  static Vector4 Boxminus(const Vector4& x, const Vector4& x_bar);
 
   bool IsApprox(const Pose4& other, double tol = 1e-9) const;
 

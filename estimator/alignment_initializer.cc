@@ -58,17 +58,11 @@ void AlignmentInitializer::GatherRanges(DroneId drone, const Keyframe& kf, const
                                         const SlidingWindowGraph& graph, const DroneStates& drones,
                                         Constraints* c) const {
   for (const auto& m : kf.ranges) {
-    if (m.a != drone && m.b != drone) continue;
-    const DroneId other = m.a == drone ? m.b : m.a;
+    if (m.i != drone && m.j != drone) continue;
+    const DroneId other = m.i == drone ? m.j : m.i;
     if (!drones.IsInitialized(other) || !graph.HasVariable(kf.var.at(other))) continue;
-    UwbRangeMeasurement um;
-    um.range_m = m.range_m;
-    um.sigma_m = m.sigma_m;
-    um.bias_m = m.bias_m;
-    um.antenna_i = m.arm_a;
-    um.antenna_j = m.arm_b;
-    c->costs.push_back(std::make_unique<AlignmentCost>(std::make_unique<UwbRangeFactor>(um),
-                                                       m.a == drone ? 0 : 1, V,
+    c->costs.push_back(std::make_unique<AlignmentCost>(std::make_unique<UwbRangeFactor>(m),
+                                                       m.i == drone ? 0 : 1, V,
                                                        graph.Value(kf.var.at(other))));
     ++c->n_ranges;
   }
@@ -91,9 +85,9 @@ void AlignmentInitializer::GatherDetections(DroneId drone, const Keyframe& kf, c
     const bool is_target = m.target == drone;
     const Pose4 V_det = is_target ? at_detection(V) : V;
     const Pose4 P_other_det = is_target ? P_other : at_detection(P_other);
-    c->costs.push_back(
-        std::make_unique<AlignmentCost>(std::make_unique<DetectionFactor>(m.z, m.cov, m.offset),
-                                        is_target ? 1 : 0, V_det, P_other_det));
+    c->costs.push_back(std::make_unique<AlignmentCost>(
+        std::make_unique<DetectionFactor>(m.z, m.covariance, m.sensor_offset), is_target ? 1 : 0,
+        V_det, P_other_det));
     ++c->n_dets;
     if (is_target && !c->det_anchor_world) {
       c->det_anchor_world = P_other.TransformFrom(m.z);
@@ -139,7 +133,7 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
   const Pose4 V_ref = ToPose4(window.anchor(ref.var.at(drone)).vio);
   double ref_range = 2.0;
   for (const auto& m : ref.ranges) {
-    if ((m.a == drone && m.b == self_) || (m.b == drone && m.a == self_)) {
+    if ((m.i == drone && m.j == self_) || (m.j == drone && m.i == self_)) {
       ref_range = m.range_m - m.bias_m;
     }
   }

@@ -40,23 +40,19 @@ struct Fixture {
       }
       graph.AddVariable({0, k}, P0, /*constant=*/true);
       if (detections) {
-        DetMeas m{};
+        DetectionObservation m;
         m.observer = 0;
         m.target = 1;
         m.z = P0.TransformTo(World1(k).p());
-        m.offset.setZero();
-        m.cov = Eigen::Matrix3d::Identity() * 1e-4;
+        m.covariance = Eigen::Matrix3d::Identity() * 1e-4;
         kf.detections.push_back(m);
       }
       if (ranges) {
-        RangeMeas m{};
-        m.a = 0;
-        m.b = 1;
+        RangeObservation m;
+        m.i = 0;
+        m.j = 1;
         m.range_m = (World1(k).p() - P0.p()).norm() + (k % 2 ? 0.02 : -0.02);
         m.sigma_m = 0.05;
-        m.bias_m = 0;
-        m.arm_a.setZero();
-        m.arm_b.setZero();
         kf.ranges.push_back(m);
       }
       window.keyframes().push_back(kf);

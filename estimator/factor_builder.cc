@@ -117,16 +117,30 @@ std::pair<Pose4, Eigen::Matrix3d> FactorBuilder::MotionTo(const Keyframe& kf, Dr
   return {Between(ToPose4(anchor), ToPose4(at)), YawAlignedFromBody(at.q)};
 }
 
-RangeMeas FactorBuilder::Calibrated(const Keyframe& kf, const UwbRange& r) const {
-  RangeMeas m;
-  m.a = r.from;
-  m.b = r.to;
+RangeObservation FactorBuilder::Calibrated(const Keyframe& kf, const UwbRange& r) const {
+  RangeObservation m;
+  m.i = r.from;
+  m.j = r.to;
   m.bias_m = RangeBias(r.from, r.to, r.range_m, &m.range_m);
   m.sigma_m = std::isfinite(r.std_m) && r.std_m > 0 ? r.std_m : options_.uwb_sigma_m;
   const auto [da, Ra] = MotionTo(kf, r.from, r.t);
   const auto [db, Rb] = MotionTo(kf, r.to, r.t);
-  m.arm_a = da.TransformFrom(Ra * Antenna(r.from, r.from_antenna));
-  m.arm_b = db.TransformFrom(Rb * Antenna(r.to, r.to_antenna));
+  m.arm_i = da.TransformFrom(Ra * Antenna(r.from, r.from_antenna));
+  m.arm_j = db.TransformFrom(Rb * Antenna(r.to, r.to_antenna));
+  return m;
+}
+
+DetectionObservation FactorBuilder::MovedOnto(const Keyframe& kf, const Detection& d) const {
+  DetectionObservation m;
+  m.observer = d.observer;
+  m.target = d.target;
+  const Pose4 dobs = MotionTo(kf, d.observer, d.t).first;
+  m.target_delta = MotionTo(kf, d.target, d.t).first.p();
+  // Observer at t, in its variable's yaw frame: z' = δp + R(δψ)·z.
+  const Eigen::Matrix3d R = dobs.R();
+  m.z = dobs.p() + R * d.p;
+  m.covariance = R * d.cov * R.transpose();
+  m.sensor_offset.setZero();
   return m;
 }
 
@@ -144,7 +158,7 @@ void FactorBuilder::MoveOnto(Keyframe& kf, const std::vector<UwbRange>& ranges,
   };
   for (const auto& r : ranges) {
     if (!kf.vio.count(r.from) || !kf.vio.count(r.to)) continue;
-    RangeMeas m = Calibrated(kf, r);
+    RangeObservation m = Calibrated(kf, r);
     m.id = next_measurement_++;
     count_unpruned(r.from, r.to);
     if (kf.hover.at(r.from) && kf.hover.at(r.to)) {
@@ -164,32 +178,29 @@ void FactorBuilder::MoveOnto(Keyframe& kf, const std::vector<UwbRange>& ranges,
   }
   for (const auto& d : detections) {
     if (!kf.vio.count(d.observer) || !kf.vio.count(d.target)) continue;
-    DetMeas m;
+    DetectionObservation m = MovedOnto(kf, d);
     m.id = next_measurement_++;
-    m.observer = d.observer;
-    m.target = d.target;
-    const Pose4 dobs = MotionTo(kf, d.observer, d.t).first;
-    m.target_delta = MotionTo(kf, d.target, d.t).first.p();
-    // Observer at t, in its variable's yaw frame: z' = δp + R(δψ)·z.
-    const Eigen::Matrix3d R = dobs.R();
-    m.z = dobs.p() + R * d.p;
-    m.cov = R * d.cov * R.transpose();
-    m.offset.setZero();
     count_unpruned(d.observer, d.target);
     kf.detections.push_back(m);
   }
   kf.unpruned.residuals += static_cast<int>(unpruned_pairs.size());
 }
 
-void FactorBuilder::MergeRange(const Keyframe& kf, const RangeMeas& m) {
+void FactorBuilder::ClearRefusals(Keyframe& kf, DroneId d) {
+  for (const auto& m : kf.ranges) {
+    if (m.i == d || m.j == d) kf.refused.erase(m.id);
+  }
+}
+
+void FactorBuilder::MergeRange(const Keyframe& kf, const RangeObservation& m) {
   // Fold into the newest range between the same two variables: the weighted
   // mean of the corrected ranges carries the information of both.
   auto& keyframes = window_.keyframes();
   for (auto it = keyframes.rbegin(); it != keyframes.rend(); ++it) {
     for (auto& o : it->ranges) {
-      const bool same = (o.a == m.a && o.b == m.b) || (o.a == m.b && o.b == m.a);
-      if (!same || o.pruned || it->var.at(o.a) != kf.var.at(o.a) ||
-          it->var.at(o.b) != kf.var.at(o.b)) {
+      const bool same = (o.i == m.i && o.j == m.j) || (o.i == m.j && o.j == m.i);
+      if (!same || it->refused.count(o.id) || it->var.at(o.i) != kf.var.at(o.i) ||
+          it->var.at(o.j) != kf.var.at(o.j)) {
         continue;
       }
       const double wa = 1.0 / (o.sigma_m * o.sigma_m), wb = 1.0 / (m.sigma_m * m.sigma_m);
@@ -217,14 +228,14 @@ void FactorBuilder::AddVioFactor(Keyframe& kf, DroneId d) {
   const Pose4 delta = Between(ToPose4(window_.anchor(a).vio), ToPose4(window_.anchor(b).vio));
   const Matrix4 L = VioMotionSqrtInformation(delta.p().norm(), options_.vio_noise);
   graph_.AddFactor(FactorKind::kVioMotion,
-                   MakeVioMotionCost(VioMotionMeasurement(delta, L), options_.jacobians), nullptr,
+                   MakeVioMotionCost(VioMotionObservation{delta, L}, options_.jacobians), nullptr,
                    {a, b});
 }
 
-void FactorBuilder::AddMeasurement(MeasurementId id, const Measurement& m, const VariableKey& a,
-                                   const VariableKey& b) {
-  const auto* range = std::get_if<UwbRangeMeasurement>(&m);
-  const auto* det = std::get_if<DetectionMeasurement>(&m);
+void FactorBuilder::AddMeasurement(const Row& m, const VariableKey& a, const VariableKey& b) {
+  const auto* range = std::get_if<RangeObservation>(&m);
+  const auto* det = std::get_if<DetectionObservation>(&m);
+  const MeasurementId id = range ? range->id : det->id;
   if (!options_.stack_measurements) {
     if (range) {
       graph_.AddFactor(FactorKind::kUwb, MakeUwbRangeCost(*range, options_.jacobians),
@@ -235,14 +246,13 @@ void FactorBuilder::AddMeasurement(MeasurementId id, const Measurement& m, const
     }
     return;
   }
-  const bool reversed = b < a;
-  const Pair pair = reversed ? std::make_pair(b, a) : std::make_pair(a, b);
-  rows_[id] = Row{m, reversed};
+  const Pair pair = b < a ? std::make_pair(b, a) : std::make_pair(a, b);
+  rows_[id] = m;
   if (StackOf(pair)) {
     pending_[pair].push_back(id);  // rebuilt once, in FlushStacks, for all its new rows
     return;
   }
-  graph_.AddFactor(FactorKind::kMeasurementStack, StackCost({id}), nullptr,
+  graph_.AddFactor(FactorKind::kMeasurementStack, StackCost(pair.first.drone, {id}), nullptr,
                    {pair.first, pair.second}, {id});
 }
 
@@ -258,56 +268,56 @@ void FactorBuilder::FlushStacks() {
     const FactorId f = *StackOf(pair);
     std::vector<MeasurementId> rows = *graph_.Factor(f).measurements;
     rows.insert(rows.end(), added.begin(), added.end());
-    graph_.ReplaceCost(f, StackCost(rows), rows);
+    graph_.ReplaceCost(f, StackCost(pair.first.drone, rows), rows);
   }
   pending_.clear();
 }
 
 std::unique_ptr<ceres::CostFunction> FactorBuilder::StackCost(
-    const std::vector<MeasurementId>& ids) const {
-  std::vector<PairStackFactor::Range> ranges;
-  std::vector<PairStackFactor::Detection> detections;
+    DroneId first, const std::vector<MeasurementId>& ids) const {
+  std::vector<RangeObservation> ranges;
+  std::vector<DetectionObservation> detections;
   for (MeasurementId id : ids) {
     const Row& row = rows_.at(id);
-    if (const auto* r = std::get_if<UwbRangeMeasurement>(&row.measurement)) {
-      ranges.push_back({*r, row.reversed});
+    if (const auto* r = std::get_if<RangeObservation>(&row)) {
+      ranges.push_back(*r);
     } else {
-      detections.push_back({std::get<DetectionMeasurement>(row.measurement), row.reversed});
+      detections.push_back(std::get<DetectionObservation>(row));
     }
   }
   if (options_.jacobians == JacobianMode::kAnalytic) {
-    return std::make_unique<PairStackFactor>(ranges, detections, uwb_part_loss_,
+    return std::make_unique<PairStackFactor>(first, ranges, detections, uwb_part_loss_,
                                              detection_part_loss_);
   }
   std::vector<StackedFactor::Part> parts;
   for (const auto& r : ranges) {
-    parts.push_back(
-        {MakeUwbRangeCost(r.measurement, options_.jacobians), uwb_part_loss_, r.reversed});
+    parts.push_back({MakeUwbRangeCost(r, options_.jacobians), uwb_part_loss_, r.i != first});
   }
   for (const auto& d : detections) {
     parts.push_back(
-        {MakeDetectionCost(d.measurement, options_.jacobians), detection_part_loss_, d.reversed});
+        {MakeDetectionCost(d, options_.jacobians), detection_part_loss_, d.observer != first});
   }
   return std::make_unique<StackedFactor>(std::move(parts));
 }
 
-Eigen::Vector3d FactorBuilder::DetectionZ(const DetMeas& m, const Pose4& observer,
+Eigen::Vector3d FactorBuilder::DetectionZ(const DetectionObservation& m, const Pose4& observer,
                                           const Pose4& target) const {
   // m.z is the target at the detection's time; the factor's variable is the
   // target at its keyframe, target_delta (its own yaw frame) earlier.
   return m.z - YawRotation(target.yaw() - observer.yaw()) * m.target_delta;
 }
 
-double FactorBuilder::RangeError(const Keyframe& kf, const RangeMeas& m) const {
-  return UwbPredictedRange(graph_.Value(kf.var.at(m.a)), graph_.Value(kf.var.at(m.b)), m.arm_a,
-                           m.arm_b) -
+double FactorBuilder::RangeError(const Keyframe& kf, const RangeObservation& m) const {
+  return UwbPredictedRange(graph_.Value(kf.var.at(m.i)), graph_.Value(kf.var.at(m.j)), m.arm_i,
+                           m.arm_j) -
          (m.range_m - m.bias_m);
 }
 
-Eigen::Vector3d FactorBuilder::DetectionError(const Keyframe& kf, const DetMeas& m) const {
+Eigen::Vector3d FactorBuilder::DetectionError(const Keyframe& kf,
+                                              const DetectionObservation& m) const {
   const Pose4 Po = graph_.Value(kf.var.at(m.observer));
   const Pose4 Pt = graph_.Value(kf.var.at(m.target));
-  return PredictDetection(Po, Pt, m.offset) - DetectionZ(m, Po, Pt);
+  return PredictDetection(Po, Pt, m.sensor_offset) - DetectionZ(m, Po, Pt);
 }
 
 std::pair<double, int> FactorBuilder::RawErrors(DroneId d) const {
@@ -315,7 +325,7 @@ std::pair<double, int> FactorBuilder::RawErrors(DroneId d) const {
   int n = 0;
   for (const auto& kf : window_) {
     for (const auto& m : kf.ranges) {
-      if (!InGraph(m.id) || (m.a != d && m.b != d)) continue;
+      if (!InGraph(m.id) || (m.i != d && m.j != d)) continue;
       const double e = RangeError(kf, m) / m.sigma_m;
       sum += e * e;
       ++n;
@@ -323,7 +333,7 @@ std::pair<double, int> FactorBuilder::RawErrors(DroneId d) const {
     for (const auto& m : kf.detections) {
       if (!InGraph(m.id) || (m.observer != d && m.target != d)) continue;
       const Eigen::Vector3d e = DetectionError(kf, m);
-      sum += e.dot(m.cov.ldlt().solve(e)) / 3.0;
+      sum += e.dot(m.covariance.ldlt().solve(e)) / 3.0;
       ++n;
     }
   }
@@ -340,40 +350,35 @@ void FactorBuilder::AddFactors(Keyframe& kf, bool gate) {
 }
 
 void FactorBuilder::AddRanges(Keyframe& kf, bool gate) {
-  for (auto& m : kf.ranges) {
-    if (InGraph(m.id) || m.pruned || !Ready(m.a) || !Ready(m.b)) continue;
-    const VariableKey ka = kf.var.at(m.a), kb = kf.var.at(m.b);
-    if (graph_.IsConstant(ka) && graph_.IsConstant(kb)) continue;
-    UwbRangeMeasurement um;
-    um.range_m = m.range_m;
-    um.sigma_m = m.sigma_m;
-    um.bias_m = m.bias_m;
-    um.antenna_i = m.arm_a;
-    um.antenna_j = m.arm_b;
-    if (gate && options_.uwb_gate_m > 0) {
-      if (std::abs(RangeError(kf, m)) > options_.uwb_gate_m) {
-        m.pruned = true;  // an outlier for good: never retried
-        continue;
-      }
+  for (const auto& m : kf.ranges) {
+    if (InGraph(m.id) || kf.refused.count(m.id) || !Ready(m.i) || !Ready(m.j)) continue;
+    const VariableKey ki = kf.var.at(m.i), kj = kf.var.at(m.j);
+    if (graph_.IsConstant(ki) && graph_.IsConstant(kj)) continue;
+    if (gate && options_.uwb_gate_m > 0 && std::abs(RangeError(kf, m)) > options_.uwb_gate_m) {
+      kf.refused.insert(m.id);  // an outlier for good: never retried
+      continue;
     }
-    AddMeasurement(m.id, um, ka, kb);
+    AddMeasurement(m, ki, kj);
   }
 }
 
 void FactorBuilder::AddDetections(Keyframe& kf, bool gate) {
-  for (auto& m : kf.detections) {
+  for (const auto& m : kf.detections) {
     if (InGraph(m.id) || !Ready(m.observer) || !Ready(m.target)) continue;
     const VariableKey ko = kf.var.at(m.observer), kt = kf.var.at(m.target);
     if (graph_.IsConstant(ko) && graph_.IsConstant(kt)) continue;
-    const DetectionMeasurement dm(DetectionZ(m, graph_.Value(ko), graph_.Value(kt)), m.cov,
-                                  m.offset);
     if (gate && options_.detection_gate_chi2 > 0) {
       const Eigen::Vector3d e = DetectionError(kf, m);
       const double sp = options_.detection_gate_prediction_sigma_m;
-      const Eigen::Matrix3d S = m.cov + sp * sp * Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d S = m.covariance + sp * sp * Eigen::Matrix3d::Identity();
       if (e.dot(S.ldlt().solve(e)) > options_.detection_gate_chi2) continue;
     }
-    AddMeasurement(m.id, dm, ko, kt);
+    // The factor takes z at the target pose's time, with the relative yaw
+    // estimated now.
+    DetectionObservation at = m;
+    at.z = DetectionZ(m, graph_.Value(ko), graph_.Value(kt));
+    at.target_delta.setZero();
+    AddMeasurement(at, ko, kt);
   }
 }
 

@@ -100,47 +100,49 @@ class FactorBuilder {
 
   // Unwhitened errors (predicted − measured) at the current values: range
   // in m, detection in the observer's yaw frame.
-  double RangeError(const Keyframe& kf, const RangeMeas& m) const;
-  Eigen::Vector3d DetectionError(const Keyframe& kf, const DetMeas& m) const;
+  double RangeError(const Keyframe& kf, const RangeObservation& m) const;
+  Eigen::Vector3d DetectionError(const Keyframe& kf, const DetectionObservation& m) const;
   // Normalized squared errors (per scalar) of drone `d`'s measurements in
   // the graph, without robust loss: (sum, count).
   std::pair<double, int> RawErrors(DroneId d) const;
 
   // Whether a measurement is in the graph.
   bool InGraph(MeasurementId id) const { return graph_.FactorOf(id).has_value(); }
+  // Lets the ranges of `kf` involving drone d that the gate refused be tried
+  // again (the estimate they were gated against is gone).
+  static void ClearRefusals(Keyframe& kf, DroneId d);
 
   const FactorOptions& options() const { return options_; }
 
  private:
-  using Measurement = std::variant<UwbRangeMeasurement, DetectionMeasurement>;
   // A measurement as it went into the graph (a detection's z depends on the
-  // estimate then), and whether its own order is the stack's reversed.
-  struct Row {
-    Measurement measurement;
-    bool reversed = false;
-  };
+  // estimate then).
+  using Row = std::variant<RangeObservation, DetectionObservation>;
   using Pair = std::pair<VariableKey, VariableKey>;  // smaller key first
 
   void AddVioFactor(Keyframe& kf, DroneId drone);
   void AddRanges(Keyframe& kf, bool gate);
   void AddDetections(Keyframe& kf, bool gate);
-  void MergeRange(const Keyframe& kf, const RangeMeas& m);
+  void MergeRange(const Keyframe& kf, const RangeObservation& m);
   // Adds one range or detection between `a` and `b` (the measurement's own
   // order: i or observer first): its own factor, or with stack_measurements
   // one more row of the stack of that variable pair.
-  void AddMeasurement(MeasurementId id, const Measurement& m, const VariableKey& a,
-                      const VariableKey& b);
+  void AddMeasurement(const Row& m, const VariableKey& a, const VariableKey& b);
   // The stack factor between the pair, if there is one.
   std::optional<FactorId> StackOf(const Pair& pair) const;
-  std::unique_ptr<ceres::CostFunction> StackCost(const std::vector<MeasurementId>& rows) const;
+  // The stack of these rows, x_a being drone `first`'s pose.
+  std::unique_ptr<ceres::CostFunction> StackCost(DroneId first,
+                                                 const std::vector<MeasurementId>& rows) const;
   // Rebuilds the costs of stacks that gained rows (once per AddFactors, not
   // once per measurement).
   void FlushStacks();
   // The VIO motion of drone d from its variable's keyframe in kf to t, and
   // the rotation into its yaw frame at t.
   std::pair<Pose4, Eigen::Matrix3d> MotionTo(const Keyframe& kf, DroneId d, Time t) const;
-  RangeMeas Calibrated(const Keyframe& kf, const UwbRange& r) const;
-  Eigen::Vector3d DetectionZ(const DetMeas& m, const Pose4& observer, const Pose4& target) const;
+  RangeObservation Calibrated(const Keyframe& kf, const UwbRange& r) const;
+  DetectionObservation MovedOnto(const Keyframe& kf, const Detection& d) const;
+  Eigen::Vector3d DetectionZ(const DetectionObservation& m, const Pose4& observer,
+                             const Pose4& target) const;
   Eigen::Vector3d Antenna(DroneId d, int index) const;
   double RangeBias(DroneId a, DroneId b, double raw, double* scaled) const;
   bool Ready(DroneId d) const { return drones_.IsInitialized(d); }

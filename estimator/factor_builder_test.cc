@@ -96,12 +96,12 @@ TEST(FactorBuilderTest, RangesAreCalibratedAndMovedOntoTheKeyframe) {
   Fixture f(o);
   f.builder.MoveOnto(f.kf, {Range(1.25, 4.0, 1)}, {});
   ASSERT_EQ(f.kf.ranges.size(), 1u);
-  const RangeMeas& m = f.kf.ranges[0];
+  const RangeObservation& m = f.kf.ranges[0];
   EXPECT_DOUBLE_EQ(m.range_m, 1.1 * 4.0) << "scale of the pair, either order";
   EXPECT_DOUBLE_EQ(m.bias_m, 0.3);
   EXPECT_DOUBLE_EQ(m.sigma_m, 0.05);
-  EXPECT_TRUE(m.arm_a.isApprox(Eigen::Vector3d(0, 0.2, 0)));
-  EXPECT_TRUE(m.arm_b.isApprox(Eigen::Vector3d(0.25, 0, 0), 1e-9))
+  EXPECT_TRUE(m.arm_i.isApprox(Eigen::Vector3d(0, 0.2, 0)));
+  EXPECT_TRUE(m.arm_j.isApprox(Eigen::Vector3d(0.25, 0, 0), 1e-9))
       << "drone 1 flew 0.25 m between its keyframe and the range";
   EXPECT_EQ(f.kf.unpruned.residuals, 1) << "one stack for the pair";
 }
@@ -119,7 +119,7 @@ TEST(FactorBuilderTest, GatesOutliersAndStacksTheRestIntoOneFactor) {
   ASSERT_TRUE(f.graph.FactorOf(ranges[0].id) && f.graph.FactorOf(ranges[1].id));
   EXPECT_EQ(*f.graph.FactorOf(ranges[0].id), *f.graph.FactorOf(ranges[1].id));
   EXPECT_FALSE(f.graph.FactorOf(ranges[2].id));
-  EXPECT_TRUE(ranges[2].pruned) << "2 m off: beyond uwb_gate_m";
+  EXPECT_TRUE(f.window.back().refused.count(ranges[2].id)) << "2 m off: beyond uwb_gate_m";
   EXPECT_NEAR(f.builder.RangeError(f.window.back(), ranges[2]), 4.1 - 6.0, 1e-9);
   const auto [sum, n] = f.builder.RawErrors(1);
   EXPECT_EQ(n, 2);

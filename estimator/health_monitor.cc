@@ -20,9 +20,9 @@ std::vector<DroneId> HealthMonitor::LostDrones(const Window& window,
     for (const auto& kf : window) {
       if (sensors_.ranges) {
         for (const auto& m : kf.ranges) {
-          if ((m.a != d && m.b != d) || !ready(m.a, m.b)) continue;
+          if ((m.i != d && m.j != d) || !ready(m.i, m.j)) continue;
           used += in_graph(m.id);
-          gated += m.pruned;
+          gated += kf.refused.count(m.id);
         }
       }
       if (sensors_.detections) {

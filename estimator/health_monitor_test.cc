@@ -17,16 +17,15 @@ struct RangesOf {
       graph.AddVariable({d, 0}, Pose4(3.0 * d, 0, 0, 0), d == 0);
     }
     for (int i = 0; i < used + gated; ++i) {
-      RangeMeas m{};
+      RangeObservation m;
       m.id = static_cast<MeasurementId>(i + 1);
-      m.a = 0;
-      m.b = 1;
+      m.i = 0;
+      m.j = 1;
+      m.range_m = 3.0;
       if (i < used) {
-        UwbRangeMeasurement um;
-        um.range_m = 3.0;
-        graph.AddFactor(FactorKind::kUwb, MakeUwbRangeCost(um), nullptr, {{0, 0}, {1, 0}}, {m.id});
+        graph.AddFactor(FactorKind::kUwb, MakeUwbRangeCost(m), nullptr, {{0, 0}, {1, 0}}, {m.id});
       } else {
-        m.pruned = true;
+        kf.refused.insert(m.id);
       }
       kf.ranges.push_back(m);
     }

@@ -4,7 +4,24 @@
 #include <stdexcept>
 #include <utility>
 
+#include "core/enum_names.h"
+
 namespace swarmfuse {
+namespace {
+
+constexpr EnumName<HoverPruningOptions::RangePolicy> kRangePolicyNames[] = {
+    {HoverPruningOptions::RangePolicy::kDrop, "drop"},
+    {HoverPruningOptions::RangePolicy::kMerge, "merge"}};
+
+}  // namespace
+
+HoverPruningOptions::RangePolicy ParseRangePolicy(std::string_view name) {
+  return ParseEnum(kRangePolicyNames, name, "range policy");
+}
+
+std::string RangePolicyName(HoverPruningOptions::RangePolicy policy) {
+  return EnumToName(kRangePolicyNames, policy);
+}
 
 void ValidateKeyframeOptions(const KeyframeOptions& options) {
   if (options.window_size < 2) throw std::invalid_argument("window_size must be ≥ 2");

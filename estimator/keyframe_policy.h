@@ -13,6 +13,8 @@
 
 #include <map>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/measurements.h"
@@ -52,6 +54,11 @@ struct HoverPruningOptions {
   enum class RangePolicy { kDrop, kMerge };
   RangePolicy range_policy = RangePolicy::kDrop;
 };
+
+// "drop" or "merge", case-insensitive; throws std::invalid_argument naming
+// the valid ones.
+HoverPruningOptions::RangePolicy ParseRangePolicy(std::string_view name);
+std::string RangePolicyName(HoverPruningOptions::RangePolicy policy);
 
 // Throws std::invalid_argument naming the field on inconsistent options.
 void ValidateKeyframeOptions(const KeyframeOptions& options);

@@ -139,19 +139,13 @@ void SwarmEstimator::UninstallDrone(DroneId drone) {
     if (key.drone == drone && graph_.HasVariable(key)) graph_.RemoveVariable(key);
   }
   // Refused against the old estimate: gate them again against the next.
-  for (auto& kf : window_.keyframes()) {
-    for (auto& m : kf.ranges) {
-      if (m.a == drone || m.b == drone) m.pruned = false;
-    }
-  }
+  for (auto& kf : window_.keyframes()) FactorBuilder::ClearRefusals(kf, drone);
 }
 
 void SwarmEstimator::CheckHealth() {
   for (DroneId d : health_.LostDrones(window_, graph_, drones_)) {
     for (auto& kf : window_.keyframes()) {
-      for (auto& m : kf.ranges) {
-        if (m.a == d || m.b == d) m.pruned = false;
-      }
+      FactorBuilder::ClearRefusals(kf, d);
       factors_.AddFactors(kf, /*gate=*/false);
     }
   }

@@ -11,37 +11,15 @@
 #include <deque>
 #include <map>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include "core/keys.h"
 #include "core/measurements.h"
+#include "core/observations.h"
 #include "core/pose4.h"
 
 namespace swarmfuse {
-
-// A range moved onto a keyframe: between antenna arm_a of drone a's variable
-// and arm_b of b's (arms in each variable's yaw-aligned frame). Whether it is
-// in the graph is the graph's to say (SlidingWindowGraph::FactorOf(id)).
-struct RangeMeas {
-  MeasurementId id = 0;
-  DroneId a, b;
-  double range_m, sigma_m, bias_m;
-  Eigen::Vector3d arm_a, arm_b;
-  bool pruned = false;  // refused by the gate: an outlier for good
-};
-
-// A detection moved onto a keyframe: z is the target at the detection's
-// time, in the observer variable's yaw frame.
-struct DetMeas {
-  MeasurementId id = 0;
-  DroneId observer, target;
-  Eigen::Vector3d z, offset;
-  // Target's VIO motion from its variable's keyframe to the detection, in
-  // its own yaw frame; rotated into the observer's frame when the factor is
-  // made, with the estimated relative yaw.
-  Eigen::Vector3d target_delta = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d cov;
-};
 
 // What a keyframe would add to the window without hover pruning: the
 // experiment's "before pruning" counts.
@@ -56,8 +34,11 @@ struct Keyframe {
   std::map<DroneId, VioSample> vio;
   std::map<DroneId, VariableKey> var;
   std::map<DroneId, bool> hover;
-  std::vector<RangeMeas> ranges;
-  std::vector<DetMeas> detections;
+  // Moved onto this keyframe's variables. Whether one is in the graph is the
+  // graph's to say (SlidingWindowGraph::FactorOf(id)).
+  std::vector<RangeObservation> ranges;
+  std::vector<DetectionObservation> detections;
+  std::set<MeasurementId> refused;  // ranges the gate refused: outliers for good
   UnprunedCounts unpruned;
 };
 

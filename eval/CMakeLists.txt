@@ -2,7 +2,10 @@ add_library(swarmfuse_eval
   replay.cc
   results_io.cc
   metrics.cc
+  statistics.cc
 )
 target_include_directories(swarmfuse_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmfuse_eval PUBLIC swarmfuse_core swarmfuse_io fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads)
+
+swarmfuse_test(eval_test SOURCES statistics_test.cc LIBS swarmfuse_eval)

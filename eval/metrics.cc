@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "eval/statistics.h"
+
 namespace swarmfuse::eval {
 
 void ErrorAccumulator::Add(const Pose4& estimate, const Pose4& truth) {
@@ -76,15 +78,6 @@ double GroundTruth::PathLength(DroneId d) const {
 }
 
 namespace {
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v.back();
-}
 
 nlohmann::json StatsJson(const ErrorStats& s) {
   return {{"n", s.n},
@@ -157,8 +150,9 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
   std::vector<double> ms;
   for (const auto& s : result.solves) ms.push_back(s.solve_ms);
   report.solves = ms.size();
-  report.solve_ms_median = Percentile(ms, 0.5);
-  report.solve_ms_p95 = Percentile(ms, 0.95);
+  // No solves (the baselines) read as 0 ms in the reports.
+  report.solve_ms_median = ms.empty() ? 0.0 : Median(ms);
+  report.solve_ms_p95 = ms.empty() ? 0.0 : Quantile(ms, 0.95);
   report.solve_ms_max = ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end());
   return report;
 }

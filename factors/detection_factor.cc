@@ -54,18 +54,26 @@ Eigen::Vector3d PredictDetection(const Pose4& pose_i, const Pose4& pose_j,
   return pose_i.TransformTo(pose_j.p()) - sensor_offset;
 }
 
-DetectionMeasurement::DetectionMeasurement(const Eigen::Vector3d& z_in,
-                                           const Eigen::Matrix3d& covariance,
-                                           const Eigen::Vector3d& offset)
-    : z(z_in), sensor_offset(offset) {
-  RequireFinite("DetectionMeasurement: z", z);
-  RequireFinite("DetectionMeasurement: sensor_offset", sensor_offset);
-  sqrt_information =
-      SqrtInformationFromCovariance<3>(covariance, "DetectionMeasurement: covariance");
+Eigen::Matrix3d DetectionSqrtInformation(const DetectionObservation& m) {
+  RequireFinite("DetectionObservation: z", m.z);
+  RequireFinite("DetectionObservation: sensor_offset", m.sensor_offset);
+  return SqrtInformationFromCovariance<3>(m.covariance, "DetectionObservation: covariance");
 }
 
-DetectionFactor::DetectionFactor(const DetectionMeasurement& measurement)
-    : m_(measurement), target_(measurement.z + measurement.sensor_offset) {}
+DetectionObservation MakeDetectionObservation(const Eigen::Vector3d& z,
+                                              const Eigen::Matrix3d& covariance,
+                                              const Eigen::Vector3d& sensor_offset) {
+  DetectionObservation m;
+  m.z = z;
+  m.covariance = covariance;
+  m.sensor_offset = sensor_offset;
+  return m;
+}
+
+DetectionFactor::DetectionFactor(const DetectionObservation& observation)
+    : m_(observation),
+      sqrt_information_(DetectionSqrtInformation(observation)),
+      target_(observation.z + observation.sensor_offset) {}
 
 bool DetectionFactor::Evaluate(double const* const* parameters, double* residuals,
                                double** jacobians) const {
@@ -73,7 +81,7 @@ bool DetectionFactor::Evaluate(double const* const* parameters, double* residual
   const double* xj = parameters[1];
   double c, s;
   internal::CosSin(xi[3], &c, &s);
-  internal::DetectionKernel(xi, xj, c, s, m_.sqrt_information, target_, residuals,
+  internal::DetectionKernel(xi, xj, c, s, sqrt_information_, target_, residuals,
                             jacobians ? jacobians[0] : nullptr, jacobians ? jacobians[1] : nullptr);
   return true;
 }
@@ -87,19 +95,19 @@ Eigen::Vector3d DetectionFactor::Error(const Pose4& pose_i, const Pose4& pose_j)
 }
 
 double DetectionFactor::SquaredMahalanobis(const Pose4& pose_i, const Pose4& pose_j) const {
-  return (m_.sqrt_information * Error(pose_i, pose_j)).squaredNorm();
+  return (sqrt_information_ * Error(pose_i, pose_j)).squaredNorm();
 }
 
 std::unique_ptr<ceres::AutoDiffCostFunction<DetectionResidual, 3, 4, 4>> MakeDetectionAutoDiff(
-    const DetectionMeasurement& measurement) {
+    const DetectionObservation& observation) {
   return std::make_unique<ceres::AutoDiffCostFunction<DetectionResidual, 3, 4, 4>>(
-      new DetectionResidual(measurement));
+      new DetectionResidual(observation));
 }
 
-std::unique_ptr<ceres::CostFunction> MakeDetectionCost(const DetectionMeasurement& measurement,
+std::unique_ptr<ceres::CostFunction> MakeDetectionCost(const DetectionObservation& observation,
                                                        JacobianMode mode) {
-  if (mode == JacobianMode::kAutoDiff) return MakeDetectionAutoDiff(measurement);
-  return std::make_unique<DetectionFactor>(measurement);
+  if (mode == JacobianMode::kAutoDiff) return MakeDetectionAutoDiff(observation);
+  return std::make_unique<DetectionFactor>(observation);
 }
 
 }  // namespace swarmfuse

@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 #include <memory>
 
+#include "core/observations.h"
 #include "core/pose4.h"
 #include "factors/jacobian_mode.h"
 #include "factors/scalar_math.h"
@@ -94,23 +95,26 @@ inline void DetectionKernel(const double* xi, const double* xj, double c, double
 
 }  // namespace internal
 
-struct DetectionMeasurement {
-  // Throws std::invalid_argument on non-finite z/offset or a covariance that
-  // is not symmetric positive definite.
-  DetectionMeasurement(const Eigen::Vector3d& z, const Eigen::Matrix3d& covariance,
-                       const Eigen::Vector3d& sensor_offset = Eigen::Vector3d::Zero());
+// The factor takes a DetectionObservation (core/observations.h): z, its
+// covariance Σ and the sensor offset o; the observation's target_delta must
+// already be applied to z (z at the target pose's time).
 
-  Eigen::Vector3d z;                 // m
-  Eigen::Vector3d sensor_offset;     // o, m
-  Eigen::Matrix3d sqrt_information;  // L, 1/m, upper triangular
-};
+// L (1/m, upper triangular) with LᵀL = Σ⁻¹. Throws std::invalid_argument on a
+// non-finite z or offset, or a covariance that is not symmetric positive
+// definite.
+Eigen::Matrix3d DetectionSqrtInformation(const DetectionObservation& m);
+
+// A DetectionObservation with only z, Σ and o set.
+DetectionObservation MakeDetectionObservation(
+    const Eigen::Vector3d& z, const Eigen::Matrix3d& covariance,
+    const Eigen::Vector3d& sensor_offset = Eigen::Vector3d::Zero());
 
 class DetectionFactor : public ceres::SizedCostFunction<3, 4, 4> {
  public:
-  explicit DetectionFactor(const DetectionMeasurement& measurement);
+  explicit DetectionFactor(const DetectionObservation& observation);
   DetectionFactor(const Eigen::Vector3d& z, const Eigen::Matrix3d& covariance,
                   const Eigen::Vector3d& sensor_offset = Eigen::Vector3d::Zero())
-      : DetectionFactor(DetectionMeasurement(z, covariance, sensor_offset)) {}
+      : DetectionFactor(MakeDetectionObservation(z, covariance, sensor_offset)) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -121,16 +125,19 @@ class DetectionFactor : public ceres::SizedCostFunction<3, 4, 4> {
   Eigen::Vector3d Error(const Pose4& pose_i, const Pose4& pose_j) const;
   double SquaredMahalanobis(const Pose4& pose_i, const Pose4& pose_j) const;
 
-  const DetectionMeasurement& measurement() const { return m_; }
+  const DetectionObservation& observation() const { return m_; }
+  const Eigen::Matrix3d& sqrt_information() const { return sqrt_information_; }
 
  private:
-  DetectionMeasurement m_;
-  Eigen::Vector3d target_;  // z + o
+  DetectionObservation m_;
+  Eigen::Matrix3d sqrt_information_;  // L
+  Eigen::Vector3d target_;            // z + o
 };
 
 class DetectionResidual {
  public:
-  explicit DetectionResidual(const DetectionMeasurement& measurement) : m_(measurement) {}
+  explicit DetectionResidual(const DetectionObservation& observation)
+      : m_(observation), sqrt_information_(DetectionSqrtInformation(observation)) {}
 
   template <typename T>
   bool operator()(const T* x_i, const T* x_j, T* residual) const {
@@ -140,18 +147,19 @@ class DetectionResidual {
     const Eigen::Matrix<T, 3, 1> h = internal::UnrotateYaw(T(cos(x_i[3])), T(sin(x_i[3])), d) -
                                      m_.sensor_offset.cast<T>() - m_.z.cast<T>();
     Eigen::Map<Eigen::Matrix<T, 3, 1>> r_out(residual);
-    r_out = m_.sqrt_information.cast<T>() * h;
+    r_out = sqrt_information_.cast<T>() * h;
     return true;
   }
 
  private:
-  DetectionMeasurement m_;
+  DetectionObservation m_;
+  Eigen::Matrix3d sqrt_information_;
 };
 
 std::unique_ptr<ceres::AutoDiffCostFunction<DetectionResidual, 3, 4, 4>> MakeDetectionAutoDiff(
-    const DetectionMeasurement& measurement);
+    const DetectionObservation& observation);
 
-std::unique_ptr<ceres::CostFunction> MakeDetectionCost(const DetectionMeasurement& measurement,
+std::unique_ptr<ceres::CostFunction> MakeDetectionCost(const DetectionObservation& observation,
                                                        JacobianMode mode = JacobianMode::kAnalytic);
 
 }  // namespace swarmfuse

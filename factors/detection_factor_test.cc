@@ -45,7 +45,8 @@ TEST(DetectionFactor, ZeroAtGroundTruth) {
     const Eigen::Vector3d z_ref =
         YawRotation(pi.yaw()).transpose() * (pj.p() - pi.p() - YawRotation(pi.yaw()) * o);
     EXPECT_TRUE(z.isApprox(z_ref, 1e-12));
-    const DetectionMeasurement m(z, DetectionCovariance(z, 0.2, 0.02), o);
+    const DetectionObservation m =
+        MakeDetectionObservation(z, DetectionCovariance(z, 0.2, 0.02), o);
     EXPECT_LT(EvaluateCost(DetectionFactor(m), {Block(pi), Block(pj)}).residuals.norm(), 1e-9);
     EXPECT_LT(EvaluateCost(*MakeDetectionAutoDiff(m), {Block(pi), Block(pj)}).residuals.norm(),
               1e-9);
@@ -59,7 +60,8 @@ TEST(DetectionFactor, JacobiansMatchNumericAndAutodiff) {
     const Pose4 pi = RandomPose(rng, k), pj = RandomPose(rng, k + 1);
     const Eigen::Vector3d o = RandomVector(rng, 0.2);
     const Eigen::Vector3d z = PredictDetection(pi, pj, o) + RandomVector(rng, 0.5);
-    const DetectionMeasurement m(z, DetectionCovariance(z, 0.3, 0.01), o);
+    const DetectionObservation m =
+        MakeDetectionObservation(z, DetectionCovariance(z, 0.3, 0.01), o);
     const DetectionFactor f(m);
     const std::vector<std::vector<double>> x = {Block(pi), Block(pj)};
     ASSERT_GT(EvaluateCost(f, x).residuals.norm(), 1e-6);
@@ -81,7 +83,7 @@ TEST(DetectionFactor, WhiteningMatchesInverseCovariance) {
     EXPECT_NEAR(f.SquaredMahalanobis(pi, pj), expected, 1e-9 * expected);
     EXPECT_NEAR(EvaluateCost(f, {Block(pi), Block(pj)}).residuals.squaredNorm(), expected,
                 1e-9 * expected);
-    const Eigen::Matrix3d& L = f.measurement().sqrt_information;
+    const Eigen::Matrix3d& L = f.sqrt_information();
     EXPECT_EQ(L(1, 0), 0.0);  // upper triangular
     EXPECT_EQ(L(2, 0), 0.0);
     EXPECT_EQ(L(2, 1), 0.0);

@@ -23,10 +23,10 @@ Vector4 Solve(JacobianMode mode, const LossOptions& loss_options) {
   for (int k = 0; k < 3; ++k) {
     anchor_blocks[k] = anchors[k].ToVector();
     for (auto [x, truth] : {std::pair{&xa, truth_a}, std::pair{&xb, truth_b}}) {
-      UwbRangeMeasurement m;
+      RangeObservation m;
       m.range_m = UwbPredictedRange(truth, anchors[k], antenna, antenna);
       m.sigma_m = 0.1;
-      m.antenna_i = m.antenna_j = antenna;
+      m.arm_i = m.arm_j = antenna;
       problem.AddResidualBlock(MakeUwbRangeCost(m, mode).release(),
                                MakeLoss(loss_options).release(), x->data(),
                                anchor_blocks[k].data());
@@ -35,11 +35,12 @@ Vector4 Solve(JacobianMode mode, const LossOptions& loss_options) {
   }
   const Eigen::Vector3d z = PredictDetection(anchors[0], truth_a);
   problem.AddResidualBlock(
-      MakeDetectionCost(DetectionMeasurement(z, DetectionCovariance(z, 0.3, 0.02)), mode).release(),
+      MakeDetectionCost(MakeDetectionObservation(z, DetectionCovariance(z, 0.3, 0.02)), mode)
+          .release(),
       nullptr, anchor_blocks[0].data(), xa.data());
   problem.AddResidualBlock(
-      MakeVioMotionCost(VioMotionMeasurement(Between(truth_a, truth_b),
-                                             VioMotionSqrtInformation(0.9, VioNoiseOptions())),
+      MakeVioMotionCost(VioMotionObservation{Between(truth_a, truth_b),
+                                             VioMotionSqrtInformation(0.9, VioNoiseOptions())},
                         mode)
           .release(),
       nullptr, xa.data(), xb.data());

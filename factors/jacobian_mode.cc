@@ -1,28 +1,23 @@
 #include "factors/jacobian_mode.h"
 
-#include <algorithm>
-#include <cctype>
-#include <stdexcept>
+#include "core/enum_names.h"
 
 namespace swarmfuse {
+namespace {
 
-std::string JacobianModeName(JacobianMode mode) {
-  return mode == JacobianMode::kAnalytic ? "analytic" : "autodiff";
-}
+constexpr EnumName<JacobianMode> kNames[] = {{JacobianMode::kAnalytic, "analytic"},
+                                             {JacobianMode::kAutoDiff, "autodiff"}};
+
+}  // namespace
+
+std::string JacobianModeName(JacobianMode mode) { return EnumToName(kNames, mode); }
 
 std::optional<JacobianMode> JacobianModeFromString(std::string_view name) {
-  std::string n(name);
-  std::transform(n.begin(), n.end(), n.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (n == "analytic") return JacobianMode::kAnalytic;
-  if (n == "autodiff") return JacobianMode::kAutoDiff;
-  return std::nullopt;
+  return EnumFromName(kNames, name);
 }
 
 JacobianMode ParseJacobianMode(std::string_view name) {
-  if (auto m = JacobianModeFromString(name)) return *m;
-  throw std::invalid_argument("unknown jacobian mode \"" + std::string(name) +
-                              "\" (expected one of: analytic, autodiff)");
+  return ParseEnum(kNames, name, "jacobian mode");
 }
 
 }  // namespace swarmfuse

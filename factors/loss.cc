@@ -1,19 +1,15 @@
 #include "factors/loss.h"
 
-#include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <stdexcept>
+
+#include "core/enum_names.h"
 
 namespace swarmfuse {
 namespace {
 
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
+constexpr EnumName<LossKind> kLossNames[] = {
+    {LossKind::kNone, "none"}, {LossKind::kHuber, "huber"}, {LossKind::kCauchy, "cauchy"}};
 
 }  // namespace
 
@@ -35,30 +31,12 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(const LossOptions& options) {
   return nullptr;
 }
 
-std::string LossKindName(LossKind kind) {
-  switch (kind) {
-    case LossKind::kNone:
-      return "none";
-    case LossKind::kHuber:
-      return "huber";
-    case LossKind::kCauchy:
-      return "cauchy";
-  }
-  return "unknown";
-}
+std::string LossKindName(LossKind kind) { return EnumToName(kLossNames, kind); }
 
 std::optional<LossKind> LossKindFromString(std::string_view name) {
-  const std::string n = Lower(name);
-  for (LossKind k : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
-    if (n == LossKindName(k)) return k;
-  }
-  return std::nullopt;
+  return EnumFromName(kLossNames, name);
 }
 
-LossKind ParseLossKind(std::string_view name) {
-  if (auto k = LossKindFromString(name)) return *k;
-  throw std::invalid_argument("unknown loss \"" + std::string(name) +
-                              "\" (expected one of: none, huber, cauchy)");
-}
+LossKind ParseLossKind(std::string_view name) { return ParseEnum(kLossNames, name, "loss"); }
 
 }  // namespace swarmfuse

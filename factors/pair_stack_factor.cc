@@ -6,8 +6,8 @@
 
 namespace swarmfuse {
 
-PairStackFactor::PairStackFactor(const std::vector<Range>& ranges,
-                                 const std::vector<Detection>& detections,
+PairStackFactor::PairStackFactor(DroneId first, const std::vector<RangeObservation>& ranges,
+                                 const std::vector<DetectionObservation>& detections,
                                  std::shared_ptr<const ceres::LossFunction> range_loss,
                                  std::shared_ptr<const ceres::LossFunction> detection_loss)
     : range_loss_(std::move(range_loss)), detection_loss_(std::move(detection_loss)) {
@@ -15,17 +15,16 @@ PairStackFactor::PairStackFactor(const std::vector<Range>& ranges,
     throw std::invalid_argument("PairStackFactor: no measurements");
   }
   range_data_.reserve(ranges.size());
-  for (const Range& r : ranges) {
-    const UwbRangeMeasurement& m = r.measurement;
-    ValidateUwbRangeMeasurement(m);
-    range_data_.push_back({r.reversed ? m.antenna_j : m.antenna_i,
-                           r.reversed ? m.antenna_i : m.antenna_j, m.range_m - m.bias_m,
-                           1.0 / m.sigma_m});
+  for (const RangeObservation& m : ranges) {
+    ValidateRangeObservation(m);
+    const bool reversed = m.i != first;
+    range_data_.push_back({reversed ? m.arm_j : m.arm_i, reversed ? m.arm_i : m.arm_j,
+                           m.range_m - m.bias_m, 1.0 / m.sigma_m});
   }
   detection_data_.reserve(detections.size());
-  for (const Detection& d : detections) {
-    detection_data_.push_back({d.measurement.sqrt_information,
-                               d.measurement.z + d.measurement.sensor_offset, d.reversed});
+  for (const DetectionObservation& d : detections) {
+    detection_data_.push_back(
+        {DetectionSqrtInformation(d), d.z + d.sensor_offset, d.observer != first});
   }
   set_num_residuals(static_cast<int>(range_data_.size() + 3 * detection_data_.size()));
   *mutable_parameter_block_sizes() = {4, 4};

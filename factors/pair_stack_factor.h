@@ -23,18 +23,13 @@ namespace swarmfuse {
 
 class PairStackFactor final : public ceres::CostFunction {
  public:
-  struct Range {
-    UwbRangeMeasurement measurement;
-    bool reversed = false;  // the measurement's i is x_b
-  };
-  struct Detection {
-    DetectionMeasurement measurement;
-    bool reversed = false;  // the observer is x_b
-  };
-
-  // Losses may be null (plain squares). Throws std::invalid_argument on an
-  // invalid range (ValidateUwbRangeMeasurement) or when both lists are empty.
-  PairStackFactor(const std::vector<Range>& ranges, const std::vector<Detection>& detections,
+  // The observations between drone `first`'s pose (x_a, block 0) and the
+  // other drone's (x_b): a range whose i, or a detection whose observer, is
+  // not `first` is taken reversed. Losses may be null (plain squares).
+  // Throws std::invalid_argument on an invalid observation (e.g. σ ≤ 0) or
+  // when both lists are empty.
+  PairStackFactor(DroneId first, const std::vector<RangeObservation>& ranges,
+                  const std::vector<DetectionObservation>& detections,
                   std::shared_ptr<const ceres::LossFunction> range_loss,
                   std::shared_ptr<const ceres::LossFunction> detection_loss);
 

@@ -16,9 +16,10 @@ using testing::Block;
 using testing::RandomPose;
 using testing::RandomVector;
 
+// Between drone 0's pose a (x_a) and drone 1's b.
 struct Case {
-  std::vector<PairStackFactor::Range> ranges;
-  std::vector<PairStackFactor::Detection> detections;
+  std::vector<RangeObservation> ranges;
+  std::vector<DetectionObservation> detections;
 };
 
 // Ranges and detections in both directions, some of them outliers.
@@ -26,18 +27,19 @@ Case MakeCase(std::mt19937& rng, const Pose4& a, const Pose4& b) {
   Case c;
   std::normal_distribution<double> n(0.0, 1.0);
   for (int i = 0; i < 4; ++i) {
-    PairStackFactor::Range r;
-    r.reversed = i % 2 == 1;
-    UwbRangeMeasurement& m = r.measurement;
-    m.antenna_i = RandomVector(rng, 0.3);
-    m.antenna_j = RandomVector(rng, 0.3);
+    const bool reversed = i % 2 == 1;
+    RangeObservation m;
+    m.i = reversed ? 1 : 0;
+    m.j = reversed ? 0 : 1;
+    m.arm_i = RandomVector(rng, 0.3);
+    m.arm_j = RandomVector(rng, 0.3);
     m.sigma_m = 0.1;
     m.bias_m = 0.05;
-    const Pose4& pi = r.reversed ? b : a;
-    const Pose4& pj = r.reversed ? a : b;
-    m.range_m = UwbPredictedRange(pi, pj, m.antenna_i, m.antenna_j) + m.bias_m + 0.1 * n(rng) +
+    const Pose4& pi = reversed ? b : a;
+    const Pose4& pj = reversed ? a : b;
+    m.range_m = UwbPredictedRange(pi, pj, m.arm_i, m.arm_j) + m.bias_m + 0.1 * n(rng) +
                 (i == 3 ? 2.0 : 0.0);
-    c.ranges.push_back(r);
+    c.ranges.push_back(m);
   }
   for (int i = 0; i < 3; ++i) {
     const bool reversed = i == 1;
@@ -48,7 +50,10 @@ Case MakeCase(std::mt19937& rng, const Pose4& a, const Pose4& b) {
                               (i == 2 ? RandomVector(rng, 1.0) : Eigen::Vector3d::Zero());
     Eigen::Matrix3d cov = 0.002 * Eigen::Matrix3d::Identity();
     cov(0, 1) = cov(1, 0) = 0.0005;
-    c.detections.push_back({DetectionMeasurement(z, cov, Eigen::Vector3d(0.05, 0, 0)), reversed});
+    DetectionObservation d = MakeDetectionObservation(z, cov, Eigen::Vector3d(0.05, 0, 0));
+    d.observer = reversed ? 1 : 0;
+    d.target = reversed ? 0 : 1;
+    c.detections.push_back(d);
   }
   return c;
 }
@@ -59,10 +64,10 @@ std::unique_ptr<StackedFactor> Generic(const Case& c,
                                        const std::shared_ptr<const ceres::LossFunction>& dl) {
   std::vector<StackedFactor::Part> parts;
   for (const auto& r : c.ranges) {
-    parts.push_back({std::make_shared<UwbRangeFactor>(r.measurement), rl, r.reversed});
+    parts.push_back({std::make_shared<UwbRangeFactor>(r), rl, r.i != 0});
   }
   for (const auto& d : c.detections) {
-    parts.push_back({std::make_shared<DetectionFactor>(d.measurement), dl, d.reversed});
+    parts.push_back({std::make_shared<DetectionFactor>(d), dl, d.observer != 0});
   }
   return std::make_unique<StackedFactor>(parts);
 }
@@ -76,7 +81,7 @@ TEST(PairStackFactor, EqualsTheStackOfSingleFactors) {
     const Case c = MakeCase(rng, a, b);
     for (bool robust : {false, true}) {
       const auto rl = robust ? cauchy : nullptr, dl = robust ? huber : nullptr;
-      const PairStackFactor f(c.ranges, c.detections, rl, dl);
+      const PairStackFactor f(0, c.ranges, c.detections, rl, dl);
       const auto g = Generic(c, rl, dl);
       ASSERT_EQ(f.num_residuals(), g->num_residuals());
       auto xa = Block(a), xb = Block(b);
@@ -100,7 +105,7 @@ TEST(PairStackFactor, JacobiansMatchNumeric) {
   for (int k = 0; k < 100; ++k) {
     const Pose4 a = RandomPose(rng, k), b = RandomPose(rng, k + 1);
     const Case c = MakeCase(rng, a, b);
-    const PairStackFactor f(c.ranges, c.detections, cauchy, huber);
+    const PairStackFactor f(0, c.ranges, c.detections, cauchy, huber);
     auto xb = Block(b);
     xb[1] += 0.2;
     EXPECT_CORRECT_COST_JACOBIANS(f, std::vector<std::vector<double>>({Block(a), xb}), 1e-6);
@@ -108,10 +113,11 @@ TEST(PairStackFactor, JacobiansMatchNumeric) {
 }
 
 TEST(PairStackFactor, RejectsEmptyAndInvalid) {
-  EXPECT_THROW(PairStackFactor({}, {}, nullptr, nullptr), std::invalid_argument);
-  PairStackFactor::Range r;
-  r.measurement.sigma_m = 0.0;
-  EXPECT_THROW(PairStackFactor({r}, {}, nullptr, nullptr), std::invalid_argument);
+  EXPECT_THROW(PairStackFactor(0, {}, {}, nullptr, nullptr), std::invalid_argument);
+  RangeObservation r;
+  r.j = 1;
+  r.sigma_m = 0.0;
+  EXPECT_THROW(PairStackFactor(0, {r}, {}, nullptr, nullptr), std::invalid_argument);
 }
 
 }  // namespace

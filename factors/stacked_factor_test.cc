@@ -38,12 +38,12 @@ Parts MakeParts(std::mt19937& rng, const Pose4& a, const Pose4& b, JacobianMode 
   std::shared_ptr<const ceres::LossFunction> cauchy = MakeLoss({LossKind::kCauchy, 2.0});
   std::shared_ptr<const ceres::LossFunction> huber = MakeLoss({LossKind::kHuber, 2.0});
   for (int i = 0; i < ranges; ++i) {
-    UwbRangeMeasurement m;
-    m.antenna_i = RandomVector(rng, arm);
-    m.antenna_j = RandomVector(rng, arm);
+    RangeObservation m;
+    m.arm_i = RandomVector(rng, arm);
+    m.arm_j = RandomVector(rng, arm);
     m.sigma_m = 0.1;
     // The third is a 3 m outlier: deep in the Cauchy's flat part.
-    m.range_m = UwbPredictedRange(a, b, m.antenna_i, m.antenna_j) + 0.1 * n(rng) + (i == 2 ? 3 : 0);
+    m.range_m = UwbPredictedRange(a, b, m.arm_i, m.arm_j) + 0.1 * n(rng) + (i == 2 ? 3 : 0);
     out.parts.push_back({std::shared_ptr<const ceres::CostFunction>(MakeUwbRangeCost(m, mode)),
                          i == 1 ? nullptr : cauchy});
   }
@@ -53,7 +53,8 @@ Parts MakeParts(std::mt19937& rng, const Pose4& a, const Pose4& b, JacobianMode 
     const Eigen::Vector3d z = (reversed ? PredictDetection(b, a) : PredictDetection(a, b)) +
                               0.05 * RandomVector(rng, 1.0) +
                               (i == 1 ? RandomVector(rng, 1.5) : Eigen::Vector3d::Zero());
-    DetectionMeasurement dm(z, 0.01 * Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
+    DetectionObservation dm =
+        MakeDetectionObservation(z, 0.01 * Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
     out.parts.push_back(
         {std::shared_ptr<const ceres::CostFunction>(MakeDetectionCost(dm, mode)), huber, reversed});
   }
@@ -208,7 +209,7 @@ struct OneBlockCost final : public ceres::SizedCostFunction<1, 4> {
 };
 
 TEST(StackedFactor, RejectsMismatchedParts) {
-  UwbRangeMeasurement m;
+  RangeObservation m;
   m.range_m = 1.0;
   std::vector<StackedFactor::Part> parts;
   EXPECT_THROW(StackedFactor{parts}, std::invalid_argument);

@@ -25,23 +25,19 @@
 #include <Eigen/Core>
 #include <memory>
 
+#include "core/observations.h"
 #include "core/pose4.h"
 #include "factors/jacobian_mode.h"
 #include "factors/scalar_math.h"
 
 namespace swarmfuse {
 
-struct UwbRangeMeasurement {
-  double range_m = 0.0;                                 // d_meas
-  double sigma_m = 0.1;                                 // σ of d_meas
-  double bias_m = 0.0;                                  // b_ij, subtracted from d_meas
-  Eigen::Vector3d antenna_i = Eigen::Vector3d::Zero();  // a_i, m, body i
-  Eigen::Vector3d antenna_j = Eigen::Vector3d::Zero();  // a_j, m, body j
-};
+// The factor takes a RangeObservation (core/observations.h): d_meas =
+// range_m, σ = sigma_m, b_ij = bias_m, a_i = arm_i, a_j = arm_j.
 
 // Throws std::invalid_argument unless range, bias and lever arms are finite
 // and σ is positive and finite.
-void ValidateUwbRangeMeasurement(const UwbRangeMeasurement& m);
+void ValidateRangeObservation(const RangeObservation& m);
 
 // Below this antenna separation (m) the Jacobian uses the zero subgradient.
 inline constexpr double kCoincidentM = 1e-9;
@@ -87,7 +83,7 @@ inline void UwbRangeKernel(const double* xi, const double* xj, const Eigen::Vect
 
 class UwbRangeFactor : public ceres::SizedCostFunction<1, 4, 4> {
  public:
-  explicit UwbRangeFactor(const UwbRangeMeasurement& measurement);
+  explicit UwbRangeFactor(const RangeObservation& measurement);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -97,12 +93,12 @@ class UwbRangeFactor : public ceres::SizedCostFunction<1, 4, 4> {
   double PredictedRange(const Pose4& pose_i, const Pose4& pose_j) const;
   double Error(const Pose4& pose_i, const Pose4& pose_j) const;
 
-  const UwbRangeMeasurement& measurement() const { return m_; }
+  const RangeObservation& measurement() const { return m_; }
   double corrected_range() const { return corrected_range_; }
   double inv_sigma() const { return inv_sigma_; }
 
  private:
-  UwbRangeMeasurement m_;
+  RangeObservation m_;
   double corrected_range_;  // d_meas − b_ij
   double inv_sigma_;
 };
@@ -110,17 +106,15 @@ class UwbRangeFactor : public ceres::SizedCostFunction<1, 4, 4> {
 // Autodiff twin of UwbRangeFactor: same residual, same degenerate branch.
 class UwbRangeResidual {
  public:
-  explicit UwbRangeResidual(const UwbRangeMeasurement& measurement);
+  explicit UwbRangeResidual(const RangeObservation& measurement);
 
   template <typename T>
   bool operator()(const T* x_i, const T* x_j, T* residual) const {
     using std::cos;
     using std::sin;
     using std::sqrt;
-    const Eigen::Matrix<T, 3, 1> ai =
-        internal::RotateYaw(T(cos(x_i[3])), T(sin(x_i[3])), m_.antenna_i);
-    const Eigen::Matrix<T, 3, 1> aj =
-        internal::RotateYaw(T(cos(x_j[3])), T(sin(x_j[3])), m_.antenna_j);
+    const Eigen::Matrix<T, 3, 1> ai = internal::RotateYaw(T(cos(x_i[3])), T(sin(x_i[3])), m_.arm_i);
+    const Eigen::Matrix<T, 3, 1> aj = internal::RotateYaw(T(cos(x_j[3])), T(sin(x_j[3])), m_.arm_j);
     Eigen::Matrix<T, 3, 1> d;
     for (int k = 0; k < 3; ++k) d[k] = (x_i[k] + ai[k]) - (x_j[k] + aj[k]);
     const T sq = d.squaredNorm();
@@ -132,16 +126,16 @@ class UwbRangeResidual {
   }
 
  private:
-  UwbRangeMeasurement m_;
+  RangeObservation m_;
   double corrected_range_;
   double inv_sigma_;
 };
 
 std::unique_ptr<ceres::AutoDiffCostFunction<UwbRangeResidual, 1, 4, 4>> MakeUwbRangeAutoDiff(
-    const UwbRangeMeasurement& measurement);
+    const RangeObservation& measurement);
 
 // Analytic UwbRangeFactor or its autodiff twin.
-std::unique_ptr<ceres::CostFunction> MakeUwbRangeCost(const UwbRangeMeasurement& measurement,
+std::unique_ptr<ceres::CostFunction> MakeUwbRangeCost(const RangeObservation& measurement,
                                                       JacobianMode mode = JacobianMode::kAnalytic);
 
 }  // namespace swarmfuse

@@ -15,14 +15,14 @@ using testing::EvaluateCost;
 using testing::RandomPose;
 using testing::RandomVector;
 
-UwbRangeMeasurement Measurement(double range, double sigma, const Eigen::Vector3d& ai,
-                                const Eigen::Vector3d& aj, double bias = 0.0) {
-  UwbRangeMeasurement m;
+RangeObservation Measurement(double range, double sigma, const Eigen::Vector3d& ai,
+                             const Eigen::Vector3d& aj, double bias = 0.0) {
+  RangeObservation m;
   m.range_m = range;
   m.sigma_m = sigma;
   m.bias_m = bias;
-  m.antenna_i = ai;
-  m.antenna_j = aj;
+  m.arm_i = ai;
+  m.arm_j = aj;
   return m;
 }
 

@@ -38,18 +38,19 @@ Matrix4 VioMotionSqrtInformation(double distance_m, const VioNoiseOptions& optio
   return SqrtInformationFromSigmas<4>(VioMotionSigmas(distance_m, options), "VIO sigmas");
 }
 
-VioMotionMeasurement::VioMotionMeasurement(const Pose4& d, const Matrix4& L)
-    : delta(d), sqrt_information(L) {
-  if (!delta.ToVector().allFinite())
-    throw std::invalid_argument("VioMotionMeasurement: delta has non-finite entries");
-  if (!sqrt_information.allFinite())
-    throw std::invalid_argument("VioMotionMeasurement: sqrt_information has non-finite entries");
+void ValidateVioMotionObservation(const VioMotionObservation& m) {
+  if (!m.delta.ToVector().allFinite())
+    throw std::invalid_argument("VioMotionObservation: delta has non-finite entries");
+  if (!m.sqrt_information.allFinite())
+    throw std::invalid_argument("VioMotionObservation: sqrt_information has non-finite entries");
 }
 
-VioMotionFactor::VioMotionFactor(const VioMotionMeasurement& measurement)
-    : m_(measurement),
-      cz_(std::cos(measurement.delta.yaw())),
-      sz_(std::sin(measurement.delta.yaw())) {}
+VioMotionFactor::VioMotionFactor(const VioMotionObservation& observation)
+    : m_(observation),
+      cz_(std::cos(observation.delta.yaw())),
+      sz_(std::sin(observation.delta.yaw())) {
+  ValidateVioMotionObservation(m_);
+}
 
 bool VioMotionFactor::Evaluate(double const* const* parameters, double* residuals,
                                double** jacobians) const {
@@ -94,15 +95,15 @@ Vector4 VioMotionFactor::Error(const Pose4& pose_a, const Pose4& pose_b) const {
 }
 
 std::unique_ptr<ceres::AutoDiffCostFunction<VioMotionResidual, 4, 4, 4>> MakeVioMotionAutoDiff(
-    const VioMotionMeasurement& measurement) {
+    const VioMotionObservation& observation) {
   return std::make_unique<ceres::AutoDiffCostFunction<VioMotionResidual, 4, 4, 4>>(
-      new VioMotionResidual(measurement));
+      new VioMotionResidual(observation));
 }
 
-std::unique_ptr<ceres::CostFunction> MakeVioMotionCost(const VioMotionMeasurement& measurement,
+std::unique_ptr<ceres::CostFunction> MakeVioMotionCost(const VioMotionObservation& observation,
                                                        JacobianMode mode) {
-  if (mode == JacobianMode::kAutoDiff) return MakeVioMotionAutoDiff(measurement);
-  return std::make_unique<VioMotionFactor>(measurement);
+  if (mode == JacobianMode::kAutoDiff) return MakeVioMotionAutoDiff(observation);
+  return std::make_unique<VioMotionFactor>(observation);
 }
 
 }  // namespace swarmfuse

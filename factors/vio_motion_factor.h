@@ -29,6 +29,7 @@
 
 #include <memory>
 
+#include "core/observations.h"
 #include "core/pose4.h"
 #include "factors/jacobian_mode.h"
 #include "factors/scalar_math.h"
@@ -54,19 +55,16 @@ Vector4 VioMotionSigmas(double distance_m, const VioNoiseOptions& options);
 // diag(1/σ): the L of VioMotionFactor for that distance.
 Matrix4 VioMotionSqrtInformation(double distance_m, const VioNoiseOptions& options);
 
-struct VioMotionMeasurement {
-  // Throws std::invalid_argument on a non-finite delta or sqrt-information.
-  VioMotionMeasurement(const Pose4& delta, const Matrix4& sqrt_information);
-
-  Pose4 delta;               // z_δ, keyframe a → b, in a's frame
-  Matrix4 sqrt_information;  // L
-};
+// The factor takes a VioMotionObservation (core/observations.h): z_δ =
+// delta, L = sqrt_information. Throws std::invalid_argument on a non-finite
+// delta or sqrt-information.
+void ValidateVioMotionObservation(const VioMotionObservation& m);
 
 class VioMotionFactor : public ceres::SizedCostFunction<4, 4, 4> {
  public:
-  explicit VioMotionFactor(const VioMotionMeasurement& measurement);
+  explicit VioMotionFactor(const VioMotionObservation& observation);
   VioMotionFactor(const Pose4& delta, const Matrix4& sqrt_information)
-      : VioMotionFactor(VioMotionMeasurement(delta, sqrt_information)) {}
+      : VioMotionFactor(VioMotionObservation{delta, sqrt_information}) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -74,16 +72,18 @@ class VioMotionFactor : public ceres::SizedCostFunction<4, 4, 4> {
   // Unwhitened error e = ⊟(z_δ⁻¹·P_a⁻¹·P_b), m and rad.
   Vector4 Error(const Pose4& pose_a, const Pose4& pose_b) const;
 
-  const VioMotionMeasurement& measurement() const { return m_; }
+  const VioMotionObservation& observation() const { return m_; }
 
  private:
-  VioMotionMeasurement m_;
+  VioMotionObservation m_;
   double cz_, sz_;  // cos, sin of ψ_z
 };
 
 class VioMotionResidual {
  public:
-  explicit VioMotionResidual(const VioMotionMeasurement& measurement) : m_(measurement) {}
+  explicit VioMotionResidual(const VioMotionObservation& observation) : m_(observation) {
+    ValidateVioMotionObservation(m_);
+  }
 
   template <typename T>
   bool operator()(const T* x_a, const T* x_b, T* residual) const {
@@ -102,13 +102,13 @@ class VioMotionResidual {
   }
 
  private:
-  VioMotionMeasurement m_;
+  VioMotionObservation m_;
 };
 
 std::unique_ptr<ceres::AutoDiffCostFunction<VioMotionResidual, 4, 4, 4>> MakeVioMotionAutoDiff(
-    const VioMotionMeasurement& measurement);
+    const VioMotionObservation& observation);
 
-std::unique_ptr<ceres::CostFunction> MakeVioMotionCost(const VioMotionMeasurement& measurement,
+std::unique_ptr<ceres::CostFunction> MakeVioMotionCost(const VioMotionObservation& observation,
                                                        JacobianMode mode = JacobianMode::kAnalytic);
 
 }  // namespace swarmfuse

@@ -53,7 +53,7 @@ TEST(VioMotionFactor, ZeroAtGroundTruth) {
   std::mt19937 rng(32);
   for (int k = 0; k < testing::kRandomTrials; ++k) {
     const Pose4 pa = RandomPose(rng, k), pb = RandomPose(rng, k + 1);
-    const VioMotionMeasurement m(Between(pa, pb), RandomSqrtInformation(rng));
+    const VioMotionObservation m{Between(pa, pb), RandomSqrtInformation(rng)};
     EXPECT_LT(EvaluateCost(VioMotionFactor(m), {Block(pa), Block(pb)}).residuals.norm(), 1e-9);
     EXPECT_LT(EvaluateCost(*MakeVioMotionAutoDiff(m), {Block(pa), Block(pb)}).residuals.norm(),
               1e-9);
@@ -66,7 +66,7 @@ TEST(VioMotionFactor, JacobiansMatchNumericAndAutodiff) {
   for (int k = 0; k < testing::kRandomTrials; ++k) {
     const Pose4 pa = RandomPose(rng, k), pb = RandomPose(rng, k + 1);
     const Vector4 noise(0.3 * dyaw(rng), 0.3 * dyaw(rng), 0.3 * dyaw(rng), dyaw(rng));
-    const VioMotionMeasurement m(Between(pa, pb).Boxplus(noise), RandomSqrtInformation(rng));
+    const VioMotionObservation m{Between(pa, pb).Boxplus(noise), RandomSqrtInformation(rng)};
     const VioMotionFactor f(m);
     const std::vector<std::vector<double>> x = {Block(pa), Block(pb)};
     ASSERT_GT(EvaluateCost(f, x).residuals.norm(), 1e-6);

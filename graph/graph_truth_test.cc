@@ -21,11 +21,11 @@ using marginalization::MarginalizationStrategy;
 using marginalization::MarginalizationTransaction;
 
 std::unique_ptr<ceres::CostFunction> Motion(const Pose4& delta) {
-  return MakeVioMotionCost(VioMotionMeasurement(delta, Matrix4::Identity() * 100));
+  return MakeVioMotionCost(VioMotionObservation{delta, Matrix4::Identity() * 100});
 }
 
 std::unique_ptr<ceres::CostFunction> Range(double r) {
-  UwbRangeMeasurement m;
+  RangeObservation m;
   m.range_m = r;
   return MakeUwbRangeCost(m);
 }

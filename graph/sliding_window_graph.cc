@@ -3,40 +3,37 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "core/enum_names.h"
 #include "marginalization/fej_cost_function.h"
 #include "marginalization/marginal_prior.h"
 
 namespace swarmfuse {
 
-const char* ToString(FactorKind kind) {
-  switch (kind) {
-    case FactorKind::kUwb:
-      return "uwb";
-    case FactorKind::kDetection:
-      return "detection";
-    case FactorKind::kVioMotion:
-      return "vio_motion";
-    case FactorKind::kPosePrior:
-      return "pose_prior";
-    case FactorKind::kMarginalPrior:
-      return "marginal_prior";
-    case FactorKind::kMeasurementStack:
-      return "measurement_stack";
-    case FactorKind::kGeneric:
-      return "generic";
-    case FactorKind::kCount:
-      break;
-  }
-  return "unknown";
+namespace {
+
+constexpr EnumName<FactorKind> kKindNames[] = {{FactorKind::kUwb, "uwb"},
+                                               {FactorKind::kDetection, "detection"},
+                                               {FactorKind::kVioMotion, "vio_motion"},
+                                               {FactorKind::kPosePrior, "pose_prior"},
+                                               {FactorKind::kMarginalPrior, "marginal_prior"},
+                                               {FactorKind::kMeasurementStack, "measurement_stack"},
+                                               {FactorKind::kGeneric, "generic"}};
+
+constexpr EnumName<SolverOptions::TrustRegion> kTrustRegionNames[] = {
+    {SolverOptions::TrustRegion::kLevenbergMarquardt, "levenberg_marquardt"},
+    {SolverOptions::TrustRegion::kDogleg, "dogleg"},
+    {SolverOptions::TrustRegion::kLevenbergMarquardt, "lm"}};
+
+}  // namespace
+
+std::string ToString(FactorKind kind) { return EnumToName(kKindNames, kind); }
+
+std::string TrustRegionName(SolverOptions::TrustRegion t) {
+  return EnumToName(kTrustRegionNames, t);
 }
 
-SolverOptions::TrustRegion ParseTrustRegion(const std::string& name) {
-  if (name == "lm" || name == "levenberg_marquardt") {
-    return SolverOptions::TrustRegion::kLevenbergMarquardt;
-  }
-  if (name == "dogleg") return SolverOptions::TrustRegion::kDogleg;
-  throw std::invalid_argument("unknown trust region '" + name +
-                              "' (expected 'levenberg_marquardt' or 'dogleg')");
+SolverOptions::TrustRegion ParseTrustRegion(std::string_view name) {
+  return ParseEnum(kTrustRegionNames, name, "trust region");
 }
 
 ceres::Problem::Options SlidingWindowGraph::ProblemOptions() {

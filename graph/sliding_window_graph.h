@@ -26,6 +26,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -49,7 +50,7 @@ enum class FactorKind {
   kGeneric,
   kCount
 };
-const char* ToString(FactorKind kind);
+std::string ToString(FactorKind kind);
 
 struct SolverOptions {
   enum class TrustRegion { kLevenbergMarquardt, kDogleg };
@@ -65,8 +66,10 @@ struct SolverOptions {
   bool reuse_problem = true;
 };
 
-// Parses "lm"/"levenberg_marquardt" or "dogleg"; throws std::invalid_argument.
-SolverOptions::TrustRegion ParseTrustRegion(const std::string& name);
+// "levenberg_marquardt" (alias "lm") or "dogleg", case-insensitive; throws
+// std::invalid_argument naming the valid ones.
+SolverOptions::TrustRegion ParseTrustRegion(std::string_view name);
+std::string TrustRegionName(SolverOptions::TrustRegion trust_region);
 
 struct SolveReport {
   bool usable = false;  // Ceres returned a usable solution

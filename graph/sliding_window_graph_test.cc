@@ -18,11 +18,11 @@ namespace swarmfuse {
 namespace {
 
 std::unique_ptr<ceres::CostFunction> Motion(const Pose4& delta, double sigma = 0.01) {
-  return MakeVioMotionCost(VioMotionMeasurement(delta, Matrix4::Identity() / sigma));
+  return MakeVioMotionCost(VioMotionObservation{delta, Matrix4::Identity() / sigma});
 }
 
 std::unique_ptr<ceres::CostFunction> Range(double r, double sigma = 0.1) {
-  UwbRangeMeasurement m;
+  RangeObservation m;
   m.range_m = r;
   m.sigma_m = sigma;
   return MakeUwbRangeCost(m);
@@ -332,8 +332,8 @@ TEST(SlidingWindowGraphTest, ParsesTrustRegionNames) {
             SolverOptions::TrustRegion::kLevenbergMarquardt);
   EXPECT_EQ(ParseTrustRegion("dogleg"), SolverOptions::TrustRegion::kDogleg);
   EXPECT_THROW(ParseTrustRegion("gauss"), std::invalid_argument);
-  EXPECT_STREQ(ToString(FactorKind::kUwb), "uwb");
-  EXPECT_STREQ(ToString(FactorKind::kMarginalPrior), "marginal_prior");
+  EXPECT_EQ(ToString(FactorKind::kUwb), "uwb");
+  EXPECT_EQ(ToString(FactorKind::kMarginalPrior), "marginal_prior");
 }
 
 TEST(SlidingWindowGraphTest, DoglegReachesTheSameAnswer) {

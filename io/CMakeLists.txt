@@ -8,8 +8,9 @@ add_library(swarmfuse_io
   log_summary.cc
   log_writer.cc
   meta_yaml.cc
+  yaml_field.cc
 )
-target_link_libraries(swarmfuse_io PUBLIC swarmfuse_core PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(swarmfuse_io PUBLIC swarmfuse_core yaml-cpp PRIVATE fmt::fmt)
 
 swarmfuse_test(io_test
   SOURCES
@@ -18,6 +19,7 @@ swarmfuse_test(io_test
     log_reader_test.cc
     log_summary_test.cc
     log_writer_test.cc
+    yaml_field_test.cc
   LIBS swarmfuse_io fmt::fmt)
 
 if(SWARMFUSE_BUILD_BENCHMARKS)

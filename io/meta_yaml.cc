@@ -3,15 +3,14 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
-#include <charconv>
 #include <cmath>
-#include <initializer_list>
 #include <set>
 #include <string_view>
 #include <utility>
 
 #include "io/csv_reader.h"
 #include "io/log_format.h"
+#include "io/yaml_field.h"
 
 namespace swarmfuse::io {
 namespace {
@@ -42,349 +41,215 @@ void EmitIfSet(YAML::Emitter& out, const char* key, const std::string& value) {
 
 // ---------------------------------------------------------------- reading
 
-int LineOf(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
-
+// Every field through the shared YAML field reader; problems go to the sink
+// with the key path as the column. Unknown keys are warnings (a newer writer
+// may add some); a key given twice is an error.
 class MetaParser {
  public:
-  explicit MetaParser(IssueSink& sink) : sink_(sink) {}
-
-  void Error(const YAML::Node& at, const std::string& path, std::string message) {
-    sink_.Error({kFile, LineOf(at), path, std::move(message)});
-  }
-
-  // Unknown keys are warnings (a newer writer may add some); a key given
-  // twice is an error because yaml-cpp would silently use the first.
-  void CheckKeys(const YAML::Node& map, const std::string& prefix,
-                 std::initializer_list<std::string_view> known) {
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      const std::string key = kv.first.Scalar();
-      if (!seen.insert(key).second) {
-        Error(kv.first, prefix + key, "key given twice");
-        continue;
-      }
-      if (known.size() == 0) continue;
-      bool found = false;
-      for (std::string_view k : known) found = found || key == k;
-      if (!found) sink_.Warning({kFile, LineOf(kv.first), prefix + key, "unknown key, ignored"});
-    }
-  }
-
-  bool IsMap(const YAML::Node& node, const std::string& path) {
-    if (node.IsMap()) return true;
-    Error(node, path, "expected a mapping of keys");
-    return false;
-  }
-
-  bool Double(const YAML::Node& node, const std::string& path, double& out) {
-    if (!node.IsScalar() || !ParseDouble(node.Scalar(), out) || !std::isfinite(out)) {
-      Error(node, path, fmt::format("expected a finite number, got '{}'", Text(node)));
-      return false;
-    }
-    return true;
-  }
-
-  bool Int(const YAML::Node& node, const std::string& path, int& out) {
-    if (!node.IsScalar() || !ParseInt(node.Scalar(), out)) {
-      Error(node, path, fmt::format("expected an integer, got '{}'", Text(node)));
-      return false;
-    }
-    return true;
-  }
-
-  bool String(const YAML::Node& node, const std::string& path, std::string& out) {
-    if (!node.IsScalar()) {
-      Error(node, path, "expected a string");
-      return false;
-    }
-    out = node.Scalar();
-    return true;
-  }
-
-  // Optional numeric key of `map`; absent leaves `out` unchanged.
-  bool OptionalDouble(const YAML::Node& map, const char* key, const std::string& prefix,
-                      double& out) {
-    const YAML::Node n = map[key];
-    if (!n) return true;
-    return Double(n, prefix + key, out);
-  }
-
-  bool RequiredDouble(const YAML::Node& map, const char* key, const std::string& prefix,
-                      double& out) {
-    const YAML::Node n = map[key];
-    if (!n) {
-      Error(map, prefix + key, "required key is missing");
-      return false;
-    }
-    return Double(n, prefix + key, out);
-  }
-
-  bool Vector(const YAML::Node& node, const std::string& path, Eigen::Vector3d& out) {
-    if (!node.IsSequence() || node.size() != 3) {
-      Error(node, path, "expected a list of 3 numbers [x, y, z]");
-      return false;
-    }
-    for (int i = 0; i < 3; ++i) {
-      if (!Double(node[i], fmt::format("{}[{}]", path, i), out[i])) return false;
-    }
-    return true;
-  }
-
-  bool Quaternion(const YAML::Node& node, const std::string& path, Eigen::Quaterniond& out) {
-    if (!node.IsSequence() || node.size() != 4) {
-      Error(node, path, "expected a list of 4 numbers [qx, qy, qz, qw]");
-      return false;
-    }
-    double c[4];
-    for (int i = 0; i < 4; ++i) {
-      if (!Double(node[i], fmt::format("{}[{}]", path, i), c[i])) return false;
-    }
-    out = Eigen::Quaterniond(c[3], c[0], c[1], c[2]);
-    const double norm = out.norm();
-    if (std::abs(norm - 1.0) > 1e-3) {
-      Error(node, path, fmt::format("quaternion norm is {}, expected 1", norm));
-      return false;
-    }
-    if (std::abs(norm - 1.0) > 1e-9) out.normalize();
-    return true;
-  }
-
-  std::optional<LogMeta> Parse(const YAML::Node& root);
+  std::optional<LogMeta> Parse(const YamlField& root);
 
  private:
-  static std::string Text(const YAML::Node& node) {
-    if (node.IsScalar()) return node.Scalar();
-    if (node.IsSequence()) return "a list";
-    if (node.IsMap()) return "a mapping";
-    return "nothing";
+  static bool IsMap(const YamlField& f) {
+    return f.IsMap() || f.Error("expected a mapping of keys");
   }
+  static bool Required(const YamlField& map, const char* key) {
+    return map.Has(key) || map[key].Error("required key is missing");
+  }
+  static bool Quaternion(const YamlField& f, Eigen::Quaterniond& out);
 
-  void ParseProvenance(const YAML::Node& node, LogMeta& meta);
-  void ParseAntennas(const YAML::Node& node, LogMeta& meta, const std::set<DroneId>& ids);
-  void ParseCalibration(const YAML::Node& node, LogMeta& meta, const std::set<DroneId>& ids);
-  void ParseCamera(const YAML::Node& node, LogMeta& meta);
-  void ParseNoise(const YAML::Node& node, LogMeta& meta);
-
-  IssueSink& sink_;
+  void ParseDrones(const YamlField& drones, LogMeta& meta, std::set<DroneId>& ids);
+  void ParseProvenance(const YamlField& f, LogMeta& meta);
+  void ParseAntennas(const YamlField& f, LogMeta& meta, const std::set<DroneId>& ids);
+  void ParseCalibration(const YamlField& f, LogMeta& meta, const std::set<DroneId>& ids);
+  void ParseCamera(const YamlField& f, LogMeta& meta);
+  void ParseNoise(const YamlField& f, LogMeta& meta);
 };
 
-std::optional<LogMeta> MetaParser::Parse(const YAML::Node& root) {
-  if (!root || root.IsNull()) {
-    sink_.Error({kFile, 0, "", "file is empty; expected format_version and drones"});
-    return std::nullopt;
+bool MetaParser::Quaternion(const YamlField& f, Eigen::Quaterniond& out) {
+  if (!f.IsSequence() || f.size() != 4) {
+    return f.Error("expected a list of 4 numbers [qx, qy, qz, qw]");
   }
-  if (!IsMap(root, "")) return std::nullopt;
-  CheckKeys(root, "",
-            {"format_version", "drones", "detection_frame", "provenance", "antennas",
-             "range_calibration", "camera", "noise"});
-  LogMeta meta;
+  double c[4];
+  for (int i = 0; i < 4; ++i) {
+    if (!f[i].Read(&c[i])) return false;
+  }
+  out = Eigen::Quaterniond(c[3], c[0], c[1], c[2]);
+  const double norm = out.norm();
+  if (std::abs(norm - 1.0) > 1e-3)
+    return f.Error(fmt::format("quaternion norm is {}, expected 1", norm));
+  if (std::abs(norm - 1.0) > 1e-9) out.normalize();
+  return true;
+}
 
-  const YAML::Node version = root["format_version"];
-  int v = 0;
-  if (!version) {
-    Error(root, "format_version", "required key is missing");
-  } else if (Int(version, "format_version", v) && (v < 1 || v > kFormatVersion)) {
-    Error(version, "format_version",
-          fmt::format("unsupported version {}; this swarmfuse reads version 1 to {}", v,
-                      kFormatVersion));
-  }
-
-  const YAML::Node drones = root["drones"];
-  std::set<DroneId> ids;
-  if (!drones) {
-    Error(root, "drones", "required key is missing");
-    return std::nullopt;
-  }
-  if (!drones.IsSequence() || drones.size() == 0) {
-    Error(drones, "drones", "expected a non-empty list of drone ids");
-    return std::nullopt;
-  }
+void MetaParser::ParseDrones(const YamlField& drones, LogMeta& meta, std::set<DroneId>& ids) {
   for (size_t i = 0; i < drones.size(); ++i) {
-    const std::string path = fmt::format("drones[{}]", i);
     int id = 0;
-    if (!Int(drones[i], path, id)) continue;
+    if (!drones[i].Read(&id)) continue;
     if (id < 0) {
-      Error(drones[i], path, fmt::format("drone ids must be >= 0, got {}", id));
+      drones[i].Error(fmt::format("drone ids must be >= 0, got {}", id));
     } else if (!ids.insert(id).second) {
-      Error(drones[i], path, fmt::format("drone id {} is listed twice", id));
+      drones[i].Error(fmt::format("drone id {} is listed twice", id));
     } else {
       meta.drones.push_back(id);
     }
   }
+}
 
-  if (const YAML::Node n = root["detection_frame"]) {
-    std::string frame;
-    if (String(n, "detection_frame", frame)) {
-      if (frame == DetectionFrameName(DetectionFrame::kYawAlignedBody)) {
-        meta.detection_frame = DetectionFrame::kYawAlignedBody;
-      } else if (frame == DetectionFrameName(DetectionFrame::kCamera)) {
-        meta.detection_frame = DetectionFrame::kCamera;
-      } else {
-        Error(n, "detection_frame",
-              fmt::format("expected 'yaw_aligned_body' or 'camera', got '{}'", frame));
-      }
+std::optional<LogMeta> MetaParser::Parse(const YamlField& root) {
+  if (!IsMap(root)) return std::nullopt;
+  root.ExpectMap({"format_version", "drones", "detection_frame", "provenance", "antennas",
+                  "range_calibration", "camera", "noise"},
+                 /*unknown_is_error=*/false);
+  LogMeta meta;
+  int v = 0;
+  if (Required(root, "format_version") && root["format_version"].Read(&v) &&
+      (v < 1 || v > kFormatVersion)) {
+    root["format_version"].Error(fmt::format(
+        "unsupported version {}; this swarmfuse reads version 1 to {}", v, kFormatVersion));
+  }
+  if (!Required(root, "drones")) return std::nullopt;
+  const YamlField drones = root["drones"];
+  if (!drones.IsSequence() || drones.size() == 0) {
+    drones.Error("expected a non-empty list of drone ids");
+    return std::nullopt;
+  }
+  std::set<DroneId> ids;
+  ParseDrones(drones, meta, ids);
+  std::string frame;
+  if (root.Has("detection_frame") && root["detection_frame"].Read(&frame)) {
+    if (frame == DetectionFrameName(DetectionFrame::kYawAlignedBody)) {
+      meta.detection_frame = DetectionFrame::kYawAlignedBody;
+    } else if (frame == DetectionFrameName(DetectionFrame::kCamera)) {
+      meta.detection_frame = DetectionFrame::kCamera;
+    } else {
+      root["detection_frame"].Error(
+          fmt::format("expected 'yaw_aligned_body' or 'camera', got '{}'", frame));
     }
   }
-  if (const YAML::Node n = root["provenance"]) ParseProvenance(n, meta);
-  if (const YAML::Node n = root["antennas"]) ParseAntennas(n, meta, ids);
-  if (const YAML::Node n = root["range_calibration"]) ParseCalibration(n, meta, ids);
-  if (const YAML::Node n = root["camera"]) ParseCamera(n, meta);
-  if (const YAML::Node n = root["noise"]) ParseNoise(n, meta);
+  if (root.Has("provenance")) ParseProvenance(root["provenance"], meta);
+  if (root.Has("antennas")) ParseAntennas(root["antennas"], meta, ids);
+  if (root.Has("range_calibration")) ParseCalibration(root["range_calibration"], meta, ids);
+  if (root.Has("camera")) ParseCamera(root["camera"], meta);
+  if (root.Has("noise")) ParseNoise(root["noise"], meta);
   if (meta.detection_frame == DetectionFrame::kCamera && !meta.camera) {
-    Error(root["detection_frame"], "detection_frame",
-          "detections are in the camera frame but there is no 'camera' with extrinsics");
+    root["detection_frame"].Error(
+        "detections are in the camera frame but there is no 'camera' with extrinsics");
   }
   return meta;
 }
 
-void MetaParser::ParseProvenance(const YAML::Node& node, LogMeta& meta) {
-  if (!IsMap(node, "provenance")) return;
-  CheckKeys(node, "provenance.",
-            {"kind", "scenario", "seed", "software_version", "dataset", "sequence", "notes"});
+void MetaParser::ParseProvenance(const YamlField& f, LogMeta& meta) {
+  if (!IsMap(f)) return;
+  f.ExpectMap({"kind", "scenario", "seed", "software_version", "dataset", "sequence", "notes"},
+              false);
   Provenance& p = meta.provenance;
-  const auto str = [&](const char* key, std::string& out) {
-    if (const YAML::Node n = node[key]) String(n, std::string("provenance.") + key, out);
-  };
-  str("kind", p.kind);
-  str("scenario", p.scenario);
-  str("software_version", p.software_version);
-  str("dataset", p.dataset);
-  str("sequence", p.sequence);
-  str("notes", p.notes);
+  f.Get("kind", &p.kind);
+  f.Get("scenario", &p.scenario);
+  f.Get("software_version", &p.software_version);
+  f.Get("dataset", &p.dataset);
+  f.Get("sequence", &p.sequence);
+  f.Get("notes", &p.notes);
   if (!p.kind.empty() && p.kind != "simulated" && p.kind != "imported") {
-    Error(node["kind"], "provenance.kind",
-          fmt::format("expected 'simulated' or 'imported', got '{}'", p.kind));
+    f["kind"].Error(fmt::format("expected 'simulated' or 'imported', got '{}'", p.kind));
   }
-  if (const YAML::Node n = node["seed"]) {
-    const std::string& s = n.Scalar();
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), p.seed);
-    if (!n.IsScalar() || s.empty() || ec != std::errc() || ptr != s.data() + s.size()) {
-      Error(n, "provenance.seed", fmt::format("expected a non-negative integer, got '{}'", s));
-    }
-  }
+  f.Get("seed", &p.seed);
 }
 
-void MetaParser::ParseAntennas(const YAML::Node& node, LogMeta& meta,
-                               const std::set<DroneId>& ids) {
-  if (!IsMap(node, "antennas")) return;
-  CheckKeys(node, "antennas.", {});
-  for (const auto& kv : node) {
+void MetaParser::ParseAntennas(const YamlField& f, LogMeta& meta, const std::set<DroneId>& ids) {
+  if (!IsMap(f)) return;
+  f.ExpectUniqueKeys();
+  for (const auto& [key, list] : f.Entries()) {
     int id = 0;
-    const std::string path = "antennas." + kv.first.Scalar();
-    if (!Int(kv.first, path, id)) continue;
+    if (!key.Read(&id)) continue;
     if (!ids.count(id)) {
-      Error(kv.first, path, fmt::format("drone {} is not in 'drones'", id));
+      key.Error(fmt::format("drone {} is not in 'drones'", id));
       continue;
     }
-    const YAML::Node& list = kv.second;
     if (!list.IsSequence() || list.size() == 0) {
-      Error(list, path, "expected a non-empty list of lever arms [[x, y, z], ...]");
+      list.Error("expected a non-empty list of lever arms [[x, y, z], ...]");
       continue;
     }
     std::vector<Eigen::Vector3d> arms(list.size());
     bool ok = true;
-    for (size_t i = 0; i < list.size() && ok; ++i) {
-      ok = Vector(list[i], fmt::format("{}[{}]", path, i), arms[i]);
-    }
+    for (size_t i = 0; i < list.size() && ok; ++i) ok = list[i].Read(&arms[i]);
     if (ok) meta.antennas[id] = std::move(arms);
   }
 }
 
-void MetaParser::ParseCalibration(const YAML::Node& node, LogMeta& meta,
-                                  const std::set<DroneId>& ids) {
-  if (!node.IsSequence()) {
-    Error(node, "range_calibration", "expected a list of {from, to, bias_m, scale}");
+void MetaParser::ParseCalibration(const YamlField& f, LogMeta& meta, const std::set<DroneId>& ids) {
+  if (!f.IsSequence()) {
+    f.Error("expected a list of {from, to, bias_m, scale}");
     return;
   }
-  for (size_t i = 0; i < node.size(); ++i) {
-    const YAML::Node& e = node[i];
-    const std::string prefix = fmt::format("range_calibration[{}].", i);
-    if (!IsMap(e, prefix.substr(0, prefix.size() - 1))) continue;
-    CheckKeys(e, prefix, {"from", "to", "bias_m", "scale"});
+  for (size_t i = 0; i < f.size(); ++i) {
+    const YamlField e = f[i];
+    if (!IsMap(e)) continue;
+    e.ExpectMap({"from", "to", "bias_m", "scale"}, false);
     int ends[2] = {0, 0};
     bool ok = true;
     const char* keys[2] = {"from", "to"};
     for (int k = 0; k < 2 && ok; ++k) {
-      const YAML::Node n = e[keys[k]];
-      if (!n) {
-        Error(e, prefix + keys[k], "required key is missing");
-        ok = false;
-      } else if (!Int(n, prefix + keys[k], ends[k])) {
-        ok = false;
-      } else if (!ids.count(ends[k])) {
-        Error(n, prefix + keys[k], fmt::format("drone {} is not in 'drones'", ends[k]));
-        ok = false;
+      ok = Required(e, keys[k]) && e[keys[k]].Read(&ends[k]);
+      if (ok && !ids.count(ends[k])) {
+        ok = e[keys[k]].Error(fmt::format("drone {} is not in 'drones'", ends[k]));
       }
     }
     RangeCalibration cal;
-    ok = ok && OptionalDouble(e, "bias_m", prefix, cal.bias_m) &&
-         OptionalDouble(e, "scale", prefix, cal.scale);
-    if (ok && cal.scale <= 0) {
-      Error(e["scale"], prefix + "scale", fmt::format("scale must be > 0, got {}", cal.scale));
-      ok = false;
-    }
+    ok = ok && e.Get("bias_m", &cal.bias_m) && e.Get("scale", &cal.scale);
+    if (ok && cal.scale <= 0)
+      ok = e["scale"].Error(fmt::format("scale must be > 0, got {}", cal.scale));
     if (!ok) continue;
     if (!meta.range_calibration.emplace(std::make_pair(ends[0], ends[1]), cal).second) {
-      Error(e, prefix.substr(0, prefix.size() - 1),
-            fmt::format("pair ({}, {}) is calibrated twice", ends[0], ends[1]));
+      e.Error(fmt::format("pair ({}, {}) is calibrated twice", ends[0], ends[1]));
     }
   }
 }
 
-void MetaParser::ParseCamera(const YAML::Node& node, LogMeta& meta) {
-  if (!IsMap(node, "camera")) return;
-  CheckKeys(node, "camera.",
-            {"fx", "fy", "cx", "cy", "width", "height", "p_body_camera", "q_body_camera"});
+void MetaParser::ParseCamera(const YamlField& f, LogMeta& meta) {
+  if (!IsMap(f)) return;
+  f.ExpectMap({"fx", "fy", "cx", "cy", "width", "height", "p_body_camera", "q_body_camera"}, false);
   CameraModel cam;
-  bool ok = RequiredDouble(node, "fx", "camera.", cam.fx) &&
-            RequiredDouble(node, "fy", "camera.", cam.fy) &&
-            RequiredDouble(node, "cx", "camera.", cam.cx) &&
-            RequiredDouble(node, "cy", "camera.", cam.cy);
-  for (const char* key : {"width", "height"}) {
-    const YAML::Node n = node[key];
-    int& out = std::string_view(key) == "width" ? cam.width : cam.height;
-    if (!n) {
-      Error(node, std::string("camera.") + key, "required key is missing");
+  bool ok = true;
+  for (const auto& [key, out] : {std::pair<const char*, double*>{"fx", &cam.fx},
+                                 {"fy", &cam.fy},
+                                 {"cx", &cam.cx},
+                                 {"cy", &cam.cy}}) {
+    ok = ok && Required(f, key) && f[key].Read(out);
+  }
+  for (const auto& [key, out] :
+       {std::pair<const char*, int*>{"width", &cam.width}, {"height", &cam.height}}) {
+    if (!Required(f, key) || !f[key].Read(out)) {
       ok = false;
-    } else if (!Int(n, std::string("camera.") + key, out)) {
-      ok = false;
-    } else if (out <= 0) {
-      Error(n, std::string("camera.") + key, fmt::format("must be > 0, got {}", out));
-      ok = false;
+    } else if (*out <= 0) {
+      ok = f[key].Error(fmt::format("must be > 0, got {}", *out));
     }
   }
-  if (ok && (cam.fx <= 0 || cam.fy <= 0)) {
-    Error(node[cam.fx <= 0 ? "fx" : "fy"], cam.fx <= 0 ? "camera.fx" : "camera.fy",
-          "focal length must be > 0");
-    ok = false;
-  }
+  if (ok && (cam.fx <= 0 || cam.fy <= 0))
+    ok = f[cam.fx <= 0 ? "fx" : "fy"].Error("focal length must be > 0");
   // Extrinsics default to the body frame, but a camera-frame log needs them
   // spelled out: a silent identity would shift every detection.
   const bool need_extrinsics = meta.detection_frame == DetectionFrame::kCamera;
   for (const char* key : {"p_body_camera", "q_body_camera"}) {
-    const YAML::Node n = node[key];
-    const std::string path = std::string("camera.") + key;
-    if (!n) {
+    if (!f.Has(key)) {
       if (need_extrinsics) {
-        Error(node, path, "required key is missing (detections are in the camera frame)");
-        ok = false;
+        ok = f[key].Error("required key is missing (detections are in the camera frame)");
       }
       continue;
     }
     if (std::string_view(key) == "p_body_camera") {
-      ok = Vector(n, path, cam.p_body_camera) && ok;
+      ok = f[key].Read(&cam.p_body_camera) && ok;
     } else {
-      ok = Quaternion(n, path, cam.q_body_camera) && ok;
+      ok = Quaternion(f[key], cam.q_body_camera) && ok;
     }
   }
   if (ok) meta.camera = cam;
 }
 
-void MetaParser::ParseNoise(const YAML::Node& node, LogMeta& meta) {
-  if (!IsMap(node, "noise")) return;
-  CheckKeys(node, "noise.",
-            {"uwb_std_m", "uwb_outlier_rate", "vio_pos_drift_per_m", "vio_yaw_drift_rad_per_s",
-             "det_bearing_px", "det_depth_coeff"});
+void MetaParser::ParseNoise(const YamlField& f, LogMeta& meta) {
+  if (!IsMap(f)) return;
+  f.ExpectMap({"uwb_std_m", "uwb_outlier_rate", "vio_pos_drift_per_m", "vio_yaw_drift_rad_per_s",
+               "det_bearing_px", "det_depth_coeff"},
+              false);
   NoiseFigures& n = meta.noise;
   const std::pair<const char*, double*> fields[] = {
       {"uwb_std_m", &n.uwb_std_m},
@@ -396,9 +261,9 @@ void MetaParser::ParseNoise(const YAML::Node& node, LogMeta& meta) {
   };
   for (const auto& [key, out] : fields) {
     double value = kUnknown;
-    if (!OptionalDouble(node, key, "noise.", value) || std::isnan(value)) continue;
+    if (!f.Get(key, &value) || std::isnan(value)) continue;
     if (value < 0) {
-      Error(node[key], std::string("noise.") + key, fmt::format("must be >= 0, got {}", value));
+      f[key].Error(fmt::format("must be >= 0, got {}", value));
       continue;
     }
     *out = value;
@@ -485,8 +350,12 @@ std::optional<LogMeta> ParseMetaYaml(const std::string& text, IssueSink& sink) {
                 fmt::format("invalid YAML at column {}: {}", e.mark.column + 1, e.msg)});
     return std::nullopt;
   }
+  if (!root || root.IsNull()) {
+    sink.Error({kFile, 0, "", "file is empty; expected format_version and drones"});
+    return std::nullopt;
+  }
   try {
-    return MetaParser(sink).Parse(root);
+    return MetaParser().Parse(YamlField(root, "", YamlReport::ToSink(kFile, sink)));
   } catch (const YAML::Exception& e) {
     sink.Error({kFile, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});
     return std::nullopt;

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/swarm_log.h"
+#include "core/version.h"
 
 namespace swarmfuse::io::testing {
 
@@ -36,7 +37,7 @@ inline SwarmLog MakeFullLog(uint32_t seed = 1) {
   m.provenance.kind = "simulated";
   m.provenance.scenario = "test: \"quoted\", 'odd' name";
   m.provenance.seed = 18446744073709551615ull;
-  m.provenance.software_version = "0.1.0";
+  m.provenance.software_version = kVersion;
   m.provenance.notes = "yes";  // a YAML boolean-looking string
 
   for (int k = 0; k < 40; ++k) {

@@ -165,7 +165,7 @@ TEST(BuildNormalEquationsTest, SeveralRobustFactorsEqualCeres) {
   Vector4 x0(0, 0, 0, 0.1), x1(1.1, 0.1, 0.0, 0.2), x2(0.3, 2.0, 0.5, -3.1), x3(5, 5, 1, 3.1);
   const VariableKey k0{0, 0}, k1{0, 1}, k2{1, 0}, k3{2, 0};
   VioMotionFactor vio(Pose4(1.0, 0.0, 0.0, 0.1), Matrix4::Identity() * 20);
-  UwbRangeMeasurement m;
+  RangeObservation m;
   m.range_m = 1.5;  // far off the 2.0 m truth: robust
   m.sigma_m = 0.1;
   UwbRangeFactor r02(m), r13(m);

@@ -6,18 +6,12 @@
 
 namespace swarmfuse::marginalization {
 
-Vector4 TangentDifference(const Vector4& x, const Vector4& x_bar) {
-  Vector4 d = x - x_bar;
-  d[3] = WrapAngle(d[3]);
-  return d;
-}
-
 Eigen::VectorXd MarginalPrior::Residual(const Eigen::VectorXd& x) const {
   if (x.size() != dim()) throw std::invalid_argument("MarginalPrior::Residual: size mismatch");
   Eigen::VectorXd r = r0;
   for (size_t i = 0; i < keys.size(); ++i) {
     const int c = 4 * static_cast<int>(i);
-    r.noalias() += J0.middleCols<4>(c) * TangentDifference(x.segment<4>(c), x_bar[i]);
+    r.noalias() += J0.middleCols<4>(c) * Pose4::Boxminus(x.segment<4>(c), x_bar[i]);
   }
   return r;
 }
@@ -54,7 +48,7 @@ bool MarginalPriorFactor::Evaluate(double const* const* parameters, double* resi
   r = prior_.r0;
   for (size_t i = 0; i < prior_.keys.size(); ++i) {
     const auto J = prior_.J0.middleCols<4>(4 * static_cast<int>(i));
-    r.noalias() += J * TangentDifference(Eigen::Map<const Vector4>(parameters[i]), prior_.x_bar[i]);
+    r.noalias() += J * Pose4::Boxminus(Eigen::Map<const Vector4>(parameters[i]), prior_.x_bar[i]);
     // d(x ⊟ x̄)/dx is the identity in the additive tangent, wrap included.
     if (jacobians != nullptr && jacobians[i] != nullptr) {
       Eigen::Map<RowMajor>(jacobians[i], m, 4) = J;

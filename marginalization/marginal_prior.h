@@ -1,7 +1,7 @@
 // The prior left behind by marginalization, in square-root form.
 //
 // Cost ½‖r₀ + J₀·(x ⊟ x̄)‖², with x the stacked kept variables and ⊟ the
-// Pose4 tangent difference (yaw wrapped to (−π, π]). The prior is affine in
+// Pose4 tangent difference (Pose4::Boxminus, yaw wrapped to (−π, π]). The prior is affine in
 // the additive tangent, so its Jacobian is J₀ wherever it is evaluated.
 #ifndef SWARMFUSE_MARGINALIZATION_MARGINAL_PRIOR_H_
 #define SWARMFUSE_MARGINALIZATION_MARGINAL_PRIOR_H_
@@ -33,9 +33,6 @@ struct MarginalPrior {
 // Throws std::invalid_argument unless the sizes agree, keys are unique and
 // every entry is finite.
 void ValidateMarginalPrior(const MarginalPrior& prior);
-
-// x ⊟ x̄ for one [x, y, z, ψ] block: position difference, yaw wrapped.
-Vector4 TangentDifference(const Vector4& x, const Vector4& x_bar);
 
 // ceres::CostFunction with residual r₀ + J₀·(x ⊟ x̄): one 4-double parameter
 // block per key, in prior.keys order, rank() residuals.

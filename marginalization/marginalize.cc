@@ -142,7 +142,7 @@ MarginalizationTransaction Marginalize(const std::vector<FactorView>& factors,
   for (size_t i = 0; i < kept.size(); ++i) {
     const VariableInfo& v = vars.at(kept[i]);
     x_bar[i] = v.first_estimate.value_or(v.value);
-    d.segment<4>(4 * static_cast<int>(i)) = TangentDifference(v.value, x_bar[i]);
+    d.segment<4>(4 * static_cast<int>(i)) = Pose4::Boxminus(v.value, x_bar[i]);
   }
   const Eigen::VectorXd b_bar = schur.b - schur.H * d;
 

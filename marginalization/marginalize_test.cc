@@ -470,7 +470,7 @@ struct PointFixture {
       anchors.push_back(Vector4(3.0 * std::cos(i * 1.9), 3.0 * std::sin(i * 1.9), i % 2, 0.1 * i));
     }
     for (int i = 0; i < num_ranges; ++i) {
-      UwbRangeMeasurement m;
+      RangeObservation m;
       m.range_m = (anchors[i].head<3>() - point.head<3>()).norm() + 0.05 * (i - 1);
       m.sigma_m = 0.1;
       ranges.push_back(std::make_unique<UwbRangeFactor>(m));

@@ -12,7 +12,7 @@ add_library(swarmfuse_sim
   vio_model.cc
 )
 target_include_directories(swarmfuse_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(swarmfuse_sim PUBLIC swarmfuse_core Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(swarmfuse_sim PUBLIC swarmfuse_core Eigen3::Eigen PRIVATE swarmfuse_io yaml-cpp)
 
 # The round-trip test also links io; the library itself does not.
 swarmfuse_test(sim_test

@@ -6,14 +6,12 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "core/enum_names.h"
+
 namespace swarmfuse::sim {
 namespace {
 
-struct ShapeName {
-  FormationShape shape;
-  const char* name;
-};
-constexpr ShapeName kShapes[] = {
+constexpr EnumName<FormationShape> kShapes[] = {
     {FormationShape::kLine, "line"},     {FormationShape::kColumn, "column"},
     {FormationShape::kV, "v"},           {FormationShape::kTriangle, "triangle"},
     {FormationShape::kSquare, "square"}, {FormationShape::kPentagon, "pentagon"},
@@ -35,23 +33,15 @@ double TotalSquared(const std::vector<Eigen::Vector3d>& from,
 }  // namespace
 
 std::optional<FormationShape> ParseFormationShape(const std::string& name) {
-  for (const ShapeName& s : kShapes) {
-    if (name == s.name) return s.shape;
-  }
-  return std::nullopt;
+  return EnumFromName(kShapes, name);
 }
 
-std::string FormationShapeName(FormationShape shape) {
-  for (const ShapeName& s : kShapes) {
-    if (s.shape == shape) return s.name;
-  }
-  return "?";
-}
+std::string FormationShapeName(FormationShape shape) { return EnumToName(kShapes, shape); }
 
 const std::vector<std::string>& FormationShapeNames() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (const ShapeName& s : kShapes) v.push_back(s.name);
+    for (const auto& s : kShapes) v.push_back(s.name);
     return v;
   }();
   return names;

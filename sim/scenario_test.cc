@@ -143,7 +143,8 @@ TEST(ScenarioYamlTest, ErrorsNameFileLineAndField) {
   ExpectError("base: three_drone\nsensors:\n  uwb: {noise_std_m: -1}\n",
               "bad.yaml:3:22: field 'sensors.uwb.noise_std_m'", "must be >= 0");
   ExpectError("base: three_drone\nsensors:\n  detection:\n    miss_rate: abc\n",
-              "bad.yaml:4:16: field 'sensors.detection.miss_rate'", "expected a number, got 'abc'");
+              "bad.yaml:4:16: field 'sensors.detection.miss_rate'",
+              "expected a finite number, got 'abc'");
   ExpectError("base: three_drone\nsensors:\n  detection: {miss_rate: 1.5}\n",
               "field 'sensors.detection.miss_rate'", "[0, 1]");
   ExpectError("formation:\n  count: 5\n  steps:\n    - {shape: hexagon}\n",

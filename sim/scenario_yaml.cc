@@ -11,131 +11,13 @@
 #include <utility>
 #include <vector>
 
+#include "io/yaml_field.h"
 #include "sim/scenario.h"
 
 namespace swarmfuse::sim {
 namespace {
 
-// A node with the path that led to it, for error messages.
-class Field {
- public:
-  Field(YAML::Node node, std::string path, const std::string& file, YAML::Mark parent_mark)
-      : node_(std::move(node)), path_(std::move(path)), file_(&file), parent_mark_(parent_mark) {}
-  Field(const Field&) = default;
-  // YAML::Node assignment would overwrite the node inside the document.
-  Field& operator=(const Field&) = delete;
-
-  [[noreturn]] void Fail(const std::string& what) const {
-    const YAML::Mark m = node_.IsDefined() && node_.Mark().line >= 0 ? node_.Mark() : parent_mark_;
-    std::ostringstream os;
-    os << *file_ << ":" << m.line + 1 << ":" << m.column + 1 << ": ";
-    if (!path_.empty()) os << "field '" << path_ << "': ";
-    os << what;
-    throw ScenarioError(os.str());
-  }
-
-  const std::string& path() const { return path_; }
-  bool IsMap() const { return node_.IsMap(); }
-  bool IsSequence() const { return node_.IsSequence(); }
-  bool IsScalar() const { return node_.IsScalar(); }
-  size_t size() const { return node_.size(); }
-
-  bool Has(const std::string& key) const { return node_.IsMap() && Const()[key].IsDefined(); }
-  Field operator[](const std::string& key) const {
-    if (!node_.IsMap()) Fail("expected a mapping");
-    return Field(Const()[key], Join(key), *file_, node_.Mark());
-  }
-  Field operator[](size_t i) const {
-    return Field(Const()[i], path_ + "[" + std::to_string(i) + "]", *file_, node_.Mark());
-  }
-
-  void ExpectMap(const std::set<std::string>& known) const {
-    if (!node_.IsMap()) Fail("expected a mapping");
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
-      if (!known.count(key)) {
-        std::string list;
-        for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-        Field(kv.first, Join(key), *file_, node_.Mark())
-            .Fail("unknown field (known: " + list + ")");
-      }
-    }
-  }
-  // (key, value) pairs of a mapping, in file order.
-  std::vector<std::pair<Field, Field>> Entries() const {
-    if (!node_.IsMap()) Fail("expected a mapping");
-    std::vector<std::pair<Field, Field>> out;
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
-      out.emplace_back(Field(kv.first, Join(key), *file_, node_.Mark()),
-                       Field(kv.second, Join(key), *file_, node_.Mark()));
-    }
-    return out;
-  }
-  void ExpectSequence() const {
-    if (!node_.IsSequence()) Fail("expected a list");
-  }
-
-  std::string String() const {
-    if (!node_.IsScalar()) Fail("expected a string");
-    return node_.as<std::string>();
-  }
-  double Double() const {
-    if (!node_.IsScalar()) Fail("expected a number");
-    double v;
-    try {
-      v = node_.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail("expected a number, got '" + node_.as<std::string>() + "'");
-    }
-    if (!std::isfinite(v)) Fail("expected a finite number");
-    return v;
-  }
-  int64_t Int() const {
-    const double v = Double();
-    if (v != std::floor(v) || std::abs(v) > 9e15) Fail("expected an integer");
-    return static_cast<int64_t>(v);
-  }
-  uint64_t Seed() const {
-    const std::string s = String();
-    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 20) {
-      Fail("expected a non-negative integer, got '" + s + "'");
-    }
-    try {
-      return std::stoull(s);
-    } catch (const std::exception&) {
-      Fail("seed out of range");
-    }
-  }
-  bool Bool() const {
-    if (!node_.IsScalar()) Fail("expected true or false");
-    try {
-      return node_.as<bool>();
-    } catch (const YAML::Exception&) {
-      Fail("expected true or false, got '" + node_.as<std::string>() + "'");
-    }
-  }
-  Eigen::VectorXd Vector(int n) const {
-    if (!node_.IsSequence() || static_cast<int>(node_.size()) != n) {
-      Fail("expected a list of " + std::to_string(n) + " numbers");
-    }
-    Eigen::VectorXd v(n);
-    for (int i = 0; i < n; ++i) v[i] = (*this)[i].Double();
-    return v;
-  }
-  Eigen::Vector3d Vec3() const { return Vector(3); }
-  Eigen::Vector2d Vec2() const { return Vector(2); }
-
- private:
-  // Lookups through a const node never insert keys.
-  const YAML::Node& Const() const { return node_; }
-  std::string Join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  YAML::Node node_;
-  std::string path_;
-  const std::string* file_;
-  YAML::Mark parent_mark_;
-};
+using Field = io::YamlField;
 
 enum class Range { kAny, kNonNegative, kPositive, kProbability };
 
@@ -145,13 +27,13 @@ double Checked(const Field& f, Range range) {
     case Range::kAny:
       break;
     case Range::kNonNegative:
-      if (v < 0.0) f.Fail("must be >= 0, got " + f.String());
+      if (v < 0.0) f.Fail("must be >= 0, got " + f.Text());
       break;
     case Range::kPositive:
-      if (v <= 0.0) f.Fail("must be > 0, got " + f.String());
+      if (v <= 0.0) f.Fail("must be > 0, got " + f.Text());
       break;
     case Range::kProbability:
-      if (v < 0.0 || v > 1.0) f.Fail("must be in [0, 1], got " + f.String());
+      if (v < 0.0 || v > 1.0) f.Fail("must be in [0, 1], got " + f.Text());
       break;
   }
   return v;
@@ -438,18 +320,10 @@ void ParseSensors(const Field& f, SensorOptions& o) {
 
 }  // namespace
 
-Scenario ParseScenarioYaml(const std::string& yaml_text, const std::string& filename) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    std::ostringstream os;
-    os << filename << ":" << e.mark.line + 1 << ":" << e.mark.column + 1
-       << ": invalid YAML: " << e.msg;
-    throw ScenarioError(os.str());
-  }
-  const Field f(root, "", filename, YAML::Mark());
-  if (!root.IsMap()) {
+namespace {
+
+Scenario ParseScenarioFields(const Field& f, const std::string& filename) {
+  if (!f.IsMap()) {
     throw ScenarioError(filename + ":1:1: a scenario file must be a mapping of fields");
   }
   f.ExpectMap({"name", "base", "seed", "limits", "yaw_dynamics", "final_hover_s", "min_duration_s",
@@ -464,7 +338,7 @@ Scenario ParseScenarioYaml(const std::string& yaml_text, const std::string& file
     }
   }
   s.name = f.Has("name") ? f["name"].String() : std::filesystem::path(filename).stem().string();
-  if (f.Has("seed")) s.seed = f["seed"].Seed();
+  f.Get("seed", &s.seed);
   if (f.Has("limits")) s.limits = ParseLimits(f["limits"], s.limits);
   if (f.Has("yaw_dynamics")) s.yaw_dynamics = ParseYawDynamics(f["yaw_dynamics"], s.yaw_dynamics);
   Get(f, "final_hover_s", s.final_hover_s, Range::kNonNegative);
@@ -501,6 +375,16 @@ Scenario ParseScenarioYaml(const std::string& yaml_text, const std::string& file
     f.Fail("missing 'drones' or 'formation' (or 'base: <built-in scenario>')");
   }
   return s;
+}
+
+}  // namespace
+
+Scenario ParseScenarioYaml(const std::string& yaml_text, const std::string& filename) {
+  try {
+    return ParseScenarioFields(io::YamlDocument::Parse(yaml_text, filename).root(), filename);
+  } catch (const io::YamlError& e) {
+    throw ScenarioError(e.what());
+  }
 }
 
 Scenario LoadScenarioFile(const std::filesystem::path& path) {

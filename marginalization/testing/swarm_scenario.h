@@ -60,7 +60,7 @@ class SwarmScenario {
 
   std::unique_ptr<ceres::CostFunction> Range(int di, int dj, int k) {
     std::normal_distribution<double> n(0.0, 1.0);
-    UwbRangeMeasurement m;
+    RangeObservation m;
     m.range_m = (truth(di, k).p() - truth(dj, k).p()).norm() + noise_.uwb_m * n(rng_);
     m.sigma_m = noise_.uwb_m;
     return std::make_unique<UwbRangeFactor>(m);
