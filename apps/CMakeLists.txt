@@ -1,6 +1,7 @@
 # Shared by the subcommands, the benchmarks and the integration tests.
 add_library(swarmfuse_app_support
   run_config.cc
+  options_table.cc
   experiment.cc
 )
 target_include_directories(swarmfuse_app_support PUBLIC ${PROJECT_SOURCE_DIR})
@@ -13,6 +14,7 @@ add_executable(swarmfuse
   cmd_check.cc
   cmd_simulate.cc
   cmd_run.cc
+  cmd_config.cc
   cmd_eval.cc
   cmd_demo.cc
   cmd_results.cc
@@ -23,4 +25,5 @@ target_link_libraries(swarmfuse PRIVATE swarmfuse_app_support swarmfuse_importer
 target_compile_definitions(swarmfuse PRIVATE SWARMFUSE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 
 swarmfuse_test(experiment_test SOURCES experiment_test.cc LIBS swarmfuse_app_support)
-swarmfuse_test(run_config_test SOURCES run_config_test.cc LIBS swarmfuse_app_support)
+swarmfuse_test(run_config_test SOURCES run_config_test.cc options_table_test.cc
+  LIBS swarmfuse_app_support)

@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "apps/options_table.h"
 #include "eval/baselines/ground_truth_alignment.h"
 #include "eval/baselines/range_ekf_estimator.h"
 #include "eval/baselines/vio_only_estimator.h"
@@ -14,145 +15,6 @@
 
 namespace swarmfuse::apps {
 namespace {
-
-// The fields of one YAML mapping, read one by one; Done() rejects every key
-// that was not read (usually a typo) and keys given twice.
-class Section {
- public:
-  explicit Section(io::YamlField f) : f_(std::move(f)) {}
-
-  template <typename T>
-  void Get(const std::string& key, T* out) {
-    keys_.push_back(key);
-    f_.Get(key, out);
-  }
-  void GetEnum(const std::string& key, const std::function<void(const std::string&)>& set) {
-    keys_.push_back(key);
-    std::string s;
-    if (!f_.Has(key) || !f_[key].Read(&s)) return;
-    try {
-      set(s);
-    } catch (const std::invalid_argument& e) {
-      f_[key].Fail(e.what());
-    }
-  }
-  io::YamlField Child(const std::string& key) {
-    keys_.push_back(key);
-    return f_[key];
-  }
-  void Done() const { f_.ExpectMap(keys_); }
-
- private:
-  io::YamlField f_;
-  std::vector<std::string> keys_;
-};
-
-void ReadLoss(Section& parent, const std::string& key, LossOptions* loss) {
-  Section r(parent.Child(key));
-  r.GetEnum("kind", [&](const std::string& s) { loss->kind = ParseLossKind(s); });
-  r.Get("scale", &loss->scale);
-  r.Done();
-}
-
-void ReadEstimator(const io::YamlField& node, EstimatorOptions* o) {
-  Section r(node);
-  r.Get("frame_rate_hz", &o->frames.rate_hz);
-  r.Get("frame_delay_s", &o->frames.delay_s);
-  r.Get("max_vio_gap_s", &o->frames.max_vio_gap_s);
-  r.Get("max_vio_extrapolation_s", &o->frames.max_vio_extrapolation_s);
-  r.Get("max_prediction_extrapolation_s", &o->frames.max_prediction_extrapolation_s);
-  double prediction_rate_hz = 0;  // dead: the prediction runs at the replay's rate
-  r.Get("prediction_rate_hz", &prediction_rate_hz);
-  {
-    Section k(r.Child("keyframes"));
-    k.Get("td0_m", &o->keyframes.td0_m);
-    k.Get("td1_m", &o->keyframes.td1_m);
-    k.Get("max_interval_s", &o->keyframes.max_interval_s);
-    k.Get("window_size", &o->keyframes.window_size);
-    k.Get("any_drone_motion", &o->keyframes.any_drone_motion);
-    k.Get("use_intermediate_measurements", &o->factors.use_intermediate_measurements);
-    k.Get("max_ranges_per_pair", &o->factors.max_ranges_per_pair);
-    k.Get("max_detections_per_pair", &o->factors.max_detections_per_pair);
-    k.Get("max_measurement_age_s", &o->factors.max_measurement_age_s);
-    k.Done();
-  }
-  {
-    Section p(r.Child("pruning"));
-    p.Get("enabled", &o->pruning.enabled);
-    p.Get("max_displacement_m", &o->pruning.max_displacement_m);
-    p.Get("max_yaw_change_rad", &o->pruning.max_yaw_change_rad);
-    p.Get("max_span_s", &o->pruning.max_span_s);
-    p.Get("max_self_motion_m", &o->pruning.max_self_motion_m);
-    p.GetEnum("range_policy",
-              [&](const std::string& s) { o->pruning.range_policy = ParseRangePolicy(s); });
-    p.Done();
-  }
-  {
-    Section i(r.Child("init"));
-    i.Get("min_motion_m", &o->init.min_motion_m);
-    i.Get("min_ranges", &o->init.min_ranges);
-    i.Get("min_detections", &o->init.min_detections);
-    i.Get("yaw_hypotheses", &o->init.yaw_hypotheses);
-    i.Get("translation_trials", &o->init.translation_trials);
-    i.Get("small_yaw_assumption", &o->init.small_yaw_assumption);
-    i.Get("max_normalized_cost", &o->init.max_normalized_cost);
-    i.Get("ambiguity_ratio", &o->init.ambiguity_ratio);
-    i.Get("reinit_normalized_cost", &o->health.reinit_normalized_cost);
-    i.Get("reinit_solves", &o->health.reinit_solves);
-    i.Get("retry_interval_s", &o->init.retry_interval_s);
-    i.Get("distinct_position_m", &o->init.distinct_position_m);
-    i.Get("distinct_yaw_rad", &o->init.distinct_yaw_rad);
-    i.Get("yaw_free_below_m", &o->init.yaw_free_below_m);
-    i.Get("height_sigma_m", &o->init.height_sigma_m);
-    i.Get("lost_gated_fraction", &o->health.lost_gated_fraction);
-    i.Get("lost_min_gated", &o->health.lost_min_gated);
-    i.Get("seed", &o->init.seed);
-    i.Done();
-  }
-  {
-    Section s(r.Child("solver"));
-    s.GetEnum("trust_region",
-              [&](const std::string& v) { o->solver.trust_region = ParseTrustRegion(v); });
-    s.Get("num_threads", &o->solver.num_threads);
-    s.Get("max_iterations", &o->solver.max_iterations);
-    s.Get("max_time_s", &o->solver.max_time_s);
-    s.Get("function_tolerance", &o->solver.function_tolerance);
-    s.Get("gradient_tolerance", &o->solver.gradient_tolerance);
-    s.Get("parameter_tolerance", &o->solver.parameter_tolerance);
-    s.Get("reuse_problem", &o->solver.reuse_problem);
-    s.Done();
-  }
-  {
-    Section m(r.Child("marginalization"));
-    m.GetEnum("strategy", [&](const std::string& v) {
-      o->marginalization.strategy = marginalization::ParseMarginalizationStrategy(v);
-    });
-    m.Get("eigenvalue_threshold", &o->marginalization.eigenvalue_threshold);
-    m.Done();
-  }
-  r.GetEnum("jacobians",
-            [&](const std::string& v) { o->factors.jacobians = ParseJacobianMode(v); });
-  r.Get("stack_measurements", &o->factors.stack_measurements);
-  r.Get("use_uwb", &o->factors.use_uwb);
-  r.Get("init_uses_uwb", &o->init.uses_uwb);
-  r.Get("use_detections", &o->factors.use_detections);
-  r.Get("uwb_sigma_m", &o->factors.uwb_sigma_m);
-  ReadLoss(r, "uwb_loss", &o->factors.uwb_loss);
-  ReadLoss(r, "detection_loss", &o->factors.detection_loss);
-  r.Get("uwb_gate_m", &o->factors.uwb_gate_m);
-  r.Get("detection_gate_chi2", &o->factors.detection_gate_chi2);
-  r.Get("detection_gate_prediction_sigma_m", &o->factors.detection_gate_prediction_sigma_m);
-  r.Get("anonymous_match_gate_m", &o->association.match_gate_m);
-  {
-    Section v(r.Child("vio_noise"));
-    v.Get("c_p", &o->factors.vio_noise.c_p);
-    v.Get("c_psi", &o->factors.vio_noise.c_psi);
-    v.Get("min_pos_sigma_m", &o->factors.vio_noise.min_pos_sigma_m);
-    v.Get("min_yaw_sigma_rad", &o->factors.vio_noise.min_yaw_sigma_rad);
-    v.Done();
-  }
-  r.Done();
-}
 
 // The baselines get ground-truth start alignments (VIO only) or heights
 // (EKF): an advantage no real system has, documented in docs/baselines.md.
@@ -221,8 +83,11 @@ RunConfig PresetConfig(const std::string& name) {
 }
 
 const std::vector<std::string>& RunConfigFields() {
-  static const std::vector<std::string> keys = {"preset", "method",  "estimator",
-                                                "comm",   "threads", "prediction_hz"};
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k = {"preset"};
+    for (const std::string& key : OptionTopLevelKeys()) k.push_back(key);
+    return k;
+  }();
   return keys;
 }
 
@@ -237,23 +102,7 @@ RunConfig ReadRunConfig(const io::YamlField& root, RunConfig base) {
       root["preset"].Fail(e.what());
     }
   }
-  if (root.Has("method")) {
-    const std::string m = root["method"].String();
-    if (m != "swarmfuse" && m != "paper" && m != "vio_only" && m != "ekf") {
-      root["method"].Fail("expected swarmfuse, paper, vio_only or ekf, got '" + m + "'");
-    }
-    c.method = m;
-  }
-  ReadEstimator(root["estimator"], &c.estimator);
-  Section m(root["comm"]);
-  m.Get("enabled", &c.use_comm_model);
-  m.Get("loss_rate", &c.comm.link.loss_rate);
-  m.Get("latency_ms", &c.comm.link.latency_ms);
-  m.Get("jitter_ms", &c.comm.link.jitter_ms);
-  m.Get("seed", &c.comm_seed);
-  m.Done();
-  root.Get("threads", &c.threads);
-  root.Get("prediction_hz", &c.prediction_hz);
+  ReadOptions(root, &c);
   return c;
 }
 

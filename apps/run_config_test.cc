@@ -22,6 +22,7 @@ estimator:
     distinct_yaw_rad: 0.3
     yaw_free_below_m: 0.4
     height_sigma_m: 0.2
+  health:
     lost_gated_fraction: 0.5
     lost_min_gated: 9
 )",

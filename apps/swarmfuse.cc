@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   swarmfuse::apps::AddCheckCommand(app, exit_code);
   swarmfuse::apps::AddSimulateCommand(app, exit_code);
   swarmfuse::apps::AddRunCommand(app, exit_code);
+  swarmfuse::apps::AddConfigCommand(app, exit_code);
   swarmfuse::apps::AddEvalCommand(app, exit_code);
   swarmfuse::apps::AddDemoCommand(app, exit_code);
   swarmfuse::apps::AddResultsCommand(app, exit_code);
