@@ -12,7 +12,6 @@
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
 #include "apps/run_config.h"
-#include "eval/baselines/ground_truth_alignment.h"
 #include "eval/metrics.h"
 #include "eval/results_io.h"
 #include "io/importers/dataset_paths.h"
@@ -154,8 +153,8 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
         root.string(), *seed,
         *max_s > 0 ? fmt::format(", first {:.0f} s of each log", *max_s) : std::string());
     md +=
-        "| dataset | method | x [m] | y [m] | z [m] | yaw [°] | pos [m] | solve ms (median / p95) "
-        "| init [s] |\n|---|---|---|---|---|---|---|---|---|\n";
+        "| dataset | method | oracle | x [m] | y [m] | z [m] | yaw [°] | pos [m] | solve ms "
+        "(median / p95) | init [s] |\n|---|---|---|---|---|---|---|---|---|---|\n";
     const auto t0 = std::chrono::steady_clock::now();
     for (const auto& ds : Datasets(root, *max_s, *seed)) {
       if (!only->empty() && ds.name.find(*only) == std::string::npos) continue;
@@ -166,8 +165,7 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
         if (m.preset == "proposed" || m.preset == "paper") {
           // The same start heights the EKF gets, to pick the side of the z
           // mirror that horizontal motion leaves (docs/results.md notes).
-          config.estimator.init.height_offsets =
-              baselines::HeightOffsetsFromGroundTruth(log, baselines::FirstCommonVioTime(log));
+          config.oracle.start_heights = true;
         }
         ProgressBar bar(fmt::format("{} / {}", ds.name, m.preset));
         const eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
@@ -189,9 +187,9 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
           return s.n == 0 ? std::string("n/a") : fmt::format("{:.{}f}", v, digits);
         };
         md += fmt::format(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name, m.title,
-            num(s.rmse_x_m, 3), num(s.rmse_y_m, 3), num(s.rmse_z_m, 3), num(s.rmse_yaw_deg, 2),
-            num(s.rmse_pos_m, 3),
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name, m.title,
+            OracleLabel(config.oracle), num(s.rmse_x_m, 3), num(s.rmse_y_m, 3), num(s.rmse_z_m, 3),
+            num(s.rmse_yaw_deg, 2), num(s.rmse_pos_m, 3),
             has_solves ? fmt::format("{:.1f} / {:.1f}", rep.solve_ms_median, rep.solve_ms_p95)
                        : std::string("–"),
             rep.uninitialized_pairs > 0
@@ -213,6 +211,8 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
     }
     md +=
         "\nNotes\n\n"
+        "- \"oracle\": the ground truth a row's estimators were given (the run config's "
+        "`oracle` inputs, docs/estimator-config.md); no real system has it.\n"
         "- MiLUV and MURP have no VIO: it is synthesized from motion capture with the "
         "simulator's drift model (about 1% of distance, each drone in its own random frame; "
         "docs/datasets.md). MRCLAM uses the robots' real wheel odometry.\n"

@@ -42,6 +42,10 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
       fmt::print("  t={:.2f} s: drone {} {}initialized drone {} (normalized cost {:.2f})\n", e.t,
                  e.observer, e.reinit ? "re-" : "", e.target, e.normalized_cost);
     }
+    if (config.oracle.any()) {
+      fmt::print("  oracle (ground truth given to the estimators): {}\n",
+                 OracleLabel(config.oracle));
+    }
     fmt::print("  results written to {}\n", *out_dir);
     exit_code = 0;
   });

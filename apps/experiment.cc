@@ -191,6 +191,11 @@ ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::
                       "no_detection)",
                       c.base.method));
     }
+    if (c.base.oracle.any()) {
+      root["oracle"].Fail(
+          "an experiment gives its estimators no ground truth (rows would be "
+          "unmarked); run them with `swarmfuse run` instead");
+    }
     c.windows = {c.base.estimator.keyframes.window_size};
     ReadGrid(root, base_dir, &c);
     return c;

@@ -96,6 +96,12 @@ TEST(ExperimentConfigTest, UnknownTopLevelFieldNamesFileLineAndField) {
   EXPECT_NE(e.find("field 'windos': unknown field"), std::string::npos) << e;
 }
 
+TEST(ExperimentConfigTest, OracleInputsAreRefused) {
+  const std::string e = ParseError("scenarios: [three_drone]\noracle:\n  start_heights: true\n");
+  EXPECT_NE(e.find("exp.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("no ground truth"), std::string::npos) << e;
+}
+
 TEST(ExperimentConfigTest, UnknownEstimatorFieldKeepsTheFilesLineNumber) {
   const std::string e = ParseError(
       "scenarios: [three_drone]\n"

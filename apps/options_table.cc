@@ -148,6 +148,13 @@ void AddRunOptions(std::vector<Option>* t) {
       Scalar("threads", SF_MEMBER(threads), AtLeast(1), "estimators replayed in parallel"));
   t->push_back(Scalar("prediction_hz", SF_MEMBER(prediction_hz), Above(0),
                       "rate of the real-time output (VIO composed with the optimized alignment)"));
+  t->push_back(Scalar("oracle.start_heights", SF_MEMBER(oracle.start_heights), Any(),
+                      "ground truth: each drone's true start height, as "
+                      "estimator.init.height_offsets (swarmfuse, paper) or the EKF's heights; "
+                      "results mark the rows that use it"));
+  t->push_back(Scalar("oracle.start_alignments", SF_MEMBER(oracle.start_alignments), Any(),
+                      "ground truth: each pair's true start alignment (vio_only needs it); "
+                      "results mark the rows that use it"));
   t->push_back(Scalar("comm.enabled", SF_MEMBER(use_comm_model), Any(),
                       "broadcasts go through the link model (sim/comm_model.h); false: every "
                       "message arrives at once"));
@@ -504,7 +511,7 @@ Antenna lever arms and per-pair range calibration come from the log's `meta.yaml
     }
     out += fmt::format("| `{}` | `{}` | {} | {} |\n",
                        o.path.substr(parent.empty() ? 0 : parent.size() + 1), o.value(defaults),
-                       o.valid, o.doc);
+                       Cell(o.valid), Cell(o.doc));
   }
   return out;
 }

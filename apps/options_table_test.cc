@@ -74,6 +74,17 @@ TEST(OptionsTableTest, HeightOffsetsLoad) {
             std::string::npos);
 }
 
+TEST(OptionsTableTest, EveryDocRowHasFourCells) {
+  std::istringstream doc(OptionsMarkdown());
+  for (std::string line; std::getline(doc, line);) {
+    if (line.rfind("| `", 0) != 0 || line.find("| preset |") != std::string::npos) continue;
+    int cells = 0;
+    for (size_t i = 1; i < line.size(); ++i) cells += line[i] == '|' && line[i - 1] != '\\';
+    if (line.find("` | `") == std::string::npos) continue;  // the presets table
+    EXPECT_EQ(cells, 4) << line;
+  }
+}
+
 TEST(OptionsTableTest, CommittedDocIsTheGeneratedOne) {
   const char* dir = std::getenv("SWARMFUSE_SOURCE_DIR");
   const std::string path = std::string(dir ? dir : ".") + "/docs/estimator-config.md";

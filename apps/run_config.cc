@@ -16,24 +16,45 @@
 namespace swarmfuse::apps {
 namespace {
 
-// The baselines get ground-truth start alignments (VIO only) or heights
-// (EKF): an advantage no real system has, documented in docs/baselines.md.
-eval::EstimatorFactory MakeBaselineFactory(const SwarmLog& log, const RunConfig& config) {
-  const Time t0 = baselines::FirstCommonVioTime(log);
+// The baselines take ground truth (docs/baselines.md), only through the
+// oracle: start alignments (VIO only) or heights (EKF).
+eval::EstimatorFactory MakeBaselineFactory(const RunConfig& config, const Oracle& oracle) {
   if (config.method == "vio_only") {
-    std::map<DroneId, std::map<DroneId, Pose4>> align;
-    for (DroneId d : log.meta.drones) align[d] = baselines::AlignmentsFromGroundTruth(log, d, t0);
-    return [align](DroneId self) -> std::unique_ptr<RelativeEstimatorInterface> {
+    if (!config.oracle.start_alignments) {
+      throw ConfigError("method vio_only needs the oracle input oracle.start_alignments");
+    }
+    return [align = oracle.start_alignments](
+               DroneId self) -> std::unique_ptr<RelativeEstimatorInterface> {
       return std::make_unique<baselines::VioOnlyEstimator>(self, align.at(self));
     };
   }
-  const auto heights = baselines::HeightOffsetsFromGroundTruth(log, t0);
-  return [heights](DroneId self) -> std::unique_ptr<RelativeEstimatorInterface> {
+  return [heights =
+              oracle.start_heights](DroneId self) -> std::unique_ptr<RelativeEstimatorInterface> {
     return std::make_unique<baselines::RangeEkfEstimator>(self, baselines::EkfOptions{}, heights);
   };
 }
 
 }  // namespace
+
+std::string OracleLabel(const OracleInputs& inputs) {
+  std::string out;
+  if (inputs.start_heights) out = "start heights";
+  if (inputs.start_alignments) out += std::string(out.empty() ? "" : " + ") + "start alignments";
+  return out.empty() ? "–" : out;
+}
+
+Oracle MakeOracle(const SwarmLog& log, const OracleInputs& inputs) {
+  Oracle o;
+  if (!inputs.any()) return o;
+  const Time t0 = baselines::FirstCommonVioTime(log);
+  if (inputs.start_heights) o.start_heights = baselines::HeightOffsetsFromGroundTruth(log, t0);
+  if (inputs.start_alignments) {
+    for (DroneId d : log.meta.drones) {
+      o.start_alignments[d] = baselines::AlignmentsFromGroundTruth(log, d, t0);
+    }
+  }
+  return o;
+}
 
 EstimatorOptions PaperEstimatorOptions() {
   EstimatorOptions o;
@@ -76,6 +97,8 @@ RunConfig PresetConfig(const std::string& name) {
   }
   if (name == "vio_only" || name == "ekf") {
     c.method = name;
+    c.oracle.start_alignments = name == "vio_only";
+    c.oracle.start_heights = name == "ekf";
     return c;
   }
   throw ConfigError("unknown preset '" + name +
@@ -138,17 +161,23 @@ eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
     comm = std::make_shared<sim::CommModel>(config.comm, config.comm_seed);
     ro.link = [comm](DroneId from, DroneId to, Time t) { return comm->Arrival(from, to, t); };
   }
+  // The only place ground truth is taken for an estimator.
+  const Oracle oracle = MakeOracle(log, config.oracle);
   eval::EstimatorFactory factory;
   if (config.method == "swarmfuse" || config.method == "paper") {
     EstimatorOptions base = config.estimator;
     ApplyLogMeta(log.meta, &base);
+    if (config.oracle.start_heights) base.init.height_offsets = oracle.start_heights;
+    if (config.oracle.start_alignments) {
+      throw ConfigError("method " + config.method + " takes no oracle start alignments");
+    }
     factory = [base](DroneId self) {
       EstimatorOptions o = base;
       o.self = self;
       return std::make_unique<SwarmEstimator>(o);
     };
   } else if (config.method == "vio_only" || config.method == "ekf") {
-    factory = MakeBaselineFactory(log, config);
+    factory = MakeBaselineFactory(config, oracle);
   } else {
     throw ConfigError("unknown method '" + config.method + "'");
   }

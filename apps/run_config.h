@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,6 +20,25 @@
 
 namespace swarmfuse::apps {
 
+// Ground truth a run hands to its estimators: the one named way it can reach
+// one. Each input is off unless a preset or config asks for it, and every
+// results table marks the rows that used one (OracleLabel).
+struct OracleInputs {
+  bool start_heights = false;     // each drone's true height at the start (o_d)
+  bool start_alignments = false;  // each pair's true VIO-frame alignment at the start
+  bool any() const { return start_heights || start_alignments; }
+};
+
+// "start heights", "start alignments", both joined by " + ", or "–" (none).
+std::string OracleLabel(const OracleInputs& inputs);
+
+// The ground truth itself, taken from a log at its first common VIO time.
+struct Oracle {
+  std::map<DroneId, double> start_heights;                       // o_d: VIO z + o_d
+  std::map<DroneId, std::map<DroneId, Pose4>> start_alignments;  // [observer][target]
+};
+Oracle MakeOracle(const SwarmLog& log, const OracleInputs& inputs);
+
 struct RunConfig {
   // "swarmfuse" (proposed), "paper" (the original configuration),
   // "vio_only", "ekf".
@@ -29,6 +49,7 @@ struct RunConfig {
   uint64_t comm_seed = 1;
   int threads = 2;
   double prediction_hz = 100.0;
+  OracleInputs oracle;
 };
 
 // A config that cannot be used; what() is "file:line: field 'a.b': problem".

@@ -58,5 +58,22 @@ TEST(RunConfigTest, BadValueNamesFileAndField) {
   }
 }
 
+TEST(OracleTest, GroundTruthReachesEstimatorsOnlyAsNamedInputs) {
+  for (const char* p : {"proposed", "paper", "no_uwb", "no_detection"}) {
+    EXPECT_FALSE(PresetConfig(p).oracle.any()) << p;
+    EXPECT_TRUE(PresetConfig(p).estimator.init.height_offsets.empty()) << p;
+  }
+  EXPECT_EQ(OracleLabel(PresetConfig("vio_only").oracle), "start alignments");
+  EXPECT_EQ(OracleLabel(PresetConfig("ekf").oracle), "start heights");
+  EXPECT_EQ(OracleLabel({}), "–");
+  const Oracle none = MakeOracle(SwarmLog{}, {});
+  EXPECT_TRUE(none.start_heights.empty() && none.start_alignments.empty());
+  RunConfig c = PresetConfig("vio_only");
+  c.oracle.start_alignments = false;
+  EXPECT_THROW(RunMethod(SwarmLog{}, c), ConfigError) << "VIO only cannot run without its oracle";
+  const RunConfig read = ParseRunConfig("oracle:\n  start_heights: true\n", "cfg.yaml");
+  EXPECT_EQ(OracleLabel(read.oracle), "start heights");
+}
+
 }  // namespace
 }  // namespace swarmfuse::apps
