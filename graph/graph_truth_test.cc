@@ -154,7 +154,9 @@ TEST(GraphTruthTest, SchurFejFixesFirstEstimatesAndTheGraphWrapsEveryFactorOnThe
   for (const auto& v : views) {
     for (size_t i = 0; i < v.keys.size(); ++i) {
       EXPECT_EQ(v.linearization_points[i].has_value(), g.FirstEstimate(v.keys[i]) != nullptr);
-      if (v.keys[i] == kD) EXPECT_EQ(v.linearization_points[i], d_before.ToVector());
+      if (v.keys[i] == kD) {
+        EXPECT_EQ(v.linearization_points[i], d_before.ToVector());
+      }
     }
   }
 }
