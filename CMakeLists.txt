@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(swarmfuse VERSION 0.1.0 LANGUAGES CXX)
+project(swarmfuse VERSION 0.1.0 LANGUAGES C CXX)  # C: the idlc-generated DDS types
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -59,6 +59,7 @@ add_subdirectory(io/importers)
 add_subdirectory(graph)
 add_subdirectory(eval)
 add_subdirectory(eval/baselines)
+add_subdirectory(transport)
 if(SWARMFUSE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()

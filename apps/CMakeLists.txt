@@ -7,6 +7,16 @@ target_include_directories(swarmfuse_app_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmfuse_app_support PUBLIC swarmfuse_graph swarmfuse_eval swarmfuse_baselines swarmfuse_sim
   swarmfuse_io yaml-cpp fmt::fmt)
 
+# One drone's estimator as a process over DDS, and the swarm supervisor.
+add_library(swarmfuse_node
+  node.cc
+  swarm.cc
+  swarm_merge.cc
+)
+target_include_directories(swarmfuse_node PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarmfuse_node PUBLIC swarmfuse_app_support swarmfuse_transport
+  swarmfuse_eval swarmfuse_io fmt::fmt)
+
 add_executable(swarmfuse
   swarmfuse.cc
   cmd_version.cc
@@ -18,8 +28,10 @@ add_executable(swarmfuse
   cmd_results.cc
   cmd_import.cc
   cmd_experiment.cc
+  cmd_node.cc
+  cmd_swarm.cc
 )
-target_link_libraries(swarmfuse PRIVATE swarmfuse_app_support swarmfuse_importers swarmfuse_core swarmfuse_io swarmfuse_sim CLI11::CLI11 fmt::fmt Threads::Threads)
+target_link_libraries(swarmfuse PRIVATE swarmfuse_node swarmfuse_app_support swarmfuse_importers swarmfuse_core swarmfuse_io swarmfuse_sim CLI11::CLI11 fmt::fmt Threads::Threads)
 target_compile_definitions(swarmfuse PRIVATE SWARMFUSE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 
 swarmfuse_test(experiment_test SOURCES experiment_test.cc LIBS swarmfuse_app_support)

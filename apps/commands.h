@@ -5,6 +5,7 @@
 #define SWARMFUSE_APPS_COMMANDS_H_
 
 #include <CLI/CLI.hpp>
+#include <optional>
 
 namespace swarmfuse::apps {
 
@@ -17,6 +18,17 @@ void AddDemoCommand(CLI::App& app, int& exit_code);
 void AddResultsCommand(CLI::App& app, int& exit_code);
 void AddImportCommand(CLI::App& app, int& exit_code);
 void AddExperimentCommand(CLI::App& app, int& exit_code);
+void AddNodeCommand(CLI::App& app, int& exit_code);
+void AddSwarmCommand(CLI::App& app, int& exit_code);
+
+struct RunConfig;
+// The link flags of `node` and `swarm` (cmd_node.cc): overrides of the run
+// configuration's comm section.
+struct LinkFlags {
+  std::optional<double> loss, latency_ms, jitter_ms;
+};
+void AddLinkOptions(CLI::App* cmd, LinkFlags* flags);
+void ApplyLinkFlags(const LinkFlags& flags, RunConfig* config);
 
 }  // namespace swarmfuse::apps
 

@@ -303,6 +303,34 @@ RunConfig LoadRunConfig(const std::filesystem::path& path, RunConfig base) {
   return ParseRunConfig(ss.str(), path.string(), std::move(base));
 }
 
+eval::EstimatorFactory MakeEstimatorFactory(const SwarmLog& log, const RunConfig& config) {
+  if (config.method == "swarmfuse" || config.method == "paper") {
+    EstimatorOptions base = config.estimator;
+    ApplyLogMeta(log.meta, &base);
+    return [base](DroneId self) -> std::unique_ptr<RelativeEstimatorInterface> {
+      EstimatorOptions o = base;
+      o.self = self;
+      return std::make_unique<SwarmEstimator>(o);
+    };
+  }
+  if (config.method == "vio_only" || config.method == "ekf") {
+    return MakeBaselineFactory(log, config);
+  }
+  throw ConfigError("unknown method '" + config.method + "'");
+}
+
+bool CalibrateRangesForMethod(const RunConfig& config, SwarmLog* log) {
+  if (config.method != "ekf" || log->meta.range_calibration.empty()) return false;
+  // The EKF knows nothing of calibration: hand it corrected ranges.
+  const auto& cal = log->meta.range_calibration;
+  for (auto& r : log->uwb) {
+    auto it = cal.find({r.from, r.to});
+    if (it == cal.end()) it = cal.find({r.to, r.from});
+    if (it != cal.end()) r.range_m = it->second.scale * r.range_m - it->second.bias_m;
+  }
+  return true;
+}
+
 eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
                              const std::function<void(double)>& progress) {
   eval::ReplayOptions ro;
@@ -314,34 +342,13 @@ eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
     comm = std::make_shared<sim::CommModel>(config.comm, config.comm_seed);
     ro.link = [comm](DroneId from, DroneId to, Time t) { return comm->Arrival(from, to, t); };
   }
-  eval::EstimatorFactory factory;
-  if (config.method == "swarmfuse" || config.method == "paper") {
-    EstimatorOptions base = config.estimator;
-    ApplyLogMeta(log.meta, &base);
-    factory = [base](DroneId self) {
-      EstimatorOptions o = base;
-      o.self = self;
-      return std::make_unique<SwarmEstimator>(o);
-    };
-  } else if (config.method == "vio_only" || config.method == "ekf") {
-    factory = MakeBaselineFactory(log, config);
-  } else {
-    throw ConfigError("unknown method '" + config.method + "'");
+  const eval::EstimatorFactory factory = MakeEstimatorFactory(log, config);
+  if (config.method != "ekf" || log.meta.range_calibration.empty()) {
+    return eval::Replay(log, factory, ro);
   }
-  if (config.method == "ekf" && !log.meta.range_calibration.empty()) {
-    // The EKF knows nothing of calibration: hand it corrected ranges.
-    SwarmLog corrected = log;
-    for (auto& r : corrected.uwb) {
-      auto it = log.meta.range_calibration.find({r.from, r.to});
-      if (it == log.meta.range_calibration.end())
-        it = log.meta.range_calibration.find({r.to, r.from});
-      if (it != log.meta.range_calibration.end()) {
-        r.range_m = it->second.scale * r.range_m - it->second.bias_m;
-      }
-    }
-    return eval::Replay(corrected, factory, ro);
-  }
-  return eval::Replay(log, factory, ro);
+  SwarmLog corrected = log;
+  CalibrateRangesForMethod(config, &corrected);
+  return eval::Replay(corrected, factory, ro);
 }
 
 }  // namespace swarmfuse::apps

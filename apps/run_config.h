@@ -47,6 +47,13 @@ RunConfig ParseRunConfig(const std::string& yaml_text, const std::string& filena
                          RunConfig base = {});
 RunConfig LoadRunConfig(const std::filesystem::path& path, RunConfig base = {});
 
+// The estimator of each drone for the configured method: what `swarmfuse
+// run` replays and what each `swarmfuse node` runs.
+eval::EstimatorFactory MakeEstimatorFactory(const SwarmLog& log, const RunConfig& config);
+// Ranges as the method consumes them: the EKF knows nothing of calibration,
+// so it gets corrected ranges (returns true when `log` was changed).
+bool CalibrateRangesForMethod(const RunConfig& config, SwarmLog* log);
+
 // Replays `log` with the configured method, one estimator per drone.
 eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
                              const std::function<void(double)>& progress = {});

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   swarmfuse::apps::AddResultsCommand(app, exit_code);
   swarmfuse::apps::AddImportCommand(app, exit_code);
   swarmfuse::apps::AddExperimentCommand(app, exit_code);
+  swarmfuse::apps::AddNodeCommand(app, exit_code);
+  swarmfuse::apps::AddSwarmCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,7 +3,12 @@
 #include <fmt/format.h>
 #include <fmt/os.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -13,6 +18,46 @@
 namespace swarmfuse::eval {
 namespace fs = std::filesystem;
 
+namespace {
+
+constexpr const char* kEstimatesHeader = "t,observer,target,x,y,z,yaw,kind\n";
+constexpr const char* kSolvesHeader =
+    "t,observer,solve_ms,iterations,residuals_before_pruning,residuals,"
+    "variables_before_pruning,variables,keyframes\n";
+constexpr const char* kInitEventsHeader = "t,observer,target,reinit,normalized_cost\n";
+
+std::string EstimateRow(const RelativeEstimate& e) {
+  return fmt::format("{},{},{},{},{},{},{},{}\n", e.t, e.observer, e.target, e.pose.p().x(),
+                     e.pose.p().y(), e.pose.p().z(), e.pose.yaw(),
+                     e.kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction");
+}
+std::string SolveRow(const SolveStats& s) {
+  return fmt::format("{},{},{},{},{},{},{},{},{}\n", s.t, s.observer, s.solve_ms, s.iterations,
+                     s.residuals_before_pruning, s.residuals, s.variables_before_pruning,
+                     s.variables, s.keyframes);
+}
+std::string InitEventRow(const InitEvent& e) {
+  return fmt::format("{},{},{},{},{}\n", e.t, e.observer, e.target, e.reinit ? 1 : 0,
+                     e.normalized_cost);
+}
+fs::path EstimatesFile(const fs::path& dir, DroneId observer) {
+  return dir / fmt::format("estimates_{}.csv", observer);
+}
+
+// Writes all of `text` with write(2): whole lines reach the file at once, so a
+// killed writer leaves no partial line behind.
+void WriteAll(int fd, const std::string& text, const fs::path& path) {
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw std::runtime_error(path.string() + ": write failed: " + std::strerror(errno));
+    done += static_cast<size_t>(n);
+  }
+}
+
+}  // namespace
+
 void WriteResults(const ReplayResult& result, const std::string& method, const fs::path& dir) {
   fs::create_directories(dir);
   std::map<DroneId, std::vector<const RelativeEstimate*>> by_observer;
@@ -20,31 +65,19 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
   for (auto& [obs, list] : by_observer) {
     std::stable_sort(list.begin(), list.end(),
                      [](const auto* a, const auto* b) { return a->t < b->t; });
-    auto out = fmt::output_file((dir / fmt::format("estimates_{}.csv", obs)).string());
-    out.print("t,observer,target,x,y,z,yaw,kind\n");
-    for (const auto* e : list) {
-      out.print("{},{},{},{},{},{},{},{}\n", e->t, e->observer, e->target, e->pose.p().x(),
-                e->pose.p().y(), e->pose.p().z(), e->pose.yaw(),
-                e->kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction");
-    }
+    auto out = fmt::output_file(EstimatesFile(dir, obs).string());
+    out.print("{}", kEstimatesHeader);
+    for (const auto* e : list) out.print("{}", EstimateRow(*e));
   }
   {
     auto out = fmt::output_file((dir / "solves.csv").string());
-    out.print(
-        "t,observer,solve_ms,iterations,residuals_before_pruning,residuals,"
-        "variables_before_pruning,variables,keyframes\n");
-    for (const auto& s : result.solves) {
-      out.print("{},{},{},{},{},{},{},{},{}\n", s.t, s.observer, s.solve_ms, s.iterations,
-                s.residuals_before_pruning, s.residuals, s.variables_before_pruning, s.variables,
-                s.keyframes);
-    }
+    out.print("{}", kSolvesHeader);
+    for (const auto& s : result.solves) out.print("{}", SolveRow(s));
   }
   {
     auto out = fmt::output_file((dir / "init_events.csv").string());
-    out.print("t,observer,target,reinit,normalized_cost\n");
-    for (const auto& e : result.init_events) {
-      out.print("{},{},{},{},{}\n", e.t, e.observer, e.target, e.reinit ? 1 : 0, e.normalized_cost);
-    }
+    out.print("{}", kInitEventsHeader);
+    for (const auto& e : result.init_events) out.print("{}", InitEventRow(e));
   }
   nlohmann::json j;
   j["method"] = method;
@@ -54,6 +87,39 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
   j["messages_lost"] = result.messages_lost;
   auto out = fmt::output_file((dir / "run.json").string());
   out.print("{}\n", j.dump(2));
+}
+
+ResultsAppender::ResultsAppender(const fs::path& dir, DroneId observer) {
+  fs::create_directories(dir);
+  const fs::path paths[3] = {EstimatesFile(dir, observer), dir / "solves.csv",
+                             dir / "init_events.csv"};
+  const char* headers[3] = {kEstimatesHeader, kSolvesHeader, kInitEventsHeader};
+  for (int i = 0; i < 3; ++i) {
+    paths_[i] = paths[i];
+    fds_[i] = ::open(paths[i].c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+    if (fds_[i] < 0) {
+      throw std::runtime_error(paths[i].string() + ": cannot create: " + std::strerror(errno));
+    }
+    WriteAll(fds_[i], headers[i], paths[i]);
+  }
+}
+
+ResultsAppender::~ResultsAppender() {
+  for (int fd : fds_) {
+    if (fd >= 0) ::close(fd);
+  }
+}
+
+void ResultsAppender::Append(const std::vector<RelativeEstimate>& estimates,
+                             const std::vector<SolveStats>& solves,
+                             const std::vector<InitEvent>& init_events) {
+  std::string rows[3];
+  for (const auto& e : estimates) rows[0] += EstimateRow(e);
+  for (const auto& s : solves) rows[1] += SolveRow(s);
+  for (const auto& e : init_events) rows[2] += InitEventRow(e);
+  for (int i = 0; i < 3; ++i) {
+    if (!rows[i].empty()) WriteAll(fds_[i], rows[i], paths_[i]);
+  }
 }
 
 namespace {

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "eval/replay.h"
 
@@ -16,6 +17,26 @@ namespace swarmfuse::eval {
 
 void WriteResults(const ReplayResult& result, const std::string& method,
                   const std::filesystem::path& dir);
+// A running node's results, appended as they come to the files WriteResults
+// writes (its run.json excepted), whole lines at a time: a process killed at
+// any moment leaves files that ReadResults reads, up to its last Append.
+// Estimates go to estimates_<observer>.csv, in the order appended.
+class ResultsAppender {
+ public:
+  // Creates `dir` and the three CSV files with their headers (truncating
+  // any there). Throws std::runtime_error naming the file.
+  ResultsAppender(const std::filesystem::path& dir, DroneId observer);
+  ~ResultsAppender();
+  ResultsAppender(const ResultsAppender&) = delete;
+  ResultsAppender& operator=(const ResultsAppender&) = delete;
+  void Append(const std::vector<RelativeEstimate>& estimates,
+              const std::vector<SolveStats>& solves, const std::vector<InitEvent>& init_events);
+
+ private:
+  std::filesystem::path paths_[3];
+  int fds_[3] = {-1, -1, -1};
+};
+
 // Throws io::LogError naming file, line and column on bad input.
 ReplayResult ReadResults(const std::filesystem::path& dir);
 
