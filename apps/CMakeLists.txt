@@ -36,3 +36,12 @@ target_compile_definitions(swarmfuse PRIVATE SWARMFUSE_SOURCE_DIR_DEFAULT="${PRO
 
 swarmfuse_test(experiment_test SOURCES experiment_test.cc LIBS swarmfuse_app_support)
 swarmfuse_test(run_config_test SOURCES run_config_test.cc LIBS swarmfuse_app_support)
+
+# Runs real node processes (this build's swarmfuse) over loopback DDS, and in
+# network namespaces when root; each swarm on its own discovery tag.
+swarmfuse_test(swarm_test SOURCES swarm_test.cc LIBS swarmfuse_node swarmfuse_sim swarmfuse_io)
+if(TARGET swarm_test)
+  add_dependencies(swarm_test swarmfuse dds_stranger)
+  target_compile_definitions(swarm_test PRIVATE SWARMFUSE_BINARY="$<TARGET_FILE:swarmfuse>"
+    DDS_STRANGER_BINARY="$<TARGET_FILE:dds_stranger>")
+endif()

@@ -29,13 +29,6 @@ void AddLinkOptions(CLI::App* cmd, LinkFlags* f) {
   cmd->add_option("--jitter-ms", f->jitter_ms, "Added jitter (overrides comm.jitter_ms)");
 }
 
-void ApplyLinkFlags(const LinkFlags& f, RunConfig* c) {
-  if (f.loss) c->comm.link.loss_rate = *f.loss;
-  if (f.latency_ms) c->comm.link.latency_ms = *f.latency_ms;
-  if (f.jitter_ms) c->comm.link.jitter_ms = *f.jitter_ms;
-  if (f.loss || f.latency_ms || f.jitter_ms) c->use_comm_model = true;
-}
-
 void AddNodeCommand(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand(
       "node", "Run one drone's estimator as its own process, over DDS (docs/nodes.md)");

@@ -5,7 +5,6 @@
 #define SWARMFUSE_APPS_COMMANDS_H_
 
 #include <CLI/CLI.hpp>
-#include <optional>
 
 namespace swarmfuse::apps {
 
@@ -21,14 +20,9 @@ void AddExperimentCommand(CLI::App& app, int& exit_code);
 void AddNodeCommand(CLI::App& app, int& exit_code);
 void AddSwarmCommand(CLI::App& app, int& exit_code);
 
-struct RunConfig;
-// The link flags of `node` and `swarm` (cmd_node.cc): overrides of the run
-// configuration's comm section.
-struct LinkFlags {
-  std::optional<double> loss, latency_ms, jitter_ms;
-};
+// The link flags of `node` and `swarm` (apps/node.h), defined in cmd_node.cc.
+struct LinkFlags;
 void AddLinkOptions(CLI::App* cmd, LinkFlags* flags);
-void ApplyLinkFlags(const LinkFlags& flags, RunConfig* config);
 
 }  // namespace swarmfuse::apps
 

@@ -131,6 +131,13 @@ void WriteSummaries(const NodeOptions& o, const NodeSetup& s, const NodeCounters
 
 }  // namespace
 
+void ApplyLinkFlags(const LinkFlags& f, RunConfig* c) {
+  if (f.loss) c->comm.link.loss_rate = *f.loss;
+  if (f.latency_ms) c->comm.link.latency_ms = *f.latency_ms;
+  if (f.jitter_ms) c->comm.link.jitter_ms = *f.jitter_ms;
+  if (f.loss || f.latency_ms || f.jitter_ms) c->use_comm_model = true;
+}
+
 void ValidateNodeOptions(const NodeOptions& o) {
   auto positive = [](double v, const char* name) {
     if (!(std::isfinite(v) && v > 0)) throw ConfigError(fmt::format("{} must be > 0", name));
@@ -257,7 +264,9 @@ int RunNode(const NodeOptions& o, const std::atomic<bool>& stop) {
   } catch (const std::exception& e) {
     error = e.what();
   }
-  WriteSummaries(o, s, loop.counters(), inbox.stats(), Since(wall0), error);
+  transport::LinkStats link = inbox.stats();
+  link.rejected[static_cast<int>(transport::Reject::kMalformed)] += bus.MalformedSamples();
+  WriteSummaries(o, s, loop.counters(), link, Since(wall0), error);
   if (!error.empty()) {
     fmt::print(stderr, "error: drone {}: {}\n", o.drone, error);
     return 1;

@@ -29,6 +29,13 @@
 
 namespace swarmfuse::apps {
 
+// Overrides of the run configuration's comm section, from `node` and `swarm`.
+struct LinkFlags {
+  std::optional<double> loss, latency_ms, jitter_ms;
+};
+// Sets the given values; any of them also turns the link model on.
+void ApplyLinkFlags(const LinkFlags& flags, RunConfig* config);
+
 struct NodeOptions {
   std::filesystem::path log_dir;
   DroneId drone = 0;

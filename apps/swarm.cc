@@ -73,8 +73,10 @@ class Supervisor {
       }
     }
     domain_ = o.domain >= 0 ? o.domain : 100 + static_cast<int>(getpid() % 100);
-    tag_ = fmt::format("swarm-{}-{}", getpid(),
-                       static_cast<long long>(transport::WallNow() * 1000) % 100000000);
+    tag_ = !o.dds_tag.empty() ? o.dds_tag
+                              : fmt::format("swarm-{}-{}", getpid(),
+                                            static_cast<long long>(transport::WallNow() * 1000) %
+                                                100000000);
     binary_ = o.node_binary.empty() ? fs::read_symlink("/proc/self/exe").string() : o.node_binary;
     for (char** e = environ; *e; ++e) {
       if (std::string(*e).rfind("CYCLONEDDS_URI=", 0) != 0) env_.push_back(*e);
@@ -274,6 +276,7 @@ int Supervisor::Finish(bool interrupted, bool timed_out) {
   SwarmSummary summary;
   summary.method = config_.method;
   summary.log_start = t0_;
+  summary.prediction_hz = config_.prediction_hz;
   summary.log_duration_s = t1_ - t0_;
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   bool ok = !timed_out && !interrupted;

@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/commands.h"
+#include "apps/node.h"
 #include "core/types.h"
 
 namespace swarmfuse::apps {
@@ -48,6 +48,7 @@ struct SwarmOptions {
   double compute_slowdown = 1.0;
   std::optional<double> duration_s;
   int domain = -1;           // DDS domain id; < 0: picked from the process id
+  std::string dds_tag;       // discovery tag; empty: unique to this run
   std::string node_binary;   // default: this executable
   double startup_s = 2.0;    // wall seconds from launch to the log's start
   bool quiet = false;

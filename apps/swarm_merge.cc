@@ -48,43 +48,73 @@ NodeResults ReadNode(const NodeRecord& n) {
   return r;
 }
 
-// When estimates of `target` by observers other than itself stop after a
-// kill and resume after the restart; the largest gap in the survivors'
-// estimates of each other during the outage; when the new process
-// initialized each drone.
-nlohmann::json Failure(const std::vector<NodeResults>& nodes, const SwarmSummary& s,
-                       DroneId target, double t_kill, double t_restart) {
-  const double kill = s.log_start + t_kill, back = s.log_start + t_restart;
+// The survivors' windows: (variables, keyframes) of each one's last solve
+// before `until`.
+nlohmann::json Windows(const std::vector<NodeResults>& nodes, DroneId target, Time until) {
+  std::map<DroneId, const SolveStats*> last;
+  for (const auto& n : nodes) {
+    for (const auto& s : n.result.solves) {
+      if (s.observer == target || s.t >= until) continue;
+      const SolveStats*& l = last[s.observer];
+      if (!l || s.t > l->t) l = &s;
+    }
+  }
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [obs, s] : last) {
+    j[std::to_string(obs)] = {{"t", s->t}, {"variables", s->variables}, {"keyframes", s->keyframes}};
+  }
+  return j;
+}
+
+// What the others did about `target` between its kill and its restart.
+nlohmann::json Outage(const std::vector<NodeResults>& nodes, const SwarmSummary& s,
+                      DroneId target, Time kill, Time back) {
   double last_of = -kInf, last_solve_of = -kInf, resume = kInf;
   std::map<std::pair<DroneId, DroneId>, std::vector<Time>> survivors;
   for (const auto& n : nodes) {
     for (const auto& e : n.result.estimates) {
       if (e.observer == target) continue;
+      const bool during = e.t >= kill && e.t < back;
       if (e.target == target) {
-        if (e.t >= kill && e.t < back) last_of = std::max(last_of, e.t);
-        if (e.t >= kill && e.t < back && e.kind == RelativeEstimate::Kind::kSolve) {
+        if (during) last_of = std::max(last_of, e.t);
+        if (during && e.kind == RelativeEstimate::Kind::kSolve) {
           last_solve_of = std::max(last_solve_of, e.t);
         }
         if (e.t >= back) resume = std::min(resume, e.t);
-      } else if (e.t >= kill && e.t < back && e.kind == RelativeEstimate::Kind::kPrediction) {
+      } else if (during && e.kind == RelativeEstimate::Kind::kPrediction) {
         survivors[{e.observer, e.target}].push_back(e.t);
       }
     }
   }
-  double gap = 0;
+  double gap = 0, coverage = survivors.empty() ? 0.0 : 1.0;
+  const double end = std::isfinite(back) ? back : s.log_start + s.log_duration_s;
   for (auto& [pair, ts] : survivors) {
     std::sort(ts.begin(), ts.end());
     for (size_t i = 1; i < ts.size(); ++i) gap = std::max(gap, ts[i] - ts[i - 1]);
+    coverage = std::min(coverage, ts.size() / std::max(1e-9, (end - kill) * s.prediction_hz));
   }
-  auto rel = [](double t, double from) { return std::isfinite(t) ? nlohmann::json(t - from) : nullptr; };
-  nlohmann::json j = {{"drone", target},
-                      {"killed_t", t_kill},
-                      {"restarted_t", std::isfinite(t_restart) ? nlohmann::json(t_restart) : nullptr},
-                      {"others_last_estimate_after_kill_s", rel(last_of, kill)},
-                      {"others_last_solve_output_after_kill_s", rel(last_solve_of, kill)},
-                      {"others_resume_after_restart_s", rel(resume, back)},
-                      {"survivors_pairs", survivors.size()},
-                      {"survivors_max_gap_s", gap}};
+  auto rel = [](double t, double from) {
+    return std::isfinite(t) ? nlohmann::json(t - from) : nlohmann::json(nullptr);
+  };
+  return {{"others_last_estimate_after_kill_s", rel(last_of, kill)},
+          {"others_last_solve_output_after_kill_s", rel(last_solve_of, kill)},
+          {"others_resume_after_restart_s", rel(resume, back)},
+          {"survivors_pairs", survivors.size()},
+          {"survivors_max_gap_s", gap},
+          {"survivors_min_coverage", coverage}};
+}
+
+// One kill of `target` at t_kill, restarted at t_restart (infinite: never),
+// both in seconds after the log's start.
+nlohmann::json Failure(const std::vector<NodeResults>& nodes, const SwarmSummary& s,
+                       DroneId target, double t_kill, double t_restart) {
+  const Time kill = s.log_start + t_kill, back = s.log_start + t_restart;
+  nlohmann::json j = Outage(nodes, s, target, kill, back);
+  j["drone"] = target;
+  j["killed_t"] = t_kill;
+  j["restarted_t"] = std::isfinite(t_restart) ? nlohmann::json(t_restart) : nullptr;
+  j["survivor_windows_at_kill"] = Windows(nodes, target, kill);
+  j["survivor_windows_before_restart"] = Windows(nodes, target, std::min(back, 1e300));
   nlohmann::json reinit = nlohmann::json::object();
   for (const auto& n : nodes) {
     if (n.record->drone != target) continue;

@@ -26,6 +26,7 @@ struct SwarmSummary {
   std::string method;
   Time log_start = 0;
   double log_duration_s = 0, wall_s = 0;
+  double prediction_hz = 100.0;
   std::vector<NodeRecord> nodes;
   std::map<DroneId, transport::InterfaceCounters> wire;  // with --netns
   nlohmann::json timeline = nlohmann::json::array();     // {t, event, drone, incarnation}

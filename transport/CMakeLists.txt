@@ -23,3 +23,11 @@ swarmfuse_test(transport_test
   LIBS swarmfuse_transport)
 # Loopback only, each test on its own discovery tag.
 swarmfuse_test(dds_bus_test SOURCES dds_bus_test.cc LIBS swarmfuse_transport)
+
+if(SWARMFUSE_BUILD_TESTS)
+  # A stranger on the topic, for the node tests (apps/node_test.cc).
+  idlc_generate(TARGET stranger_msgs FILES testing/stranger_msgs.idl NO_TYPE_INFO
+    WARNINGS no-implicit-extensibility)
+  add_executable(dds_stranger testing/dds_stranger.cc)
+  target_link_libraries(dds_stranger PRIVATE stranger_msgs CycloneDDS::ddsc)
+endif()

@@ -143,6 +143,7 @@ const char* RejectName(Reject r) {
     case Reject::kBadFlags: return "bad_flags";
     case Reject::kTimeBackwards: return "time_backwards";
     case Reject::kClockSkew: return "clock_skew";
+    case Reject::kMalformed: return "malformed";
     case Reject::kCount: break;
   }
   return "none";

@@ -37,6 +37,8 @@ enum class Reject {
   kBadFlags,       // unknown flag bits
   kTimeBackwards,  // older than the sender's previous sample
   kClockSkew,      // stamped far from the receiver's clock
+  kMalformed,      // bytes that do not decode as a Broadcast_ (wrong size or
+                   // layout): dropped inside DDS, counted from its log
   kCount
 };
 inline constexpr int kRejectCount = static_cast<int>(Reject::kCount);

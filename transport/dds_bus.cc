@@ -5,7 +5,9 @@
 
 #include <atomic>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
+#include <string_view>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -53,6 +55,24 @@ DomainRegistry& Domains() {
   return r;
 }
 
+// CycloneDDS's log sink is process-wide; so is this count.
+std::atomic<uint64_t> g_undecodable{0};
+
+void LogSink(void*, const dds_log_data_t* m) {
+  const std::string_view text(m->message, m->size);
+  if (text.find("deserialization") != std::string_view::npos &&
+      text.find(kBroadcastTopic) != std::string_view::npos) {
+    ++g_undecodable;
+    return;
+  }
+  std::fwrite(m->message, 1, m->size, stderr);
+}
+
+void InstallLogSink() {
+  static std::once_flag once;
+  std::call_once(once, [] { dds_set_log_sink(&LogSink, nullptr); });
+}
+
 }  // namespace
 
 DdsOptions::Network ParseNetwork(const std::string& s) {
@@ -63,6 +83,7 @@ DdsOptions::Network ParseNetwork(const std::string& s) {
 
 struct DdsBus::Impl {
   DdsOptions options;
+  uint64_t undecodable_at_start = 0;
   bool own_domain = false;
   dds_entity_t participant = 0, topic = 0, writer = 0, reader = 0, waitset = 0;
   std::thread receiver;
@@ -113,6 +134,8 @@ DdsBus::DdsBus(const DdsOptions& options) : impl_(std::make_unique<Impl>()) {
   if (options.domain < 0 || options.domain > 230) {
     throw TransportError(fmt::format("DDS domain {} is outside 0..230", options.domain));
   }
+  InstallLogSink();
+  m.undecodable_at_start = g_undecodable;
   m.AcquireDomain();
   try {
     m.participant = Check(dds_create_participant(options.domain, nullptr, nullptr),
@@ -208,5 +231,7 @@ int DdsBus::MatchedWriters() const {
   if (dds_get_subscription_matched_status(impl_->reader, &st) < 0) return 0;
   return static_cast<int>(st.current_count);
 }
+
+uint64_t DdsBus::MalformedSamples() const { return g_undecodable - impl_->undecodable_at_start; }
 
 }  // namespace swarmfuse::transport

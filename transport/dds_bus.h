@@ -68,6 +68,11 @@ class DdsBus {
   // Readers matched to this bus's writer (others that will hear it).
   int MatchedReaders() const;
   int MatchedWriters() const;  // after StartReceiving
+  // Samples on this bus's topic whose bytes did not decode (wrong size or
+  // layout, from a writer without type information), since this bus was
+  // made. DDS drops them before any reader; this counts its log lines about
+  // them, which it would otherwise print to stderr one per sample.
+  uint64_t MalformedSamples() const;
 
  private:
   struct Impl;
