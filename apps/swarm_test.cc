@@ -10,7 +10,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cmath>
 #include <fstream>
+#include <mutex>
 #include <thread>
 
 #include "apps/run_config.h"
@@ -208,6 +210,195 @@ TEST(SwarmTest, AKilledNodeIsDroppedByTheOthersThenReinitializesAndIsTrackedAgai
       << "after the restart " << swarm.realtime.rmse_pos_m << " m, clean "
       << clean.realtime.rmse_pos_m << " m";
   fs::remove_all(f.dir);
+}
+
+// A stranger publishes malformed samples on the swarm's topic while it flies:
+// every node counts each kind and drops it, and the flight goes on.
+class Stranger {
+ public:
+  Stranger(int domain, const std::string& tag) : bus_(Options(domain, tag)) {
+    bus_.StartReceiving([this](const transport::WireBroadcast& w) {
+      std::lock_guard<std::mutex> lock(mu_);
+      now_ = std::max(now_, w.t);
+    });
+  }
+  Time Now() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return now_;
+  }
+  // Each sample three times: best effort may lose one.
+  void Send(const transport::WireSample& w) {
+    for (int i = 0; i < 3; ++i) {
+      bus_.PublishRaw(w.sample());
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+
+ private:
+  static transport::DdsOptions Options(int domain, const std::string& tag) {
+    transport::DdsOptions o;
+    o.domain = domain;
+    o.network = transport::DdsOptions::Network::kLoopback;
+    o.tag = tag;
+    return o;
+  }
+  transport::DdsBus bus_;
+  std::mutex mu_;
+  Time now_ = -1e300;
+};
+
+transport::Packet Valid(DroneId sender, Time t) {
+  transport::Packet p;
+  p.sender = sender;
+  p.t = t;
+  VioSample v;
+  v.t = t;
+  v.drone = sender;
+  p.vio = v;
+  UwbRange r;
+  r.t = t;
+  r.from = sender;
+  r.to = sender == 0 ? 2 : 0;
+  r.range_m = 2.0;
+  p.ranges = {r};
+  Detection d;
+  d.t = t;
+  d.observer = sender;
+  d.target = r.to;
+  p.detections = {d};
+  return p;
+}
+
+void SendMalformed(Stranger& s) {
+  const Time now = s.Now();
+  auto edit = [&](DroneId sender, Time t, const std::function<void(transport::WireSample&)>& f) {
+    transport::WireSample w(Valid(sender, t));
+    f(w);
+    w.Relink();
+    s.Send(w);
+  };
+  edit(9, now, [](auto&) {});                                                    // unknown sender
+  edit(1, now, [](auto& w) { w.mutable_sample().p[0] = NAN; });                  // non-finite
+  edit(1, now, [](auto& w) { w.ranges().resize(40, w.ranges()[0]); });           // oversize
+  edit(1, now, [](auto& w) { w.mutable_sample().q[3] = 3.0f; });                 // bad quaternion
+  edit(1, now, [](auto& w) { w.detections()[0].cov[0] = -1.0f; });               // bad covariance
+  edit(1, now, [](auto& w) { w.ranges()[0].range_m = -5.0f; });                  // out of range
+  edit(1, now, [](auto& w) { w.mutable_sample().flags = 0xff; });                // unknown flags
+  edit(1, 1e300, [](auto&) {});                                                  // clock skew
+  edit(1, now - 2.0, [](auto&) {});  // time backwards (at 0, 2); own id at 1
+  edit(0, now - 2.0, [](auto&) {});  // own id at 0; time backwards at 1, 2
+}
+
+TEST(SwarmTest, MalformedSamplesFromAStrangerAreCountedAndDroppedAndNoNodeCrashes) {
+  const Flight f = ThreeDrone("stranger");
+  const fs::path cfg = WriteConfig(f, "stranger", "comm: {loss_rate: 0.0}\n");
+  SwarmOptions o = Options(f, cfg, "swarm");
+  o.duration_s = 20.0;
+  o.domain = 7;
+  o.dds_tag = testing::UniqueDdsTag("stranger");
+  const std::atomic<bool> stop{false};
+  int rc = -1;
+  std::thread swarm([&] { rc = RunSwarm(o, stop); });
+  {
+    Stranger s(o.domain, o.dds_tag);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (s.Now() < f.log.vio.front().t + 5.0 && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    SendMalformed(s);
+    // Samples whose bytes do not decode: another layout, same type name.
+    const std::string cmd = fmt::format("{} {} {} 30", DDS_STRANGER_BINARY, o.domain, o.dds_tag);
+    EXPECT_EQ(std::system(cmd.c_str()), 0);
+  }
+  swarm.join();
+  ASSERT_EQ(rc, 0);
+  const auto j = ReadJson(f.dir / "swarm" / "swarm.json");
+  ExpectAllNodesClean(j);
+  for (const auto& n : j["nodes"]) {
+    const DroneId d = n["drone"];
+    const auto& rej = n["stats"]["receive"]["rejected"];
+    const std::vector<std::string> common = {"unknown_drone", "time_backwards", "malformed"};
+    const std::vector<std::string> content = {"non_finite",     "oversize",     "bad_quaternion",
+                                              "bad_covariance", "out_of_range", "bad_flags",
+                                              "clock_skew"};
+    for (const auto& k : common) EXPECT_GE(rej[k].get<int>(), 1) << "drone " << d << ": " << k;
+    // Drone 1 sees the content-malformed samples as claiming its own id.
+    for (const auto& k : content) {
+      if (d != 1) {
+        EXPECT_GE(rej[k].get<int>(), 1) << "drone " << d << ": " << k;
+      }
+    }
+    if (d != 2) {
+      EXPECT_GE(rej["own_id"].get<int>(), 1) << "drone " << d;
+    }
+  }
+  // Nothing of it reached an estimator: every pair is estimated, accurately.
+  const auto swarm_eval = Score(f, eval::ReadResults(f.dir / "swarm"));
+  EXPECT_EQ(swarm_eval.uninitialized_pairs, 0);
+  EXPECT_LT(swarm_eval.realtime.rmse_pos_m, 0.1);
+  fs::remove_all(f.dir);
+}
+
+// A solve that takes long delays the node's outputs: with every solve
+// followed by 20x its time of idling (a board that much slower), ticks are
+// skipped and the real-time stream has gaps. (At full speed a solve of a
+// few ms leaves the 10 ms ticks intact.)
+TEST(SwarmTest, SlowComputeDelaysTheOutputs) {
+  const Flight f = ThreeDrone("slow");
+  const fs::path cfg = WriteConfig(f, "slow", "comm: {loss_rate: 0.0}\n");
+  SwarmOptions o = Options(f, cfg, "swarm");
+  o.duration_s = 20.0;
+  o.compute_slowdown = 20.0;
+  const std::atomic<bool> stop{false};
+  ASSERT_EQ(RunSwarm(o, stop), 0);
+  const auto j = ReadJson(f.dir / "swarm" / "swarm.json");
+  ExpectAllNodesClean(j);
+  const auto r = eval::ReadResults(f.dir / "swarm");
+  for (const auto& n : j["nodes"]) {
+    const auto& st = n["stats"];
+    std::vector<Time> ts;
+    for (const auto& e : r.estimates) {
+      if (e.observer == n["drone"] && e.kind == RelativeEstimate::Kind::kPrediction) {
+        ts.push_back(e.t);
+      }
+    }
+    std::sort(ts.begin(), ts.end());
+    ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
+    double gap = 0;
+    for (size_t i = 1; i < ts.size(); ++i) gap = std::max(gap, ts[i] - ts[i - 1]);
+    EXPECT_GE(st["late_ticks"].get<double>(), 0.05 * st["ticks"].get<double>())
+        << "drone " << n["drone"];
+    EXPECT_GE(gap, 0.1) << "drone " << n["drone"] << ": largest gap " << gap << " s";
+  }
+  fs::remove_all(f.dir);
+}
+
+TEST(SwarmTest, ClearErrors) {
+  EXPECT_EQ(ParseKillSpec("1@20.5").drone, 1);
+  EXPECT_DOUBLE_EQ(ParseKillSpec("1@20.5").t, 20.5);
+  for (const char* bad : {"1", "@3", "1@", "x@3", "1@-2", "1@3s", "1@nan"}) {
+    EXPECT_THROW(ParseKillSpec(bad), ConfigError) << bad;
+  }
+  const Flight f = ThreeDrone("errors");
+  const fs::path cfg = WriteConfig(f, "errors", "comm: {loss_rate: 0.0}\n");
+  SwarmOptions o = Options(f, cfg, "swarm");
+  o.kills = {{7, 1.0}};
+  const std::atomic<bool> stop{false};
+  EXPECT_THROW(RunSwarm(o, stop), ConfigError);  // no drone 7
+  o.kills.clear();
+  o.rate = 0;
+  EXPECT_THROW(RunSwarm(o, stop), ConfigError);
+  fs::remove_all(f.dir);
+}
+
+TEST(SwarmMergeTest, APartialLastLineIsCut) {
+  const fs::path p = fs::temp_directory_path() / fmt::format("swarmfuse_trim_{}.csv", getpid());
+  std::ofstream(p) << "a,b\n1,2\n3,";
+  TrimPartialLine(p);
+  std::ifstream in(p);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "a,b\n1,2\n");
+  fs::remove(p);
 }
 
 }  // namespace
