@@ -18,7 +18,8 @@ void OnSignal(int) { g_stop = true; }
 
 void AddSwarmCommand(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand(
-      "swarm", "Run one node process per drone of a log on this machine, supervised (docs/nodes.md)");
+      "swarm",
+      "Run one node process per drone of a log on this machine, supervised (docs/nodes.md)");
   struct Flags {
     SwarmOptions o;
     std::vector<std::string> kills;

@@ -256,8 +256,7 @@ int RunNode(const NodeOptions& o, const std::atomic<bool>& stop) {
   // Declared after what its receive thread uses, so it stops first.
   transport::DdsBus bus(o.dds);
   NodeLoop loop(o, s, clock, inbox, bus);
-  bus.StartReceiving(
-      [&](const transport::WireBroadcast& w) { inbox.OnSample(w, clock.Now()); });
+  bus.StartReceiving([&](const transport::WireBroadcast& w) { inbox.OnSample(w, clock.Now()); });
   std::string error;
   try {
     loop.Run(*est, stop);

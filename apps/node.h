@@ -40,7 +40,7 @@ struct NodeOptions {
   std::filesystem::path log_dir;
   DroneId drone = 0;
   std::filesystem::path out_dir;
-  RunConfig config;  // method and estimator; comm: the receive path's delay and loss
+  RunConfig config;   // method and estimator; comm: the receive path's delay and loss
   double rate = 1.0;  // log seconds per wall-clock second
   // Wall-clock time (s since the Unix epoch) at which the log's first stamp
   // plays. Unset: now. All nodes of a swarm get the same value; a node

@@ -69,14 +69,15 @@ class Supervisor {
     for (const auto& k : o.kills) {
       if (std::find(log.meta.drones.begin(), log.meta.drones.end(), k.drone) ==
           log.meta.drones.end()) {
-        throw ConfigError(fmt::format("--kill {}@{}: no drone {} in the log", k.drone, k.t, k.drone));
+        throw ConfigError(
+            fmt::format("--kill {}@{}: no drone {} in the log", k.drone, k.t, k.drone));
       }
     }
     domain_ = o.domain >= 0 ? o.domain : 100 + static_cast<int>(getpid() % 100);
-    tag_ = !o.dds_tag.empty() ? o.dds_tag
-                              : fmt::format("swarm-{}-{}", getpid(),
-                                            static_cast<long long>(transport::WallNow() * 1000) %
-                                                100000000);
+    tag_ = !o.dds_tag.empty()
+               ? o.dds_tag
+               : fmt::format("swarm-{}-{}", getpid(),
+                             static_cast<long long>(transport::WallNow() * 1000) % 100000000);
     binary_ = o.node_binary.empty() ? fs::read_symlink("/proc/self/exe").string() : o.node_binary;
     for (char** e = environ; *e; ++e) {
       if (std::string(*e).rfind("CYCLONEDDS_URI=", 0) != 0) env_.push_back(*e);
@@ -202,7 +203,8 @@ void Supervisor::Reap() {
     if (waitpid(n.pid, &status, WNOHANG) != n.pid) continue;
     n.running = false;
     n.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    if (!n.killed && n.exit_code != 0) Event(fmt::format("failed (exit {})", n.exit_code), n.drone, n.index);
+    if (!n.killed && n.exit_code != 0)
+      Event(fmt::format("failed (exit {})", n.exit_code), n.drone, n.index);
   }
 }
 
@@ -212,11 +214,10 @@ int Supervisor::Run(const std::atomic<bool>& stop) {
   if (o_.netns) {
     const std::string why = transport::NetnsSwarm::Unavailable();
     if (!why.empty()) throw ConfigError("--netns: " + why);
-    net_ = std::make_unique<transport::NetnsSwarm>(fmt::format("sf{}", getpid()),
-                                                   log_.meta.drones, loss);
+    net_ = std::make_unique<transport::NetnsSwarm>(fmt::format("sf{}", getpid()), log_.meta.drones,
+                                                   loss);
   }
-  clock_ = std::make_unique<transport::LogClock>(transport::WallNow() + o_.startup_s, t0_,
-                                                 o_.rate);
+  clock_ = std::make_unique<transport::LogClock>(transport::WallNow() + o_.startup_s, t0_, o_.rate);
   for (DroneId d : log_.meta.drones) Launch(d);
   struct Pending {
     double t;
@@ -247,9 +248,8 @@ int Supervisor::Run(const std::atomic<bool>& stop) {
       }
     }
     const bool any = std::any_of(nodes_.begin(), nodes_.end(), [](auto& n) { return n.running; });
-    const bool restarts_left = std::any_of(plan.begin(), plan.end(), [&](const Pending& p) {
-      return p.restart && t0_ + p.t <= t1_;
-    });
+    const bool restarts_left = std::any_of(
+        plan.begin(), plan.end(), [&](const Pending& p) { return p.restart && t0_ + p.t <= t1_; });
     if (!any && !restarts_left) break;
     if (transport::WallNow() > deadline) {
       timed_out = true;
@@ -289,8 +289,10 @@ int Supervisor::Finish(bool interrupted, bool timed_out) {
     net_->Remove();
   }
   summary.timeline = timeline_;
-  summary.settings = {{"rate", o_.rate},           {"netns", o_.netns},
-                      {"domain", domain_},         {"dds_tag", tag_},
+  summary.settings = {{"rate", o_.rate},
+                      {"netns", o_.netns},
+                      {"domain", domain_},
+                      {"dds_tag", tag_},
                       {"loss", config_.use_comm_model ? config_.comm.link.loss_rate : 0.0},
                       {"latency_ms", config_.comm.link.latency_ms},
                       {"jitter_ms", config_.comm.link.jitter_ms},

@@ -38,19 +38,19 @@ KillSpec ParseKillSpec(const std::string& s);
 
 struct SwarmOptions {
   std::filesystem::path log_dir, out_dir;
-  std::string config_path;            // as for `run`; empty: the preset alone
+  std::string config_path;  // as for `run`; empty: the preset alone
   std::string preset = "proposed";
-  LinkFlags link;                     // overrides of the config's comm section
+  LinkFlags link;  // overrides of the config's comm section
   double rate = 1.0;
   bool netns = false;
   std::vector<KillSpec> kills;
   std::optional<double> restart_after_s;  // log seconds; unset: no restart
   double compute_slowdown = 1.0;
   std::optional<double> duration_s;
-  int domain = -1;           // DDS domain id; < 0: picked from the process id
-  std::string dds_tag;       // discovery tag; empty: unique to this run
-  std::string node_binary;   // default: this executable
-  double startup_s = 2.0;    // wall seconds from launch to the log's start
+  int domain = -1;          // DDS domain id; < 0: picked from the process id
+  std::string dds_tag;      // discovery tag; empty: unique to this run
+  std::string node_binary;  // default: this executable
+  double startup_s = 2.0;   // wall seconds from launch to the log's start
   bool quiet = false;
 };
 

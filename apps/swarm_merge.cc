@@ -61,14 +61,15 @@ nlohmann::json Windows(const std::vector<NodeResults>& nodes, DroneId target, Ti
   }
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [obs, s] : last) {
-    j[std::to_string(obs)] = {{"t", s->t}, {"variables", s->variables}, {"keyframes", s->keyframes}};
+    j[std::to_string(obs)] = {
+        {"t", s->t}, {"variables", s->variables}, {"keyframes", s->keyframes}};
   }
   return j;
 }
 
 // What the others did about `target` between its kill and its restart.
-nlohmann::json Outage(const std::vector<NodeResults>& nodes, const SwarmSummary& s,
-                      DroneId target, Time kill, Time back) {
+nlohmann::json Outage(const std::vector<NodeResults>& nodes, const SwarmSummary& s, DroneId target,
+                      Time kill, Time back) {
   double last_of = -kInf, last_solve_of = -kInf, resume = kInf;
   std::map<std::pair<DroneId, DroneId>, std::vector<Time>> survivors;
   for (const auto& n : nodes) {
@@ -106,8 +107,8 @@ nlohmann::json Outage(const std::vector<NodeResults>& nodes, const SwarmSummary&
 
 // One kill of `target` at t_kill, restarted at t_restart (infinite: never),
 // both in seconds after the log's start.
-nlohmann::json Failure(const std::vector<NodeResults>& nodes, const SwarmSummary& s,
-                       DroneId target, double t_kill, double t_restart) {
+nlohmann::json Failure(const std::vector<NodeResults>& nodes, const SwarmSummary& s, DroneId target,
+                       double t_kill, double t_restart) {
   const Time kill = s.log_start + t_kill, back = s.log_start + t_restart;
   nlohmann::json j = Outage(nodes, s, target, kill, back);
   j["drone"] = target;
@@ -179,8 +180,7 @@ nlohmann::json MergeSwarmResults(const SwarmSummary& s, const fs::path& out) {
     const auto& r = n.result;
     merged.estimates.insert(merged.estimates.end(), r.estimates.begin(), r.estimates.end());
     merged.solves.insert(merged.solves.end(), r.solves.begin(), r.solves.end());
-    merged.init_events.insert(merged.init_events.end(), r.init_events.begin(),
-                              r.init_events.end());
+    merged.init_events.insert(merged.init_events.end(), r.init_events.begin(), r.init_events.end());
     const nlohmann::json run = ReadJson(n.record->dir / "run.json");
     if (run.is_object()) {
       merged.messages_sent += run.value("messages_sent", size_t{0});

@@ -9,8 +9,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <mutex>
 #include <thread>
@@ -167,8 +167,8 @@ TEST(SwarmTest, AKilledNodeIsDroppedByTheOthersThenReinitializesAndIsTrackedAgai
   const Flight f = ThreeDrone("kill");
   // Pruning off: then a window's free variables are one per other drone
   // per keyframe, so they show which drones it holds.
-  const fs::path cfg = WriteConfig(
-      f, "kill", "comm: {loss_rate: 0.0}\nestimator: {pruning: {enabled: false}}\n");
+  const fs::path cfg =
+      WriteConfig(f, "kill", "comm: {loss_rate: 0.0}\nestimator: {pruning: {enabled: false}}\n");
   SwarmOptions o = Options(f, cfg, "swarm");
   o.kills = {{1, 10.0}};
   o.restart_after_s = 30.0;
@@ -277,14 +277,14 @@ void SendMalformed(Stranger& s) {
     w.Relink();
     s.Send(w);
   };
-  edit(9, now, [](auto&) {});                                                    // unknown sender
-  edit(1, now, [](auto& w) { w.mutable_sample().p[0] = NAN; });                  // non-finite
-  edit(1, now, [](auto& w) { w.ranges().resize(40, w.ranges()[0]); });           // oversize
-  edit(1, now, [](auto& w) { w.mutable_sample().q[3] = 3.0f; });                 // bad quaternion
-  edit(1, now, [](auto& w) { w.detections()[0].cov[0] = -1.0f; });               // bad covariance
-  edit(1, now, [](auto& w) { w.ranges()[0].range_m = -5.0f; });                  // out of range
-  edit(1, now, [](auto& w) { w.mutable_sample().flags = 0xff; });                // unknown flags
-  edit(1, 1e300, [](auto&) {});                                                  // clock skew
+  edit(9, now, [](auto&) {});                                           // unknown sender
+  edit(1, now, [](auto& w) { w.mutable_sample().p[0] = NAN; });         // non-finite
+  edit(1, now, [](auto& w) { w.ranges().resize(40, w.ranges()[0]); });  // oversize
+  edit(1, now, [](auto& w) { w.mutable_sample().q[3] = 3.0f; });        // bad quaternion
+  edit(1, now, [](auto& w) { w.detections()[0].cov[0] = -1.0f; });      // bad covariance
+  edit(1, now, [](auto& w) { w.ranges()[0].range_m = -5.0f; });         // out of range
+  edit(1, now, [](auto& w) { w.mutable_sample().flags = 0xff; });       // unknown flags
+  edit(1, 1e300, [](auto&) {});                                         // clock skew
   edit(1, now - 2.0, [](auto&) {});  // time backwards (at 0, 2); own id at 1
   edit(0, now - 2.0, [](auto&) {});  // own id at 0; time backwards at 1, 2
 }

@@ -1,9 +1,8 @@
 #include "eval/results_io.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/os.h>
-
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>

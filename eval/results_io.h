@@ -29,8 +29,8 @@ class ResultsAppender {
   ~ResultsAppender();
   ResultsAppender(const ResultsAppender&) = delete;
   ResultsAppender& operator=(const ResultsAppender&) = delete;
-  void Append(const std::vector<RelativeEstimate>& estimates,
-              const std::vector<SolveStats>& solves, const std::vector<InitEvent>& init_events);
+  void Append(const std::vector<RelativeEstimate>& estimates, const std::vector<SolveStats>& solves,
+              const std::vector<InitEvent>& init_events);
 
  private:
   std::filesystem::path paths_[3];

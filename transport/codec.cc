@@ -74,9 +74,9 @@ bool DecodeRanges(const WireBroadcast& w, const DecodeContext& c, Packet* p, Dec
     }
     if (std::abs(x.dt) > c.max_dt_s || x.range_m < 0 || x.range_m > c.max_range_m ||
         x.std_m > c.max_range_m) {
-      return Fail(r, Reject::kOutOfRange,
-                  fmt::format("range {}: dt={} s, range={} m, std={} m", i, x.dt, x.range_m,
-                              x.std_m));
+      return Fail(
+          r, Reject::kOutOfRange,
+          fmt::format("range {}: dt={} s, range={} m, std={} m", i, x.dt, x.range_m, x.std_m));
     }
     UwbRange u;
     u.t = w.t + x.dt;
@@ -95,12 +95,10 @@ bool CheckCovariance(const Eigen::Matrix3d& cov, const DecodeContext& c) {
   const double lo = cov.diagonal().minCoeff(), hi = cov.diagonal().maxCoeff();
   if (lo < c.min_variance_m2 || hi > c.max_variance_m2) return false;
   Eigen::LLT<Eigen::Matrix3d> llt(cov);
-  return llt.info() == Eigen::Success &&
-         llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0.0;
+  return llt.info() == Eigen::Success && llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0.0;
 }
 
-bool DecodeDetections(const WireBroadcast& w, const DecodeContext& c, Packet* p,
-                      DecodeResult* r) {
+bool DecodeDetections(const WireBroadcast& w, const DecodeContext& c, Packet* p, DecodeResult* r) {
   for (uint32_t i = 0; i < w.detections._length; ++i) {
     const WireDetection& x = w.detections._buffer[i];
     if (!std::isfinite(x.dt) || !Finite(x.p) || !Finite(x.cov)) {
@@ -133,18 +131,30 @@ bool DecodeDetections(const WireBroadcast& w, const DecodeContext& c, Packet* p,
 
 const char* RejectName(Reject r) {
   switch (r) {
-    case Reject::kOversize: return "oversize";
-    case Reject::kUnknownDrone: return "unknown_drone";
-    case Reject::kOwnId: return "own_id";
-    case Reject::kNonFinite: return "non_finite";
-    case Reject::kOutOfRange: return "out_of_range";
-    case Reject::kBadQuaternion: return "bad_quaternion";
-    case Reject::kBadCovariance: return "bad_covariance";
-    case Reject::kBadFlags: return "bad_flags";
-    case Reject::kTimeBackwards: return "time_backwards";
-    case Reject::kClockSkew: return "clock_skew";
-    case Reject::kMalformed: return "malformed";
-    case Reject::kCount: break;
+    case Reject::kOversize:
+      return "oversize";
+    case Reject::kUnknownDrone:
+      return "unknown_drone";
+    case Reject::kOwnId:
+      return "own_id";
+    case Reject::kNonFinite:
+      return "non_finite";
+    case Reject::kOutOfRange:
+      return "out_of_range";
+    case Reject::kBadQuaternion:
+      return "bad_quaternion";
+    case Reject::kBadCovariance:
+      return "bad_covariance";
+    case Reject::kBadFlags:
+      return "bad_flags";
+    case Reject::kTimeBackwards:
+      return "time_backwards";
+    case Reject::kClockSkew:
+      return "clock_skew";
+    case Reject::kMalformed:
+      return "malformed";
+    case Reject::kCount:
+      break;
   }
   return "none";
 }
@@ -179,7 +189,8 @@ WireSample::WireSample(const Packet& packet) {
     WireDetection x{};
     x.dt = static_cast<float>(d.t - packet.t);
     Put(d.p, x.p);
-    const double c[6] = {d.cov(0, 0), d.cov(0, 1), d.cov(0, 2), d.cov(1, 1), d.cov(1, 2), d.cov(2, 2)};
+    const double c[6] = {d.cov(0, 0), d.cov(0, 1), d.cov(0, 2),
+                         d.cov(1, 1), d.cov(1, 2), d.cov(2, 2)};
     for (int i = 0; i < 6; ++i) x.cov[i] = static_cast<float>(c[i]);
     x.target = d.target == kAnonymousDrone ? int16_t{-1}
                                            : static_cast<int16_t>(WireId(d.target, "target"));
@@ -216,7 +227,8 @@ DecodeResult Decode(const WireBroadcast& w, const DecodeContext& c) {
     return r;
   }
   if (!KnownPeer(c, p.sender)) {
-    Fail(&r, Reject::kUnknownDrone, fmt::format("sender {} is not a drone of this swarm", p.sender));
+    Fail(&r, Reject::kUnknownDrone,
+         fmt::format("sender {} is not a drone of this swarm", p.sender));
     return r;
   }
   if (p.sender == c.self) {
@@ -231,8 +243,7 @@ DecodeResult Decode(const WireBroadcast& w, const DecodeContext& c) {
     Fail(&r, Reject::kNonFinite, "a non-finite stamp");
     return r;
   }
-  if (!DecodeVio(w, c, &p, &r) || !DecodeRanges(w, c, &p, &r) ||
-      !DecodeDetections(w, c, &p, &r)) {
+  if (!DecodeVio(w, c, &p, &r) || !DecodeRanges(w, c, &p, &r) || !DecodeDetections(w, c, &p, &r)) {
     return r;
   }
   r.packet = std::move(p);
@@ -242,11 +253,11 @@ DecodeResult Decode(const WireBroadcast& w, const DecodeContext& c) {
 size_t SerializedSize(size_t ranges, size_t detections) {
   // XCDR1 aligns each primitive to its size, from the start of the data.
   auto align = [](size_t off, size_t a) { return (off + a - 1) / a * a; };
-  size_t off = 8 + 4 + 2 + 1;           // t, seq, sender, flags
+  size_t off = 8 + 4 + 2 + 1;             // t, seq, sender, flags
   off = align(off, 4) + 4 * (3 + 4 + 3);  // p, q, v
-  off += 4;                              // ranges length
-  off += 16 * ranges;                    // dt, range, std, to, antennas: no padding
-  off = align(off, 4) + 4;               // detections length
+  off += 4;                               // ranges length
+  off += 16 * ranges;                     // dt, range, std, to, antennas: no padding
+  off = align(off, 4) + 4;                // detections length
   for (size_t i = 0; i < detections; ++i) off = align(off, 4) + 4 * (1 + 3 + 6) + 2;
   // The encapsulation header, and padding to a multiple of 4 (DDS pads the
   // serialized data; measured in dds_bus_test).

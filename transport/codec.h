@@ -73,8 +73,8 @@ struct DecodeContext {
   double max_abs_position_m = 1e5;
   double max_speed_mps = 1e3;
   double max_range_m = 1e4;
-  double max_dt_s = 1.0;           // a measurement's offset from its packet's stamp
-  double max_variance_m2 = 1e4;    // each covariance diagonal entry
+  double max_dt_s = 1.0;         // a measurement's offset from its packet's stamp
+  double max_variance_m2 = 1e4;  // each covariance diagonal entry
   double min_variance_m2 = 1e-12;
 };
 

@@ -7,9 +7,9 @@
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
-#include <string_view>
 #include <map>
 #include <mutex>
+#include <string_view>
 #include <thread>
 
 namespace swarmfuse::transport {
@@ -28,9 +28,8 @@ std::string DomainConfig(const DdsOptions& o) {
     }
   }
   const std::string tag = o.tag.empty() ? "" : "<Tag>" + o.tag + "</Tag>";
-  const std::string spdp =
-      fmt::format("<Discovery><SPDPInterval>{}ms</SPDPInterval>{}</Discovery>",
-                  static_cast<long>(o.spdp_interval_s * 1000), tag);
+  const std::string spdp = fmt::format("<Discovery><SPDPInterval>{}ms</SPDPInterval>{}</Discovery>",
+                                       static_cast<long>(o.spdp_interval_s * 1000), tag);
   const std::string iface =
       o.network == DdsOptions::Network::kLoopback
           ? "<General><Interfaces><NetworkInterface name=\"lo\" multicast=\"true\"/>"
@@ -103,15 +102,15 @@ void DdsBus::Impl::AcquireDomain() {
   const std::string config = DomainConfig(options);
   auto it = reg.domains.find(options.domain);
   if (it == reg.domains.end()) {
-    const dds_entity_t d = Check(
-        dds_create_domain(static_cast<dds_domainid_t>(options.domain), config.c_str()),
-        "dds_create_domain");
+    const dds_entity_t d =
+        Check(dds_create_domain(static_cast<dds_domainid_t>(options.domain), config.c_str()),
+              "dds_create_domain");
     it = reg.domains.emplace(options.domain, DomainRegistry::Entry{d, 0, config}).first;
   } else if (it->second.config != config) {
     // One process has one configuration per domain (network, tag).
-    throw TransportError(fmt::format(
-        "DDS domain {} is already in use in this process with another network or tag",
-        options.domain));
+    throw TransportError(
+        fmt::format("DDS domain {} is already in use in this process with another network or tag",
+                    options.domain));
   }
   ++it->second.users;
   own_domain = true;
@@ -138,8 +137,8 @@ DdsBus::DdsBus(const DdsOptions& options) : impl_(std::make_unique<Impl>()) {
   m.undecodable_at_start = g_undecodable;
   m.AcquireDomain();
   try {
-    m.participant = Check(dds_create_participant(options.domain, nullptr, nullptr),
-                          "dds_create_participant");
+    m.participant =
+        Check(dds_create_participant(options.domain, nullptr, nullptr), "dds_create_participant");
     m.topic = Check(dds_create_topic(m.participant, &swarmfuse_msgs_msg_dds__Broadcast__desc,
                                      options.topic.c_str(), nullptr, nullptr),
                     "dds_create_topic");

@@ -78,10 +78,12 @@ TEST(DdsBusTest, TwoBusesOnLoopbackHearEachOtherButNotThemselves) {
     a.Publish(MakePacket(i, 1, 1));
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  ASSERT_TRUE(WaitFor([&] {
-    std::lock_guard<std::mutex> lock(mu);
-    return at_b.size() == 50;
-  }, 5));
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        std::lock_guard<std::mutex> lock(mu);
+        return at_b.size() == 50;
+      },
+      5));
   EXPECT_EQ(at_a.load(), 0);  // ignore-local: a node never hears itself
   std::lock_guard<std::mutex> lock(mu);
   for (uint32_t i = 0; i < 50; ++i) EXPECT_EQ(at_b[i], i);
@@ -133,16 +135,18 @@ TEST(DdsBusTest, SerializedSizeMatchesTheBytesOnTheWire) {
     a.Publish(MakePacket(i, shapes[i].first, shapes[i].second));
   }
   std::vector<uint32_t> sizes;
-  WaitFor([&] {
-    struct ddsi_serdata* sd[8];
-    dds_sample_info_t info[8];
-    const int n = dds_takecdr(rd, sd, 8, info, DDS_ANY_STATE);
-    for (int k = 0; k < n; ++k) {
-      sizes.push_back(ddsi_serdata_size(sd[k]));
-      ddsi_serdata_unref(sd[k]);
-    }
-    return sizes.size() == shapes.size();
-  }, 5);
+  WaitFor(
+      [&] {
+        struct ddsi_serdata* sd[8];
+        dds_sample_info_t info[8];
+        const int n = dds_takecdr(rd, sd, 8, info, DDS_ANY_STATE);
+        for (int k = 0; k < n; ++k) {
+          sizes.push_back(ddsi_serdata_size(sd[k]));
+          ddsi_serdata_unref(sd[k]);
+        }
+        return sizes.size() == shapes.size();
+      },
+      5);
   ASSERT_EQ(sizes.size(), shapes.size());
   for (size_t i = 0; i < shapes.size(); ++i) {
     EXPECT_EQ(sizes[i], SerializedSize(shapes[i].first, shapes[i].second))

@@ -49,15 +49,14 @@ void Inbox::Count(Reject why, std::string detail) {
 
 bool Inbox::CheckTime(const Packet& p, Time now) {
   if (std::abs(p.t - now) > options_.max_clock_skew_s) {
-    Count(Reject::kClockSkew,
-          fmt::format("drone {}: stamp {:.3f} s, {:.3f} s from this clock", p.sender, p.t,
-                      p.t - now));
+    Count(Reject::kClockSkew, fmt::format("drone {}: stamp {:.3f} s, {:.3f} s from this clock",
+                                          p.sender, p.t, p.t - now));
     return false;
   }
   auto it = stats_.senders.find(p.sender);
   if (it != stats_.senders.end() && it->second.packets > 0 && p.t < it->second.last_t) {
-    Count(Reject::kTimeBackwards, fmt::format("drone {}: stamp {:.6f} s after {:.6f} s", p.sender,
-                                              p.t, it->second.last_t));
+    Count(Reject::kTimeBackwards,
+          fmt::format("drone {}: stamp {:.6f} s after {:.6f} s", p.sender, p.t, it->second.last_t));
     return false;
   }
   return true;

@@ -33,11 +33,11 @@
 namespace swarmfuse::transport {
 
 struct SenderStats {
-  uint64_t packets = 0;    // accepted
-  uint64_t bytes = 0;      // serialized size of the accepted packets
-  uint64_t seq_gaps = 0;   // packets the network lost (missing sequence numbers)
-  uint64_t restarts = 0;   // the sender's sequence started again (a restarted node)
-  uint64_t stage_lost = 0; // dropped by the delay stage's loss model
+  uint64_t packets = 0;     // accepted
+  uint64_t bytes = 0;       // serialized size of the accepted packets
+  uint64_t seq_gaps = 0;    // packets the network lost (missing sequence numbers)
+  uint64_t restarts = 0;    // the sender's sequence started again (a restarted node)
+  uint64_t stage_lost = 0;  // dropped by the delay stage's loss model
   Time first_t = 0, last_t = 0;
   uint32_t last_seq = 0;
 };
@@ -53,7 +53,7 @@ struct LinkStats {
 struct InboxOptions {
   double max_clock_skew_s = 5.0;
   bool use_comm_model = true;
-  sim::CommOptions comm;  // latency, jitter, and loss when apply_loss
+  sim::CommOptions comm;   // latency, jitter, and loss when apply_loss
   bool apply_loss = true;  // false when the network itself loses packets
   uint64_t seed = 1;
 };

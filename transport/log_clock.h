@@ -13,8 +13,7 @@ namespace swarmfuse::transport {
 
 // Seconds since the Unix epoch.
 inline double WallNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 class LogClock {

@@ -16,7 +16,7 @@ namespace swarmfuse::transport {
 namespace {
 
 struct CommandResult {
-  int status = -1;  // exit code, or -1 if it could not run
+  int status = -1;     // exit code, or -1 if it could not run
   std::string output;  // stdout and stderr
 };
 
@@ -94,8 +94,8 @@ NetnsSwarm::NetnsSwarm(const std::string& prefix, const std::vector<DroneId>& dr
       MustRun({"ip", "netns", "add", ns});
       made_.push_back(ns);
       MustRun({"ip", "-n", ns, "link", "set", "lo", "up"});
-      MustRun({"ip", "-n", ns, "link", "add", "eth0", "type", "veth", "peer", "name", peer,
-               "netns", hub});
+      MustRun({"ip", "-n", ns, "link", "add", "eth0", "type", "veth", "peer", "name", peer, "netns",
+               hub});
       MustRun({"ip", "-n", ns, "addr", "add", fmt::format("10.87.0.{}/24", i + 1), "dev", "eth0"});
       MustRun({"ip", "-n", ns, "link", "set", "eth0", "up"});
       MustRun({"ip", "-n", hub, "link", "set", peer, "master", "br0", "up"});
@@ -106,8 +106,9 @@ NetnsSwarm::NetnsSwarm(const std::string& prefix, const std::vector<DroneId>& dr
         return a;
       };
       MustRun(with("add table inet swarmfuse"));
-      MustRun(with("add chain inet swarmfuse input { type filter hook input priority 0 ; "
-                   "policy accept ; }"));
+      MustRun(
+          with("add chain inet swarmfuse input { type filter hook input priority 0 ; "
+               "policy accept ; }"));
       if (drop > 0) {
         MustRun(with(fmt::format(
             "add rule inet swarmfuse input meta l4proto udp numgen random mod 10000 < {} drop",

@@ -18,8 +18,8 @@ struct Packet {
   uint32_t seq = 0;  // per sender, +1 per packet, from 0 at each node start
   Time t = 0.0;      // the VIO sample's stamp, or the newest measurement's
   std::optional<VioSample> vio;
-  std::vector<UwbRange> ranges;        // from == sender
-  std::vector<Detection> detections;   // observer == sender
+  std::vector<UwbRange> ranges;       // from == sender
+  std::vector<Detection> detections;  // observer == sender
   // One message per VIO sample, range and detection, in that order.
   std::vector<BroadcastMessage> Messages() const;
 };

@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   const std::string cfg =
       "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\" "
       "multicast=\"true\"/></Interfaces></General><Discovery><SPDPInterval>1000ms</SPDPInterval>"
-      "<Tag>" + std::string(argv[2]) + "</Tag></Discovery></Domain></CycloneDDS>";
+      "<Tag>" +
+      std::string(argv[2]) + "</Tag></Discovery></Domain></CycloneDDS>";
   if (dds_create_domain(domain, cfg.c_str()) < 0) return 1;
   const dds_entity_t pp = dds_create_participant(domain, nullptr, nullptr);
   const dds_entity_t tp = dds_create_topic(pp, &swarmfuse_msgs_msg_dds__Broadcast__desc,
