@@ -38,10 +38,19 @@ swarmfuse_test(experiment_test SOURCES experiment_test.cc LIBS swarmfuse_app_sup
 swarmfuse_test(run_config_test SOURCES run_config_test.cc LIBS swarmfuse_app_support)
 
 # Runs real node processes (this build's swarmfuse) over loopback DDS, and in
-# network namespaces when root; each swarm on its own discovery tag.
-swarmfuse_test(swarm_test SOURCES swarm_test.cc LIBS swarmfuse_node swarmfuse_sim swarmfuse_io)
-if(TARGET swarm_test)
+# network namespaces when root; each swarm on its own discovery tag. The
+# swarms run one at a time (a shared lock): they are real-time, and two at
+# once on two cores would time each other.
+if(SWARMFUSE_BUILD_TESTS)
+  add_executable(swarm_test swarm_test.cc)
+  target_link_libraries(swarm_test PRIVATE swarmfuse_node swarmfuse_sim swarmfuse_io swarmfuse_testing
+    GTest::gtest_main)
   add_dependencies(swarm_test swarmfuse dds_stranger)
   target_compile_definitions(swarm_test PRIVATE SWARMFUSE_BINARY="$<TARGET_FILE:swarmfuse>"
     DDS_STRANGER_BINARY="$<TARGET_FILE:dds_stranger>")
+  gtest_discover_tests(swarm_test
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES ENVIRONMENT "SWARMFUSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" RESOURCE_LOCK dds_swarm
+      TIMEOUT 120
+    DISCOVERY_TIMEOUT 60)
 endif()

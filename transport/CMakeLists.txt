@@ -19,7 +19,7 @@ target_link_libraries(swarmfuse_transport PUBLIC swarmfuse_core swarmfuse_sim Cy
   nlohmann_json::nlohmann_json Threads::Threads PRIVATE swarmfuse_msgs fmt::fmt)
 
 swarmfuse_test(transport_test
-  SOURCES codec_test.cc inbox_test.cc packetizer_test.cc
+  SOURCES codec_test.cc inbox_test.cc packetizer_test.cc ros2_msgs_test.cc
   LIBS swarmfuse_transport)
 # Loopback only, each test on its own discovery tag.
 swarmfuse_test(dds_bus_test SOURCES dds_bus_test.cc LIBS swarmfuse_transport)

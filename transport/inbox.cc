@@ -2,9 +2,21 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace swarmfuse::transport {
+
+namespace {
+
+double Quantile(std::vector<float> v, double q) {
+  if (v.empty()) return 0.0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * v.size()));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+}  // namespace
 
 uint64_t LinkStats::Rejected() const {
   uint64_t n = 0;
@@ -16,10 +28,16 @@ nlohmann::json LinkStats::ToJson() const {
   nlohmann::json j;
   nlohmann::json by_sender = nlohmann::json::object();
   for (const auto& [d, s] : senders) {
-    by_sender[std::to_string(d)] = {{"packets", s.packets},       {"bytes", s.bytes},
-                                    {"seq_gaps", s.seq_gaps},     {"restarts", s.restarts},
-                                    {"stage_lost", s.stage_lost}, {"first_t", s.first_t},
-                                    {"last_t", s.last_t}};
+    by_sender[std::to_string(d)] = {{"packets", s.packets},
+                                    {"bytes", s.bytes},
+                                    {"seq_gaps", s.seq_gaps},
+                                    {"restarts", s.restarts},
+                                    {"stage_lost", s.stage_lost},
+                                    {"first_t", s.first_t},
+                                    {"last_t", s.last_t},
+                                    {"latency_ms_median", 1e3 * Quantile(s.latency_s, 0.5)},
+                                    {"latency_ms_p95", 1e3 * Quantile(s.latency_s, 0.95)},
+                                    {"latency_ms_max", 1e3 * Quantile(s.latency_s, 1.0)}};
   }
   j["senders"] = by_sender;
   nlohmann::json rej = nlohmann::json::object();
@@ -62,7 +80,7 @@ bool Inbox::CheckTime(const Packet& p, Time now) {
   return true;
 }
 
-void Inbox::Account(const Packet& p, size_t bytes) {
+void Inbox::Account(const Packet& p, size_t bytes, Time now) {
   SenderStats& s = stats_.senders[p.sender];
   if (s.packets == 0) {
     s.first_t = p.t;
@@ -75,6 +93,7 @@ void Inbox::Account(const Packet& p, size_t bytes) {
   s.bytes += bytes;
   s.last_t = p.t;
   s.last_seq = p.seq;
+  s.latency_s.push_back(static_cast<float>(now - p.t));
 }
 
 void Inbox::OnSample(const WireBroadcast& wire, Time now) {
@@ -86,7 +105,7 @@ void Inbox::OnSample(const WireBroadcast& wire, Time now) {
   }
   const Packet& p = *r.packet;
   if (!CheckTime(p, now)) return;
-  Account(p, SerializedSize(p.ranges.size(), p.detections.size()));
+  Account(p, SerializedSize(p.ranges.size(), p.detections.size()), now);
   Time at = now;
   if (comm_) {
     const std::optional<Time> arrival = comm_->Arrival(p.sender, context_.self, p.t);

@@ -40,6 +40,9 @@ struct SenderStats {
   uint64_t stage_lost = 0;  // dropped by the delay stage's loss model
   Time first_t = 0, last_t = 0;
   uint32_t last_seq = 0;
+  // Receive time − stamp of each accepted packet (log seconds): the sender's
+  // scheduling, DDS and the network, before the delay stage adds its own.
+  std::vector<float> latency_s;
 };
 
 struct LinkStats {
@@ -77,7 +80,7 @@ class Inbox {
   };
   void Count(Reject why, std::string detail);
   bool CheckTime(const Packet& p, Time now);
-  void Account(const Packet& p, size_t bytes);
+  void Account(const Packet& p, size_t bytes, Time now);
 
   DecodeContext context_;
   InboxOptions options_;

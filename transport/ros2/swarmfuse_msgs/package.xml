@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>swarmfuse_msgs</name>
+  <version>0.1.0</version>
+  <description>The swarmfuse swarm broadcast (VIO, UWB ranges, detections) as ROS 2 messages.</description>
+  <maintainer email="maintainer@example.org">swarmfuse developers (placeholder address)</maintainer>
+  <!-- The repository states no license yet; set this when it does. -->
+  <license>TODO</license>
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>
