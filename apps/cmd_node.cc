@@ -37,6 +37,7 @@ void AddNodeCommand(CLI::App& app, int& exit_code) {
     DroneId drone = 0;
     double rate = 1.0, slowdown = 1.0;
     std::optional<double> start_at, duration;
+    std::string start_file;
     int domain = DefaultDomain();
     bool network_loses = false;
     LinkFlags link;
@@ -51,6 +52,9 @@ void AddNodeCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--rate", f->rate, "Log seconds per wall-clock second")->capture_default_str();
   cmd->add_option("--start-at", f->start_at,
                   "Wall-clock time (s since the epoch) at which the log starts; default now");
+  cmd->add_option("--start-file", f->start_file,
+                  "Wait for this file to hold --start-at's value (written by `swarm`)")
+      ->excludes("--start-at");
   cmd->add_option("--duration", f->duration, "Stop after this many log seconds");
   cmd->add_option("--domain", f->domain, "DDS domain id (default: $ROS_DOMAIN_ID or 0)");
   cmd->add_option("--network", f->network,
@@ -73,6 +77,7 @@ void AddNodeCommand(CLI::App& app, int& exit_code) {
     o.out_dir = f->out;
     o.rate = f->rate;
     o.start_wall = f->start_at;
+    if (!f->start_file.empty()) o.start_file = f->start_file;
     o.duration_s = f->duration;
     o.dds.domain = f->domain;
     o.dds.network = transport::ParseNetwork(f->network);

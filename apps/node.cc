@@ -241,6 +241,22 @@ class NodeLoop {
   NodeCounters c_;
 };
 
+// The wall-clock time at which the log starts (see NodeOptions).
+double WaitForStart(const NodeOptions& o, const std::atomic<bool>& stop) {
+  if (!o.start_file) return o.start_wall.value_or(transport::WallNow());
+  std::filesystem::create_directories(o.out_dir);
+  std::ofstream(o.out_dir / "ready") << "ready\n";
+  const double give_up = transport::WallNow() + 300.0;
+  while (transport::WallNow() < give_up) {
+    if (stop) return transport::WallNow();  // the loop then ends at once
+    std::ifstream in(*o.start_file);
+    double wall = 0;
+    if (in >> wall && std::isfinite(wall)) return wall;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  throw std::runtime_error(o.start_file->string() + ": no start time after 300 s");
+}
+
 }  // namespace
 
 int RunNode(const NodeOptions& o, const std::atomic<bool>& stop) {
@@ -251,21 +267,24 @@ int RunNode(const NodeOptions& o, const std::atomic<bool>& stop) {
   transport::DecodeContext ctx;
   ctx.drones = {s.log.meta.drones.begin(), s.log.meta.drones.end()};
   ctx.self = o.drone;
-  const transport::LogClock clock(o.start_wall.value_or(transport::WallNow()), s.t0, o.rate);
+  std::optional<transport::LogClock> clock;
   transport::Inbox inbox(ctx, InboxOptionsFor(o));
   // Declared after what its receive thread uses, so it stops first.
   transport::DdsBus bus(o.dds);
-  NodeLoop loop(o, s, clock, inbox, bus);
-  bus.StartReceiving([&](const transport::WireBroadcast& w) { inbox.OnSample(w, clock.Now()); });
+  std::optional<NodeLoop> loop;
   std::string error;
   try {
-    loop.Run(*est, stop);
+    clock.emplace(WaitForStart(o, stop), s.t0, o.rate);
+    loop.emplace(o, s, *clock, inbox, bus);
+    bus.StartReceiving([&](const transport::WireBroadcast& w) { inbox.OnSample(w, clock->Now()); });
+    loop->Run(*est, stop);
   } catch (const std::exception& e) {
     error = e.what();
   }
+  const NodeCounters counters = loop ? loop->counters() : NodeCounters{};
   transport::LinkStats link = inbox.stats();
   link.rejected[static_cast<int>(transport::Reject::kMalformed)] += bus.MalformedSamples();
-  WriteSummaries(o, s, loop.counters(), link, Since(wall0), error);
+  WriteSummaries(o, s, counters, link, Since(wall0), error);
   if (!error.empty()) {
     fmt::print(stderr, "error: drone {}: {}\n", o.drone, error);
     return 1;

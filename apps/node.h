@@ -46,6 +46,10 @@ struct NodeOptions {
   // plays. Unset: now. All nodes of a swarm get the same value; a node
   // started after it joins mid-flight.
   std::optional<double> start_wall;
+  // Instead: wait for this file to hold that time (`swarm` writes it once
+  // every node has read its log and joined the bus, each saying so with a
+  // file `ready` in its out_dir). A node started later finds it there.
+  std::optional<std::filesystem::path> start_file;
   transport::DdsOptions dds;
   // The network itself loses packets (network namespaces with nftables):
   // the receive path adds latency and jitter but no loss.

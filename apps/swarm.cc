@@ -91,7 +91,9 @@ class Supervisor {
   void Launch(DroneId d);
   void Kill(DroneId d);
   void Reap();
-  void Event(const std::string& what, DroneId d, int incarnation);
+  void Event(const std::string& what, DroneId d, int incarnation,
+             double wall = transport::WallNow());
+  bool WaitUntilReady(const std::atomic<bool>& stop);
   double LogNow() const { return clock_->Now() - t0_; }
   int Finish(bool interrupted, bool timed_out);
 
@@ -103,6 +105,14 @@ class Supervisor {
   std::string tag_, binary_;
   std::vector<std::string> env_;
   std::unique_ptr<transport::LogClock> clock_;
+  fs::path start_file_;
+  struct EarlyEvent {
+    std::string what;
+    DroneId drone;
+    int incarnation;
+    double wall;
+  };
+  std::vector<EarlyEvent> early_;
   std::unique_ptr<transport::NetnsSwarm> net_;
   std::vector<Incarnation> nodes_;
   nlohmann::json timeline_ = nlohmann::json::array();
@@ -122,8 +132,8 @@ std::vector<std::string> Supervisor::NodeArgs(DroneId d, const fs::path& dir) co
                                 o_.preset,
                                 "--rate",
                                 fmt::format("{}", o_.rate),
-                                "--start-at",
-                                fmt::format("{:.6f}", clock_->WallAt(t0_)),
+                                "--start-file",
+                                start_file_.string(),
                                 "--domain",
                                 std::to_string(domain_),
                                 "--network",
@@ -145,8 +155,13 @@ std::vector<std::string> Supervisor::NodeArgs(DroneId d, const fs::path& dir) co
   return a;
 }
 
-void Supervisor::Event(const std::string& what, DroneId d, int incarnation) {
-  const double t = LogNow();
+void Supervisor::Event(const std::string& what, DroneId d, int incarnation, double wall) {
+  // Before the clock is set (nodes starting), times are counted back from it later.
+  if (!clock_) {
+    early_.push_back({what, d, incarnation, wall});
+    return;
+  }
+  const double t = clock_->At(wall) - t0_;
   timeline_.push_back({{"t", t}, {"event", what}, {"drone", d}, {"incarnation", incarnation}});
   if (!o_.quiet) fmt::print("  t={:7.2f} s: drone {} {} (process {})\n", t, d, what, incarnation);
 }
@@ -208,6 +223,25 @@ void Supervisor::Reap() {
   }
 }
 
+bool Supervisor::WaitUntilReady(const std::atomic<bool>& stop) {
+  const double give_up = transport::WallNow() + 300.0;
+  while (!stop && transport::WallNow() < give_up) {
+    Reap();
+    bool all = true;
+    for (const auto& n : nodes_) {
+      if (!n.running) {
+        fmt::print(stderr, "error: drone {} exited ({}) while starting; see {}\n", n.drone,
+                   n.exit_code, (n.dir / "node.log").string());
+        return false;
+      }
+      all &= fs::exists(n.dir / "ready");
+    }
+    if (all) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
 int Supervisor::Run(const std::atomic<bool>& stop) {
   wall0_ = std::chrono::steady_clock::now();
   double loss = config_.use_comm_model ? config_.comm.link.loss_rate : 0.0;
@@ -217,8 +251,21 @@ int Supervisor::Run(const std::atomic<bool>& stop) {
     net_ = std::make_unique<transport::NetnsSwarm>(fmt::format("sf{}", getpid()), log_.meta.drones,
                                                    loss);
   }
-  clock_ = std::make_unique<transport::LogClock>(transport::WallNow() + o_.startup_s, t0_, o_.rate);
+  start_file_ = fs::absolute(o_.out_dir) / "nodes" / "start_at";
+  fs::create_directories(start_file_.parent_path());
+  fs::remove(start_file_);
   for (DroneId d : log_.meta.drones) Launch(d);
+  if (!WaitUntilReady(stop)) return Finish(true, !stop);
+  // Every node has read its log and joined the bus: the log starts
+  // startup_s later (discovery settles meanwhile), for all of them.
+  clock_ = std::make_unique<transport::LogClock>(transport::WallNow() + o_.startup_s, t0_, o_.rate);
+  {
+    const fs::path tmp = start_file_.string() + ".tmp";
+    std::ofstream(tmp) << fmt::format("{:.6f}\n", clock_->WallAt(t0_));
+    fs::rename(tmp, start_file_);
+  }
+  for (const auto& e : early_) Event(e.what, e.drone, e.incarnation, e.wall);
+  early_.clear();
   struct Pending {
     double t;
     DroneId drone;

@@ -1,8 +1,9 @@
 // `swarmfuse swarm`: one `swarmfuse node` process per drone of a log, on this
 // machine, supervised (docs/nodes.md).
 //
-// All nodes share one log clock: they are given the same wall-clock start,
-// a little after launch so that DDS discovery is done when the log starts.
+// All nodes share one log clock: once every node has read its log and
+// joined the bus, the swarm writes one wall-clock start for all, a second
+// later so that DDS discovery is done when the log starts.
 // Without `netns`, they talk over loopback and each node's receive path
 // applies the configured loss; with it, each node runs in its own network
 // namespace (transport/netns.h) and nftables loses the packets. Either way
