@@ -293,7 +293,7 @@ TEST(SwarmTest, MalformedSamplesFromAStrangerAreCountedAndDroppedAndNoNodeCrashe
   const Flight f = ThreeDrone("stranger");
   const fs::path cfg = WriteConfig(f, "stranger", "comm: {loss_rate: 0.0}\n");
   SwarmOptions o = Options(f, cfg, "swarm");
-  o.duration_s = 20.0;
+  o.duration_s = 30.0;  // the stranger acts from 5 s on
   o.domain = 7;
   o.dds_tag = testing::UniqueDdsTag("stranger");
   const std::atomic<bool> stop{false};
@@ -301,10 +301,12 @@ TEST(SwarmTest, MalformedSamplesFromAStrangerAreCountedAndDroppedAndNoNodeCrashe
   std::thread swarm([&] { rc = RunSwarm(o, stop); });
   {
     Stranger s(o.domain, o.dds_tag);
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     while (s.Now() < f.log.vio.front().t + 5.0 && std::chrono::steady_clock::now() < until) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    // (No ASSERT here: the swarm's thread must be joined.)
+    EXPECT_GE(s.Now(), f.log.vio.front().t + 5.0) << "the swarm never started";
     SendMalformed(s);
     // Samples whose bytes do not decode: another layout, same type name.
     const std::string cmd = fmt::format("{} {} {} 30", DDS_STRANGER_BINARY, o.domain, o.dds_tag);
