@@ -22,6 +22,7 @@
 #include "io/log_writer.h"
 #include "sim/simulator.h"
 #include "tests/testing/dds_isolation.h"
+#include "tests/testing/transport_fixtures.h"
 #include "transport/dds_bus.h"
 #include "transport/log_clock.h"
 #include "transport/netns.h"
@@ -87,18 +88,27 @@ void ExpectAllNodesClean(const nlohmann::json& swarm) {
   }
 }
 
+// Runs the swarm and the in-process replay on one flight and config, and
+// compares their position RMSE; returns swarm.json.
+nlohmann::json ExpectSwarmMatchesInProcess(const Flight& f, const fs::path& cfg,
+                                           const SwarmOptions& o, double tolerance) {
+  const std::atomic<bool> stop{false};
+  EXPECT_EQ(RunSwarm(o, stop), 0);
+  const auto swarm = Score(f, eval::ReadResults(o.out_dir));
+  const auto run = Score(f, InProcess(f, cfg));
+  EXPECT_EQ(swarm.uninitialized_pairs, 0);
+  EXPECT_NEAR(swarm.realtime.rmse_pos_m, run.realtime.rmse_pos_m,
+              tolerance * run.realtime.rmse_pos_m)
+      << "swarm " << swarm.realtime.rmse_pos_m << " m, run " << run.realtime.rmse_pos_m << " m";
+  const auto j = ReadJson(o.out_dir / "swarm.json");
+  ExpectAllNodesClean(j);
+  return j;
+}
+
 TEST(SwarmTest, NoLossMatchesTheInProcessRunWithin10Percent) {
   const Flight f = ThreeDrone("noloss");
   const fs::path cfg = WriteConfig(f, "noloss", "comm: {loss_rate: 0.0}\n");
-  const std::atomic<bool> stop{false};
-  ASSERT_EQ(RunSwarm(Options(f, cfg, "swarm"), stop), 0);
-  const auto swarm = Score(f, eval::ReadResults(f.dir / "swarm"));
-  const auto run = Score(f, InProcess(f, cfg));
-  ASSERT_EQ(swarm.uninitialized_pairs, 0);
-  EXPECT_NEAR(swarm.realtime.rmse_pos_m, run.realtime.rmse_pos_m, 0.1 * run.realtime.rmse_pos_m)
-      << "swarm " << swarm.realtime.rmse_pos_m << " m, run " << run.realtime.rmse_pos_m << " m";
-  const auto j = ReadJson(f.dir / "swarm" / "swarm.json");
-  ExpectAllNodesClean(j);
+  const auto j = ExpectSwarmMatchesInProcess(f, cfg, Options(f, cfg, "swarm"), 0.1);
   for (const auto& n : j["nodes"]) {
     EXPECT_EQ(n["stats"]["receive"]["rejected_total"], 0);
     EXPECT_EQ(n["stats"]["receive"]["senders"].size(), 2u);
@@ -113,16 +123,8 @@ void ExpectLossMatchesInProcess(bool netns) {
   const fs::path cfg = WriteConfig(f, "loss", "comm: {loss_rate: 0.3}\n");
   SwarmOptions o = Options(f, cfg, "swarm");
   o.netns = netns;
-  const std::atomic<bool> stop{false};
-  ASSERT_EQ(RunSwarm(o, stop), 0);
-  const auto swarm = Score(f, eval::ReadResults(f.dir / "swarm"));
-  const auto run = Score(f, InProcess(f, cfg));
-  ASSERT_EQ(swarm.uninitialized_pairs, 0);
-  EXPECT_NEAR(swarm.realtime.rmse_pos_m, run.realtime.rmse_pos_m, 0.2 * run.realtime.rmse_pos_m)
-      << "swarm " << swarm.realtime.rmse_pos_m << " m, run " << run.realtime.rmse_pos_m << " m";
+  const auto j = ExpectSwarmMatchesInProcess(f, cfg, o, 0.2);
   // The loss really happened, where it was meant to: 30% ± 3 of each link.
-  const auto j = ReadJson(f.dir / "swarm" / "swarm.json");
-  ExpectAllNodesClean(j);
   for (const auto& n : j["nodes"]) {
     for (const auto& [from, s] : n["stats"]["receive"]["senders"].items()) {
       const double sent = s["packets"].get<double>() + s["seq_gaps"].get<double>();
@@ -248,13 +250,7 @@ class Stranger {
 };
 
 transport::Packet Valid(DroneId sender, Time t) {
-  transport::Packet p;
-  p.sender = sender;
-  p.t = t;
-  VioSample v;
-  v.t = t;
-  v.drone = sender;
-  p.vio = v;
+  transport::Packet p = testing::VioPacket(sender, 0, t);
   UwbRange r;
   r.t = t;
   r.from = sender;

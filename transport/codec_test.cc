@@ -5,24 +5,20 @@
 #include <cmath>
 #include <limits>
 
+#include "tests/testing/transport_fixtures.h"
+
 namespace swarmfuse::transport {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 Packet SamplePacket() {
-  Packet p;
-  p.sender = 1;
-  p.seq = 7;
-  p.t = 1234.56;
-  VioSample v;
-  v.t = p.t;
-  v.drone = 1;
+  Packet p = testing::VioPacket(1, 7, 1234.56);
+  VioSample& v = *p.vio;
   v.p = {1.5, -2.25, 1.125};
   v.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
                            Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()));
   v.v = {0.5, 0.25, -0.125};
-  p.vio = v;
   UwbRange r;
   r.t = p.t - 0.004;
   r.from = 1;
@@ -41,12 +37,7 @@ Packet SamplePacket() {
   return p;
 }
 
-DecodeContext Context() {
-  DecodeContext c;
-  c.drones = {0, 1, 2};
-  c.self = 0;
-  return c;
-}
+DecodeContext Context() { return testing::ThreeDroneReceiver(); }
 
 TEST(CodecTest, RoundTripKeepsEverythingToFloatPrecision) {
   const Packet in = SamplePacket();

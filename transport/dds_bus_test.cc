@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "tests/testing/dds_isolation.h"
+#include "tests/testing/transport_fixtures.h"
 
 namespace swarmfuse::transport {
 namespace {
@@ -27,14 +28,7 @@ DdsOptions Loopback(const std::string& tag) {
 }
 
 Packet MakePacket(uint32_t seq, int ranges, int detections) {
-  Packet p;
-  p.sender = 1;
-  p.seq = seq;
-  p.t = 100.0 + 0.01 * seq;
-  VioSample v;
-  v.t = p.t;
-  v.drone = 1;
-  p.vio = v;
+  Packet p = testing::VioPacket(1, seq, 100.0 + 0.01 * seq);
   for (int i = 0; i < ranges; ++i) {
     UwbRange r;
     r.t = p.t;

@@ -2,27 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/testing/transport_fixtures.h"
+
 namespace swarmfuse::transport {
 namespace {
 
-Packet VioPacket(DroneId sender, uint32_t seq, Time t) {
-  Packet p;
-  p.sender = sender;
-  p.seq = seq;
-  p.t = t;
-  VioSample v;
-  v.t = t;
-  v.drone = sender;
-  p.vio = v;
-  return p;
-}
+using testing::VioPacket;
 
-DecodeContext Context() {
-  DecodeContext c;
-  c.drones = {0, 1, 2};
-  c.self = 0;
-  return c;
-}
+DecodeContext Context() { return testing::ThreeDroneReceiver(); }
 
 InboxOptions NoDelay() {
   InboxOptions o;

@@ -73,8 +73,14 @@ void MustRun(const std::vector<std::string>& argv) {
 
 std::string NetnsSwarm::Unavailable() {
   if (geteuid() != 0) return "network namespaces need root";
-  if (Run({"ip", "netns", "list"}).status != 0) return "`ip netns` (iproute2) does not work here";
   if (Run({"nft", "--version"}).status != 0) return "`nft` (nftables) is not installed";
+  // Root is not enough in some containers: make one, and a rule in it.
+  const std::string probe = fmt::format("sfprobe{}", getpid());
+  const CommandResult add = Run({"ip", "netns", "add", probe});
+  if (add.status != 0) return "`ip netns add` fails here: " + add.output;
+  const CommandResult nft = Run({"ip", "netns", "exec", probe, "nft", "add table inet probe"});
+  Run({"ip", "netns", "del", probe});
+  if (nft.status != 0) return "nftables does not work in a namespace here: " + nft.output;
   return "";
 }
 
