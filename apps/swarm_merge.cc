@@ -49,20 +49,26 @@ NodeResults ReadNode(const NodeRecord& n) {
 }
 
 // The survivors' windows: (variables, keyframes) of each one's last solve
-// before `until`.
+// before `until`, and the time of the window's oldest keyframe. A solve
+// follows every keyframe once a drone is initialized, so that keyframe is
+// the one of the solve `keyframes − 1` before.
 nlohmann::json Windows(const std::vector<NodeResults>& nodes, DroneId target, Time until) {
-  std::map<DroneId, const SolveStats*> last;
+  std::map<DroneId, std::vector<const SolveStats*>> by_observer;
   for (const auto& n : nodes) {
     for (const auto& s : n.result.solves) {
-      if (s.observer == target || s.t >= until) continue;
-      const SolveStats*& l = last[s.observer];
-      if (!l || s.t > l->t) l = &s;
+      if (s.observer != target && s.t < until) by_observer[s.observer].push_back(&s);
     }
   }
   nlohmann::json j = nlohmann::json::object();
-  for (const auto& [obs, s] : last) {
+  for (auto& [obs, list] : by_observer) {
+    std::sort(list.begin(), list.end(), [](auto* a, auto* b) { return a->t < b->t; });
+    const SolveStats& last = *list.back();
+    const long oldest = static_cast<long>(list.size()) - last.keyframes;
     j[std::to_string(obs)] = {
-        {"t", s->t}, {"variables", s->variables}, {"keyframes", s->keyframes}};
+        {"t", last.t},
+        {"variables", last.variables},
+        {"keyframes", last.keyframes},
+        {"oldest_keyframe_t", oldest >= 0 ? nlohmann::json(list[oldest]->t) : nullptr}};
   }
   return j;
 }

@@ -186,14 +186,18 @@ TEST(SwarmTest, AKilledNodeIsDroppedByTheOthersThenReinitializesAndIsTrackedAgai
   EXPECT_LE(x["others_last_estimate_after_kill_s"].get<double>(), 1.0);
   EXPECT_EQ(x["survivors_pairs"], 2);
   EXPECT_GE(x["survivors_min_coverage"].get<double>(), 0.9);
-  // Drone 1 leaves their windows: at the kill each keyframe held both other
-  // drones, before the restart only one.
+  // Drone 1 leaves their windows: at the kill their keyframes held both
+  // other drones; before the restart every keyframe is younger than the
+  // kill (drone 1 has no VIO there, so no variable) and holds at most one.
   for (const auto& [obs, w] : x["survivor_windows_at_kill"].items()) {
     EXPECT_GT(w["variables"].get<int>(), w["keyframes"].get<int>()) << "observer " << obs;
   }
+  const double kill_t = j["log_start_t"].get<double>() + x["killed_t"].get<double>();
   ASSERT_EQ(x["survivor_windows_before_restart"].size(), 2u);
   for (const auto& [obs, w] : x["survivor_windows_before_restart"].items()) {
-    EXPECT_EQ(w["variables"], w["keyframes"]) << "observer " << obs;
+    ASSERT_TRUE(w["oldest_keyframe_t"].is_number()) << "observer " << obs;
+    EXPECT_GT(w["oldest_keyframe_t"].get<double>(), kill_t) << "observer " << obs;
+    EXPECT_LE(w["variables"].get<int>(), w["keyframes"].get<int>()) << "observer " << obs;
   }
   // Restarted, it initializes both others within 10 s, and they resume.
   ASSERT_EQ(x["restarted_node_initialized_after_s"].size(), 2u);
