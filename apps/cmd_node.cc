@@ -36,7 +36,7 @@ void AddNodeCommand(CLI::App& app, int& exit_code) {
     std::string log, out, config, preset = "proposed", network = "default", tag;
     DroneId drone = 0;
     double rate = 1.0, slowdown = 1.0;
-    std::optional<double> start_at, duration;
+    std::optional<double> start_at, duration, join_at;
     std::string start_file;
     int domain = DefaultDomain();
     bool network_loses = false;
@@ -56,6 +56,8 @@ void AddNodeCommand(CLI::App& app, int& exit_code) {
                   "Wait for this file to hold --start-at's value (written by `swarm`)")
       ->excludes("--start-at");
   cmd->add_option("--duration", f->duration, "Stop after this many log seconds");
+  cmd->add_option("--join-at", f->join_at,
+                  "Stay silent until this many log seconds after the log's start");
   cmd->add_option("--domain", f->domain, "DDS domain id (default: $ROS_DOMAIN_ID or 0)");
   cmd->add_option("--network", f->network,
                   "loopback (this machine only) or default (CYCLONEDDS_URI / Cyclone's choice)")
@@ -79,6 +81,7 @@ void AddNodeCommand(CLI::App& app, int& exit_code) {
     o.start_wall = f->start_at;
     if (!f->start_file.empty()) o.start_file = f->start_file;
     o.duration_s = f->duration;
+    o.join_at_s = f->join_at;
     o.dds.domain = f->domain;
     o.dds.network = transport::ParseNetwork(f->network);
     o.dds.tag = f->tag;

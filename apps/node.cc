@@ -25,9 +25,11 @@ double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-void SleepUntilWall(double wall) {
-  const double dt = wall - transport::WallNow();
-  if (dt > 0) std::this_thread::sleep_for(std::chrono::duration<double>(dt));
+// In slices of at most 50 ms when `stop` is given, so a signal ends a long wait.
+void SleepUntilWall(double wall, const std::atomic<bool>* stop = nullptr) {
+  for (double dt; (dt = wall - transport::WallNow()) > 0 && !(stop && *stop);) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(stop ? std::min(dt, 0.05) : dt));
+  }
 }
 
 // What a node measured about itself, for node.json.
@@ -149,6 +151,9 @@ void ValidateNodeOptions(const NodeOptions& o) {
     throw ConfigError("--compute-slowdown must be ≥ 1");
   }
   if (o.duration_s) positive(*o.duration_s, "--duration");
+  if (o.join_at_s && !(std::isfinite(*o.join_at_s) && *o.join_at_s >= 0)) {
+    throw ConfigError("--join-at must be ≥ 0");
+  }
   if (o.start_wall && !std::isfinite(*o.start_wall)) throw ConfigError("--start-at: not finite");
 }
 
@@ -176,7 +181,7 @@ class NodeLoop {
     if (o_.duration_s) end = std::min(end, s_.t0 + *o_.duration_s);
     const int pred_every =
         std::max(1, static_cast<int>(std::lround(o_.tick_hz / o_.config.prediction_hz)));
-    SleepUntilWall(clock_.WallAt(s_.t0));
+    SleepUntilWall(clock_.WallAt(s_.t0), &stop);
     // A node that starts late joins the shared clock where it is now.
     int64_t k = std::max(first, static_cast<int64_t>(std::ceil(clock_.Now() / dt)));
     packetizer_.SkipBefore(k * dt);
@@ -276,6 +281,7 @@ int RunNode(const NodeOptions& o, const std::atomic<bool>& stop) {
   try {
     clock.emplace(WaitForStart(o, stop), s.t0, o.rate);
     loop.emplace(o, s, *clock, inbox, bus);
+    SleepUntilWall(clock->WallAt(s.t0 + o.join_at_s.value_or(0.0)), &stop);
     bus.StartReceiving([&](const transport::WireBroadcast& w) { inbox.OnSample(w, clock->Now()); });
     loop->Run(*est, stop);
   } catch (const std::exception& e) {

@@ -58,6 +58,10 @@ struct NodeOptions {
   // a board that many times slower (1: this machine).
   double compute_slowdown = 1.0;
   double tick_hz = 100.0;
+  // Stay silent (no broadcasts, nothing received, no estimation) until this
+  // many log seconds after the log's start: a replacement process that is
+  // ready when its drone restarts (`swarm --restart-after`).
+  std::optional<double> join_at_s;
   // Stop after this much log time since the log's start (unset: at its end).
   std::optional<double> duration_s;
 };

@@ -87,9 +87,16 @@ class Supervisor {
   int Run(const std::atomic<bool>& stop);
 
  private:
-  std::vector<std::string> NodeArgs(DroneId d, const fs::path& dir) const;
-  void Launch(DroneId d);
+  std::vector<std::string> NodeArgs(DroneId d, const fs::path& dir,
+                                    std::optional<double> join_t) const;
+  // A node for drone d; with join_t, a replacement that reads its log now
+  // and stays silent until join_t (seconds after the log's start).
+  void Launch(DroneId d, std::optional<double> join_t = std::nullopt);
   void Kill(DroneId d);
+  int Incarnations(DroneId d) const {
+    return static_cast<int>(
+        std::count_if(nodes_.begin(), nodes_.end(), [d](const auto& n) { return n.drone == d; }));
+  }
   void Reap();
   void Event(const std::string& what, DroneId d, int incarnation,
              double wall = transport::WallNow());
@@ -119,7 +126,8 @@ class Supervisor {
   std::chrono::steady_clock::time_point wall0_;
 };
 
-std::vector<std::string> Supervisor::NodeArgs(DroneId d, const fs::path& dir) const {
+std::vector<std::string> Supervisor::NodeArgs(DroneId d, const fs::path& dir,
+                                              std::optional<double> join_t) const {
   std::vector<std::string> a = {binary_,
                                 "node",
                                 "--log",
@@ -152,6 +160,7 @@ std::vector<std::string> Supervisor::NodeArgs(DroneId d, const fs::path& dir) co
   if (o_.link.jitter_ms) a.insert(a.end(), {"--jitter-ms", fmt::format("{}", *o_.link.jitter_ms)});
   if (o_.netns) a.push_back("--network-loses");
   if (o_.duration_s) a.insert(a.end(), {"--duration", fmt::format("{}", *o_.duration_s)});
+  if (join_t) a.insert(a.end(), {"--join-at", fmt::format("{}", *join_t)});
   return a;
 }
 
@@ -166,14 +175,14 @@ void Supervisor::Event(const std::string& what, DroneId d, int incarnation, doub
   if (!o_.quiet) fmt::print("  t={:7.2f} s: drone {} {} (process {})\n", t, d, what, incarnation);
 }
 
-void Supervisor::Launch(DroneId d) {
+void Supervisor::Launch(DroneId d, std::optional<double> join_t) {
   Incarnation inc;
   inc.drone = d;
-  for (const auto& n : nodes_) inc.index += n.drone == d ? 1 : 0;
+  inc.index = Incarnations(d);
   inc.dir = fs::absolute(o_.out_dir) / "nodes" / fmt::format("{}.{}", d, inc.index);
   fs::remove_all(inc.dir);
   fs::create_directories(inc.dir);
-  const std::vector<std::string> args = NodeArgs(d, inc.dir);
+  const std::vector<std::string> args = NodeArgs(d, inc.dir, join_t);
   // Everything the child needs is built before fork: it only redirects,
   // enters its namespace and execs.
   std::vector<char*> argv, envp;
@@ -198,7 +207,8 @@ void Supervisor::Launch(DroneId d) {
   inc.pid = pid;
   inc.running = true;
   nodes_.push_back(inc);
-  Event(inc.index == 0 ? "started" : "restarted", d, inc.index);
+  Event(join_t ? fmt::format("replacement started, silent until {:.2f} s", *join_t) : "started", d,
+        inc.index);
 }
 
 void Supervisor::Kill(DroneId d) {
@@ -287,17 +297,22 @@ int Supervisor::Run(const std::atomic<bool>& stop) {
       const Pending p = *it;
       it = plan.erase(it);
       if (p.restart) {
-        Launch(p.drone);
+        // At the planned time: that is when the replacement joins.
+        Event("restarted", p.drone, Incarnations(p.drone) - 1, clock_->WallAt(t0_ + p.t));
       } else {
         Kill(p.drone);
-        if (o_.restart_after_s) plan.push_back({p.t + *o_.restart_after_s, p.drone, true});
+        // The replacement reads its log during the outage, so the restart
+        // is when it speaks, not when its process starts.
+        const double back = p.t + o_.restart_after_s.value_or(0.0);
+        if (o_.restart_after_s && t0_ + back <= t1_) {
+          Launch(p.drone, back);
+          plan.push_back({back, p.drone, true});
+        }
         it = plan.begin();
       }
     }
     const bool any = std::any_of(nodes_.begin(), nodes_.end(), [](auto& n) { return n.running; });
-    const bool restarts_left = std::any_of(
-        plan.begin(), plan.end(), [&](const Pending& p) { return p.restart && t0_ + p.t <= t1_; });
-    if (!any && !restarts_left) break;
+    if (!any) break;  // replacements run (silent) from their drone's kill on
     if (transport::WallNow() > deadline) {
       timed_out = true;
       break;

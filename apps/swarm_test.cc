@@ -199,12 +199,13 @@ TEST(SwarmTest, AKilledNodeIsDroppedByTheOthersThenReinitializesAndIsTrackedAgai
     EXPECT_GT(w["oldest_keyframe_t"].get<double>(), kill_t) << "observer " << obs;
     EXPECT_LE(w["variables"].get<int>(), w["keyframes"].get<int>()) << "observer " << obs;
   }
-  // Restarted, it initializes both others within 10 s, and they resume.
+  // Restarted, it initializes both others within 10 s, and they resume
+  // within 1 s (the replacement was ready and joined on time).
   ASSERT_EQ(x["restarted_node_initialized_after_s"].size(), 2u);
   for (const auto& [d, dt] : x["restarted_node_initialized_after_s"].items()) {
     EXPECT_LE(dt.get<double>(), 10.0) << "drone " << d;
   }
-  EXPECT_LE(x["others_resume_after_restart_s"].get<double>(), 5.0);
+  EXPECT_LE(x["others_resume_after_restart_s"].get<double>(), 1.0);
   // Tracked again: from 10 s after the restart, the estimates involving
   // drone 1 are as accurate as in an in-process run without the failure
   // (within 2x).
