@@ -7,6 +7,16 @@ target_include_directories(swarmfuse_app_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmfuse_app_support PUBLIC swarmfuse_graph swarmfuse_eval swarmfuse_baselines swarmfuse_sim
   swarmfuse_io yaml-cpp fmt::fmt)
 
+# One drone's estimator as a process over DDS, and the swarm supervisor.
+add_library(swarmfuse_node
+  node.cc
+  swarm.cc
+  swarm_merge.cc
+)
+target_include_directories(swarmfuse_node PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarmfuse_node PUBLIC swarmfuse_app_support swarmfuse_transport
+  swarmfuse_eval swarmfuse_io fmt::fmt)
+
 add_executable(swarmfuse
   swarmfuse.cc
   cmd_version.cc
@@ -18,9 +28,29 @@ add_executable(swarmfuse
   cmd_results.cc
   cmd_import.cc
   cmd_experiment.cc
+  cmd_node.cc
+  cmd_swarm.cc
 )
-target_link_libraries(swarmfuse PRIVATE swarmfuse_app_support swarmfuse_importers swarmfuse_core swarmfuse_io swarmfuse_sim CLI11::CLI11 fmt::fmt Threads::Threads)
+target_link_libraries(swarmfuse PRIVATE swarmfuse_node swarmfuse_app_support swarmfuse_importers swarmfuse_core swarmfuse_io swarmfuse_sim CLI11::CLI11 fmt::fmt Threads::Threads)
 target_compile_definitions(swarmfuse PRIVATE SWARMFUSE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 
 swarmfuse_test(experiment_test SOURCES experiment_test.cc LIBS swarmfuse_app_support)
 swarmfuse_test(run_config_test SOURCES run_config_test.cc LIBS swarmfuse_app_support)
+
+# Runs real node processes (this build's swarmfuse) over loopback DDS, and in
+# network namespaces when root; each swarm on its own discovery tag. The
+# swarms run one at a time (a shared lock): they are real-time, and two at
+# once on two cores would time each other.
+if(SWARMFUSE_BUILD_TESTS)
+  add_executable(swarm_test swarm_test.cc)
+  target_link_libraries(swarm_test PRIVATE swarmfuse_node swarmfuse_sim swarmfuse_io swarmfuse_testing
+    GTest::gtest_main)
+  add_dependencies(swarm_test swarmfuse dds_stranger)
+  target_compile_definitions(swarm_test PRIVATE SWARMFUSE_BINARY="$<TARGET_FILE:swarmfuse>"
+    DDS_STRANGER_BINARY="$<TARGET_FILE:dds_stranger>")
+  gtest_discover_tests(swarm_test
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES ENVIRONMENT "SWARMFUSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" RESOURCE_LOCK dds_swarm
+      TIMEOUT 120
+    DISCOVERY_TIMEOUT 60)
+endif()

@@ -17,6 +17,12 @@ void AddDemoCommand(CLI::App& app, int& exit_code);
 void AddResultsCommand(CLI::App& app, int& exit_code);
 void AddImportCommand(CLI::App& app, int& exit_code);
 void AddExperimentCommand(CLI::App& app, int& exit_code);
+void AddNodeCommand(CLI::App& app, int& exit_code);
+void AddSwarmCommand(CLI::App& app, int& exit_code);
+
+// The link flags of `node` and `swarm` (apps/node.h), defined in cmd_node.cc.
+struct LinkFlags;
+void AddLinkOptions(CLI::App* cmd, LinkFlags* flags);
 
 }  // namespace swarmfuse::apps
 
