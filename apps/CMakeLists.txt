@@ -39,8 +39,8 @@ swarmfuse_test(run_config_test SOURCES run_config_test.cc LIBS swarmfuse_app_sup
 
 # Runs real node processes (this build's swarmfuse) over loopback DDS, and in
 # network namespaces when root; each swarm on its own discovery tag. The
-# swarms run one at a time (a shared lock): they are real-time, and two at
-# once on two cores would time each other.
+# swarms run alone (RUN_SERIAL): they are real-time, and any other test on
+# the same two cores delays their solves and so their real-time estimates.
 if(SWARMFUSE_BUILD_TESTS)
   add_executable(swarm_test swarm_test.cc)
   target_link_libraries(swarm_test PRIVATE swarmfuse_node swarmfuse_sim swarmfuse_io swarmfuse_testing
@@ -50,7 +50,7 @@ if(SWARMFUSE_BUILD_TESTS)
     DDS_STRANGER_BINARY="$<TARGET_FILE:dds_stranger>")
   gtest_discover_tests(swarm_test
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "SWARMFUSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" RESOURCE_LOCK dds_swarm
+    PROPERTIES ENVIRONMENT "SWARMFUSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" RUN_SERIAL TRUE
       TIMEOUT 120
     DISCOVERY_TIMEOUT 60)
 endif()

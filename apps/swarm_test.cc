@@ -88,6 +88,16 @@ void ExpectAllNodesClean(const nlohmann::json& swarm) {
   }
 }
 
+// Each node's worst lag behind its schedule: a real-time estimate degrades
+// when the machine is too busy for the nodes to keep up.
+std::string MaxLags(const nlohmann::json& swarm) {
+  std::string s;
+  for (const auto& n : swarm["nodes"]) {
+    s += fmt::format(" {}:{:.0f}", n["drone"].dump(), n["stats"].value("max_lag_ms", -1.0));
+  }
+  return s;
+}
+
 // Runs the swarm and the in-process replay on one flight and config, and
 // compares their position RMSE; returns swarm.json.
 nlohmann::json ExpectSwarmMatchesInProcess(const Flight& f, const fs::path& cfg,
@@ -96,11 +106,12 @@ nlohmann::json ExpectSwarmMatchesInProcess(const Flight& f, const fs::path& cfg,
   EXPECT_EQ(RunSwarm(o, stop), 0);
   const auto swarm = Score(f, eval::ReadResults(o.out_dir));
   const auto run = Score(f, InProcess(f, cfg));
+  const auto j = ReadJson(o.out_dir / "swarm.json");
   EXPECT_EQ(swarm.uninitialized_pairs, 0);
   EXPECT_NEAR(swarm.realtime.rmse_pos_m, run.realtime.rmse_pos_m,
               tolerance * run.realtime.rmse_pos_m)
-      << "swarm " << swarm.realtime.rmse_pos_m << " m, run " << run.realtime.rmse_pos_m << " m";
-  const auto j = ReadJson(o.out_dir / "swarm.json");
+      << "swarm " << swarm.realtime.rmse_pos_m << " m, run " << run.realtime.rmse_pos_m
+      << " m; nodes' max lag behind schedule (ms): " << MaxLags(j);
   ExpectAllNodesClean(j);
   return j;
 }
