@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <unordered_map>
 #include <utility>
 
 namespace swarmfuse::io {
@@ -65,19 +66,13 @@ bool ParseInt(std::string_view s, int& out) {
 }
 
 CsvReader::CsvReader(std::string file, std::string text, IssueSink& sink)
-    : file_(std::move(file)), text_(std::move(text)), sink_(sink) {
-  if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;  // UTF-8 byte order mark
-}
+    : file_(std::move(file)), text_(std::move(text)), sink_(sink) {}
 
 bool CsvReader::NextLine() {
-  while (pos_ < text_.size()) {
-    const char* begin = text_.data() + pos_;
-    const char* nl = static_cast<const char*>(std::memchr(begin, '\n', text_.size() - pos_));
-    const size_t len = nl ? static_cast<size_t>(nl - begin) : text_.size() - pos_;
-    last_line_unterminated_ = (nl == nullptr);
-    pos_ += len + 1;
-    ++line_;
-    const std::string_view line = Trim(std::string_view(begin, len));
+  std::string_view raw;
+  while (scanner_.Next(text_, raw)) {
+    line_ = scanner_.line_number();
+    const std::string_view line = Trim(raw);
     if (line.empty()) continue;
     fields_.clear();
     size_t start = 0;
@@ -103,18 +98,20 @@ bool CsvReader::ReadHeader() {
   header_line_ = line_;
   columns_.assign(fields_.begin(), fields_.end());
   bool ok = true;
+  // A map keeps this linear: a garbage "header" can have millions of fields.
+  std::unordered_map<std::string_view, size_t> first;
   for (size_t i = 0; i < columns_.size(); ++i) {
     if (columns_[i].empty()) {
       sink_.Error({file_, line_, "", fmt::format("header field {} is empty", i + 1)});
       ok = false;
+      continue;
     }
-    for (size_t j = 0; j < i; ++j) {
-      if (!columns_[i].empty() && columns_[i] == columns_[j]) {
-        sink_.Error(
-            {file_, line_, columns_[i],
-             fmt::format("column named twice in the header (fields {} and {})", j + 1, i + 1)});
-        ok = false;
-      }
+    const auto [it, inserted] = first.emplace(columns_[i], i);
+    if (!inserted) {
+      sink_.Error({file_, line_, columns_[i],
+                   fmt::format("column named twice in the header (fields {} and {})",
+                               it->second + 1, i + 1)});
+      ok = false;
     }
   }
   return ok;
@@ -154,7 +151,7 @@ bool CsvReader::Next() {
       const bool truncated = fields_.size() < columns_.size();
       std::string msg = fmt::format("expected {} fields as in the header, got {}", columns_.size(),
                                     fields_.size());
-      if (truncated && last_line_unterminated_) {
+      if (truncated && scanner_.unterminated()) {
         msg += " (truncated last line: no final newline)";
       } else if (truncated) {
         msg += " (truncated line)";
@@ -174,6 +171,15 @@ bool CsvReader::GetDouble(int col, double& out) {
     return false;
   }
   return true;
+}
+
+bool CsvReader::GetDouble(int col, double& out, double max_abs) {
+  if (!GetDouble(col, out)) return false;
+  if (std::abs(out) <= max_abs) return true;
+  Error(col, fmt::format("expected a number within ±{:g}, got {} (beyond the plausibility limits "
+                         "of docs/log-format.md: a corrupt value?)",
+                         max_abs, Quoted(fields_[col])));
+  return false;
 }
 
 bool CsvReader::GetOptionalDouble(int col, double& out) {

@@ -1,7 +1,7 @@
 // A fast, strict reader for the numeric CSV files of a log: the whole file is
 // read at once, split on commas without copies, and numbers are parsed with
 // std::from_chars. Problems go to an IssueSink with file, line and column.
-// No quoting: fields never contain commas.
+// No quoting: fields never contain commas. Lines end in \n, \r\n or \r.
 #ifndef SWARMFUSE_IO_CSV_READER_H_
 #define SWARMFUSE_IO_CSV_READER_H_
 
@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "io/line_scanner.h"
 #include "io/log_error.h"
 
 namespace swarmfuse::io {
@@ -51,8 +52,9 @@ class CsvReader {
 
   // Field parsers for the current row. On bad input they report an error at
   // (line, column) and return false; the caller then skips the row.
-  bool GetDouble(int col, double& out);          // finite number
-  bool GetOptionalDouble(int col, double& out);  // col -1 or empty: out unchanged
+  bool GetDouble(int col, double& out);                  // finite number
+  bool GetDouble(int col, double& out, double max_abs);  // finite, |x| <= max_abs
+  bool GetOptionalDouble(int col, double& out);          // col -1 or empty: out unchanged
   bool GetInt(int col, int& out);
   bool GetOptionalInt(int col, int& out);  // col -1 or empty: out unchanged
 
@@ -70,10 +72,9 @@ class CsvReader {
   std::string file_;
   std::string text_;
   IssueSink& sink_;
-  size_t pos_ = 0;
+  LineScanner scanner_;
   int line_ = 0;
   int header_line_ = 0;
-  bool last_line_unterminated_ = false;
   std::vector<std::string> columns_;
   std::vector<std::string_view> fields_;
 };

@@ -49,6 +49,11 @@ void IssueSink::Error(LogIssue issue) {
 }
 
 void IssueSink::Warning(LogIssue issue) {
+  const int cap = throwing_ ? kMaxWarningsPerFile : max_errors_per_file_;
+  if (warnings_per_file_[issue.file]++ >= cap) {
+    ++suppressed_warnings_;
+    return;
+  }
   if (on_warning_) on_warning_(issue);
   warnings_.push_back(std::move(issue));
 }

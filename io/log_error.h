@@ -33,12 +33,15 @@ class LogError : public std::runtime_error {
 // Where parsers send problems: either throws LogError on the first error
 // (ReadLog) or collects errors, capped per file (ValidateLog). Parsers call
 // Error() and then skip the offending row or key, so both modes share code.
+// Warnings are capped per file in both modes (a garbage header line can have
+// a million unknown columns).
 class IssueSink {
  public:
   // Throws on the first error.
   static IssueSink Throwing(std::function<void(const LogIssue&)> on_warning = {});
   // Collects up to `max_errors_per_file` errors per file; counts the rest.
   static IssueSink Collecting(int max_errors_per_file);
+  static constexpr int kMaxWarningsPerFile = 20;  // Throwing; Collecting uses its error cap
 
   void Error(LogIssue issue);
   void Warning(LogIssue issue);
@@ -46,6 +49,7 @@ class IssueSink {
   const std::vector<LogIssue>& errors() const { return errors_; }
   const std::vector<LogIssue>& warnings() const { return warnings_; }
   int suppressed_errors() const { return suppressed_; }
+  int suppressed_warnings() const { return suppressed_warnings_; }
   bool has_errors() const { return !errors_.empty() || suppressed_ > 0; }
 
  private:
@@ -56,7 +60,9 @@ class IssueSink {
   std::vector<LogIssue> errors_;
   std::vector<LogIssue> warnings_;
   std::map<std::string, int> errors_per_file_;
+  std::map<std::string, int> warnings_per_file_;
   int suppressed_ = 0;
+  int suppressed_warnings_ = 0;
 };
 
 }  // namespace swarmfuse::io

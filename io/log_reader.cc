@@ -4,12 +4,13 @@
 #include <fmt/ranges.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <string>
 #include <tuple>
-#include <unordered_map>
 #include <utility>
 
 #include "io/csv_reader.h"
@@ -22,6 +23,38 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Per-stream time order: each sender's stamps must not decrease. Keeps each
+// sender's first and last row: with the order checked, they hold its
+// extreme stamps, which the log-span check needs.
+class TimeOrder {
+ public:
+  struct Stamp {
+    Time t;
+    int line;
+  };
+  explicit TimeOrder(const char* who) : who_(who) {}
+  bool Check(CsvReader& r, int col_t, DroneId id, Time t) {
+    auto [it, inserted] = last_.try_emplace(id, Stamp{t, r.line()});
+    if (inserted) {
+      first_.emplace(id, Stamp{t, r.line()});
+      return true;
+    }
+    if (t < it->second.t) {
+      r.Error(col_t, fmt::format("time runs backwards for {} {}: {} comes after {} (line {})", who_,
+                                 id, t, it->second.t, it->second.line));
+      return false;
+    }
+    it->second = {t, r.line()};
+    return true;
+  }
+  const std::map<DroneId, Stamp>& first() const { return first_; }
+  const std::map<DroneId, Stamp>& last() const { return last_; }
+
+ private:
+  const char* who_;
+  std::map<DroneId, Stamp> first_, last_;
+};
+
 // Shared state while loading one log.
 struct Context {
   const fs::path& dir;
@@ -31,6 +64,13 @@ struct Context {
   // ValidateLog still finds the CSV problems).
   std::optional<std::set<DroneId>> drones;
   std::optional<LogMeta> meta;
+  MetaYamlInfo meta_info;
+  // Time order per file (by file name), kept for the log-span check.
+  std::map<std::string, TimeOrder> orders;
+
+  TimeOrder& Order(const char* file, const char* who) {
+    return orders.try_emplace(Path(file), who).first->second;
+  }
 
   std::string Path(const char* name) const { return (dir / name).string(); }
 
@@ -48,27 +88,6 @@ struct Context {
     const auto it = meta->antennas.find(id);
     return it == meta->antennas.end() ? 1 : static_cast<int>(it->second.size());
   }
-};
-
-// Per-stream time order: each sender's stamps must not decrease.
-class TimeOrder {
- public:
-  explicit TimeOrder(const char* who) : who_(who) {}
-  bool Check(CsvReader& r, int col_t, DroneId id, Time t) {
-    auto [it, inserted] = last_.try_emplace(id, t, r.line());
-    if (inserted) return true;
-    if (t < it->second.first) {
-      r.Error(col_t, fmt::format("time runs backwards for {} {}: {} comes after {} (line {})", who_,
-                                 id, t, it->second.first, it->second.second));
-      return false;
-    }
-    it->second = {t, r.line()};
-    return true;
-  }
-
- private:
-  const char* who_;
-  std::unordered_map<DroneId, std::pair<Time, int>> last_;
 };
 
 // Reads qx..qw at `cols`, checks the norm, normalizes when not already unit.
@@ -137,8 +156,10 @@ bool RequirePose(CsvReader& r, PoseColumns& c) {
 // Reads the pose columns of the current row into (t, drone, p, q).
 bool GetPose(Context& ctx, CsvReader& r, const PoseColumns& c, TimeOrder& order, Time& t,
              DroneId& drone, Eigen::Vector3d& p, Eigen::Quaterniond& q) {
-  return r.GetDouble(c.t, t) && r.GetInt(c.drone, drone) && ctx.CheckDrone(r, c.drone, drone) &&
-         r.GetDouble(c.p[0], p.x()) && r.GetDouble(c.p[1], p.y()) && r.GetDouble(c.p[2], p.z()) &&
+  return r.GetDouble(c.t, t, kMaxAbsTimeS) && r.GetInt(c.drone, drone) &&
+         ctx.CheckDrone(r, c.drone, drone) && r.GetDouble(c.p[0], p.x(), kMaxAbsPositionM) &&
+         r.GetDouble(c.p[1], p.y(), kMaxAbsPositionM) &&
+         r.GetDouble(c.p[2], p.z(), kMaxAbsPositionM) &&
          GetQuaternion(r, c.q, ctx.options.quaternion_norm_tolerance, q) &&
          order.Check(r, c.t, drone, t);
 }
@@ -151,7 +172,7 @@ std::vector<GroundTruthSample> ReadGroundTruth(Context& ctx) {
   PoseColumns c;
   if (!RequirePose(*r, c)) return out;
   out.reserve(r->size_bytes() / 100);  // ~170 bytes a row when written
-  TimeOrder order("drone");
+  TimeOrder& order = ctx.Order(kGroundTruthFile, "drone");
   while (r->Next()) {
     GroundTruthSample s;
     if (GetPose(ctx, *r, c, order, s.t, s.drone, s.p, s.q)) out.push_back(s);
@@ -169,11 +190,12 @@ std::vector<VioSample> ReadVio(Context& ctx) {
   const bool pose_ok = RequirePose(*r, c);
   if (!RequireAll(*r, {"vx", "vy", "vz"}, v) || !pose_ok) return out;
   out.reserve(r->size_bytes() / 150);  // ~230 bytes a row when written
-  TimeOrder order("drone");
+  TimeOrder& order = ctx.Order(kVioFile, "drone");
   while (r->Next()) {
     VioSample s;
-    if (GetPose(ctx, *r, c, order, s.t, s.drone, s.p, s.q) && r->GetDouble(v[0], s.v.x()) &&
-        r->GetDouble(v[1], s.v.y()) && r->GetDouble(v[2], s.v.z())) {
+    if (GetPose(ctx, *r, c, order, s.t, s.drone, s.p, s.q) &&
+        r->GetDouble(v[0], s.v.x(), kMaxSpeedMps) && r->GetDouble(v[1], s.v.y(), kMaxSpeedMps) &&
+        r->GetDouble(v[2], s.v.z(), kMaxSpeedMps)) {
       out.push_back(s);
     }
   }
@@ -191,7 +213,7 @@ std::vector<UwbRange> ReadUwb(Context& ctx) {
   const int c_std = r->Find("std_m"), c_power = r->Find("power_dbm");
   const int c_from_ant = r->Find("from_antenna"), c_to_ant = r->Find("to_antenna");
   out.reserve(r->size_bytes() / 40);  // ~60 bytes a row when written
-  TimeOrder order("sender");
+  TimeOrder& order = ctx.Order(kUwbFile, "sender");
 
   const auto check_antenna = [&](int col, DroneId id, int index) {
     if (index >= 0 && index < ctx.AntennaCount(id)) return true;
@@ -201,10 +223,10 @@ std::vector<UwbRange> ReadUwb(Context& ctx) {
   };
   while (r->Next()) {
     UwbRange u;
-    if (!(r->GetDouble(c[0], u.t) && r->GetInt(c[1], u.from) && ctx.CheckDrone(*r, c[1], u.from) &&
-          r->GetInt(c[2], u.to) && ctx.CheckDrone(*r, c[2], u.to) &&
-          r->GetDouble(c[3], u.range_m) && r->GetOptionalDouble(c_std, u.std_m) &&
-          r->GetOptionalDouble(c_power, u.power_dbm) &&
+    if (!(r->GetDouble(c[0], u.t, kMaxAbsTimeS) && r->GetInt(c[1], u.from) &&
+          ctx.CheckDrone(*r, c[1], u.from) && r->GetInt(c[2], u.to) &&
+          ctx.CheckDrone(*r, c[2], u.to) && r->GetDouble(c[3], u.range_m, kMaxAbsPositionM) &&
+          r->GetOptionalDouble(c_std, u.std_m) && r->GetOptionalDouble(c_power, u.power_dbm) &&
           r->GetOptionalInt(c_from_ant, u.from_antenna) &&
           r->GetOptionalInt(c_to_ant, u.to_antenna))) {
       continue;
@@ -217,8 +239,14 @@ std::vector<UwbRange> ReadUwb(Context& ctx) {
       r->Error(c[3], fmt::format("range must be >= 0, got {}", u.range_m));
       continue;
     }
-    if (!std::isnan(u.std_m) && !(u.std_m > 0)) {
-      r->Error(c_std, fmt::format("standard deviation must be > 0, got {}", u.std_m));
+    if (!std::isnan(u.std_m) && !(u.std_m >= kMinSigmaM && u.std_m <= kMaxSigmaM)) {
+      r->Error(c_std, fmt::format("standard deviation must be in [{:g}, {:g}] m, got {}",
+                                  kMinSigmaM, kMaxSigmaM, u.std_m));
+      continue;
+    }
+    if (!std::isnan(u.power_dbm) && !(std::abs(u.power_dbm) <= kMaxAbsPowerDbm)) {
+      r->Error(c_power, fmt::format("received power must be within ±{:g} dBm, got {}",
+                                    kMaxAbsPowerDbm, u.power_dbm));
       continue;
     }
     if (!check_antenna(c_from_ant, u.from, u.from_antenna) ||
@@ -230,130 +258,223 @@ std::vector<UwbRange> ReadUwb(Context& ctx) {
   return out;
 }
 
+// The columns of detections.csv that a row is read from.
+struct DetectionColumns {
+  int c[6];  // t, observer, target, x, y, z
+  // Uncertainty: a full covariance (6 columns) or line-of-sight sigmas (2).
+  int cov[6];
+  bool sigmas = false;
+  int box[4];
+  bool any_box = false;
+};
+
+// Finds the columns; reports and returns false when the header is unusable.
+bool FindDetectionColumns(CsvReader& r, DetectionColumns& dc) {
+  bool ok = RequireAll(r, {"t", "observer", "target", "x", "y", "z"}, dc.c);
+  static constexpr const char* kCovNames[6] = {"c_xx", "c_xy", "c_xz", "c_yy", "c_yz", "c_zz"};
+  bool any_cov = false;
+  for (int i = 0; i < 6; ++i) {
+    dc.cov[i] = r.Find(kCovNames[i]);
+    any_cov = any_cov || dc.cov[i] >= 0;
+  }
+  dc.sigmas = r.Find("sigma_depth_m") >= 0 || r.Find("sigma_bearing_rad") >= 0;
+  if (any_cov && dc.sigmas) {
+    r.sink().Error({r.file(), r.header_line(), "sigma_depth_m",
+                    "give either the covariance c_xx..c_zz or sigma_depth_m and "
+                    "sigma_bearing_rad, not both"});
+    ok = false;
+  } else if (dc.sigmas) {
+    ok = RequireAll(r, {"sigma_depth_m", "sigma_bearing_rad"}, dc.cov) && ok;
+  } else if (any_cov) {
+    ok = RequireAll(r, {"c_xx", "c_xy", "c_xz", "c_yy", "c_yz", "c_zz"}, dc.cov) && ok;
+  } else {
+    r.sink().Error({r.file(), r.header_line(), "c_xx",
+                    "required column is missing: give the covariance c_xx..c_zz or "
+                    "sigma_depth_m and sigma_bearing_rad"});
+    ok = false;
+  }
+  // Bounding box: all four columns or none.
+  dc.any_box = r.Find("u") >= 0 || r.Find("v") >= 0 || r.Find("w") >= 0 || r.Find("h") >= 0;
+  if (dc.any_box) ok = RequireAll(r, {"u", "v", "w", "h"}, dc.box) && ok;
+  return ok;
+}
+
+// The covariance of the current row into d.cov, from either form.
+bool GetDetectionCovariance(CsvReader& r, const DetectionColumns& dc, Detection& d) {
+  static const std::string kCovColumns = "c_xx,c_xy,c_xz,c_yy,c_yz,c_zz";
+  if (dc.sigmas) {
+    double sd, sb;
+    if (!r.GetDouble(dc.cov[0], sd) || !r.GetDouble(dc.cov[1], sb)) return false;
+    if (!(sd > 0) || !(sb > 0)) {
+      r.Error(sd > 0 ? dc.cov[1] : dc.cov[0],
+              fmt::format("sigma must be > 0, got {}", sd > 0 ? sb : sd));
+      return false;
+    }
+    if (!(sd <= kMaxSigmaM) || !(sb <= kMaxSigmaBearingRad)) {
+      r.Error(sd <= kMaxSigmaM ? dc.cov[1] : dc.cov[0],
+              fmt::format("sigma beyond the plausibility limit ({:g} m, {:g} rad)", kMaxSigmaM,
+                          kMaxSigmaBearingRad));
+      return false;
+    }
+    if (!(d.p.norm() > 0)) {
+      r.Error(std::string("x,y,z"),
+              "a detection at the observer's origin has no line of sight for its sigmas");
+      return false;
+    }
+    d.cov = LineOfSightCovariance(d.p, sd, sb);
+  } else {
+    double e[6];
+    for (int i = 0; i < 6; ++i) {
+      if (!r.GetDouble(dc.cov[i], e[i])) return false;
+    }
+    d.cov << e[0], e[1], e[2], e[1], e[3], e[4], e[2], e[4], e[5];
+    if (d.cov.llt().info() != Eigen::Success) {
+      r.Error(kCovColumns, "covariance is not positive definite");
+      return false;
+    }
+  }
+  // A σ of 1e150 m (or 1e-150 m) squares to inf (or 0) in the estimator.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(d.cov, Eigen::EigenvaluesOnly);
+  const double lo = eig.eigenvalues()[0], hi = eig.eigenvalues()[2];
+  if (!(lo >= kMinSigmaM * kMinSigmaM && hi <= kMaxSigmaM * kMaxSigmaM)) {
+    r.Error(dc.sigmas ? std::string("sigma_depth_m,sigma_bearing_rad") : kCovColumns,
+            fmt::format("covariance σ from {:.3g} to {:.3g} m; each axis must be within [{:g}, "
+                        "{:g}] m (docs/log-format.md, Limits)",
+                        std::sqrt(std::max(lo, 0.0)), std::sqrt(hi), kMinSigmaM, kMaxSigmaM));
+    return false;
+  }
+  return true;
+}
+
+// The optional bounding box of the current row into d.bbox.
+bool GetBoundingBox(CsvReader& r, const DetectionColumns& dc, Detection& d) {
+  if (!dc.any_box) return true;
+  int empty = 0;
+  for (int i = 0; i < 4; ++i) empty += r.Field(dc.box[i]).empty();
+  if (empty == 4) return true;
+  if (empty != 0) {
+    r.Error(std::string("u,v,w,h"), "bounding box must have all of u, v, w, h or none");
+    return false;
+  }
+  BoundingBox b;
+  if (!(r.GetDouble(dc.box[0], b.u, kMaxPixels) && r.GetDouble(dc.box[1], b.v, kMaxPixels) &&
+        r.GetDouble(dc.box[2], b.w, kMaxPixels) && r.GetDouble(dc.box[3], b.h, kMaxPixels))) {
+    return false;
+  }
+  if (b.w < 0 || b.h < 0) {
+    r.Error(b.w < 0 ? dc.box[2] : dc.box[3], "bounding box size must be >= 0");
+    return false;
+  }
+  d.bbox = b;
+  return true;
+}
+
+// A camera-frame detection into the observer's yaw-aligned frame.
+bool ToYawAligned(Context& ctx, CsvReader& r, int col_t, const AttitudeTrack& attitude,
+                  Detection& d) {
+  const auto q = attitude.At(d.observer, d.t);
+  if (!q) {
+    const auto span = attitude.Span(d.observer);
+    r.Error(col_t, span ? fmt::format("no VIO of observer {} at t = {} to convert the camera "
+                                      "frame detection (its VIO spans [{}, {}])",
+                                      d.observer, d.t, span->first, span->second)
+                        : fmt::format("no VIO of observer {} to convert the camera frame "
+                                      "detection",
+                                      d.observer));
+    return false;
+  }
+  CameraToYawAligned(*ctx.meta->camera, *q, d.p, d.cov);
+  return true;
+}
+
+// detections.csv with rows needs meta.yaml to say their frame: with a
+// default, a meta.yaml cut short or with a misspelt key read camera-frame
+// detections as yaw-aligned without a word.
+bool CheckDetectionFrameGiven(Context& ctx, CsvReader& r) {
+  if (!ctx.meta || ctx.meta_info.has_detection_frame) return true;
+  ctx.sink.Error({ctx.Path(kMetaFile), 0, "detection_frame",
+                  fmt::format("required key is missing: {} has detections (line {}), so say "
+                              "their frame: yaw_aligned_body or camera",
+                              r.file(), r.line())});
+  return false;
+}
+
 std::vector<Detection> ReadDetections(Context& ctx, const std::vector<VioSample>& vio) {
   std::vector<Detection> out;
   std::optional<CsvReader> r = OpenCsv(ctx, kDetectionsFile, /*required=*/false);
   if (!r) return out;
   r->WarnUnknownColumns({"t", "observer", "target", "x", "y", "z", "c_xx", "c_xy", "c_xz", "c_yy",
                          "c_yz", "c_zz", "sigma_depth_m", "sigma_bearing_rad", "u", "v", "w", "h"});
-  int c[6];
-  bool ok = RequireAll(*r, {"t", "observer", "target", "x", "y", "z"}, c);
-
-  // Uncertainty: a full covariance or line-of-sight sigmas, not both.
-  static constexpr const char* kCovNames[6] = {"c_xx", "c_xy", "c_xz", "c_yy", "c_yz", "c_zz"};
-  int cov[6];
-  bool any_cov = false;
-  for (int i = 0; i < 6; ++i) {
-    cov[i] = r->Find(kCovNames[i]);
-    any_cov = any_cov || cov[i] >= 0;
-  }
-  const int c_sd = r->Find("sigma_depth_m"), c_sb = r->Find("sigma_bearing_rad");
-  const bool any_sigma = c_sd >= 0 || c_sb >= 0;
-  if (any_cov && any_sigma) {
-    r->sink().Error({r->file(), r->header_line(), "sigma_depth_m",
-                     "give either the covariance c_xx..c_zz or sigma_depth_m and "
-                     "sigma_bearing_rad, not both"});
-    ok = false;
-  } else if (any_sigma) {
-    ok = RequireAll(*r, {"sigma_depth_m", "sigma_bearing_rad"}, cov) && ok;
-  } else if (any_cov) {
-    ok = RequireAll(*r, {"c_xx", "c_xy", "c_xz", "c_yy", "c_yz", "c_zz"}, cov) && ok;
-  } else {
-    r->sink().Error({r->file(), r->header_line(), "c_xx",
-                     "required column is missing: give the covariance c_xx..c_zz or "
-                     "sigma_depth_m and sigma_bearing_rad"});
-    ok = false;
-  }
-  // Bounding box: all four columns or none.
-  int box[4];
-  const bool any_box =
-      r->Find("u") >= 0 || r->Find("v") >= 0 || r->Find("w") >= 0 || r->Find("h") >= 0;
-  if (any_box) ok = RequireAll(*r, {"u", "v", "w", "h"}, box) && ok;
-  if (!ok) return out;
+  DetectionColumns dc;
+  if (!FindDetectionColumns(*r, dc)) return out;
+  const int* c = dc.c;
 
   const bool camera_frame = ctx.meta && ctx.meta->detection_frame == DetectionFrame::kCamera;
   std::optional<AttitudeTrack> attitude;
   if (camera_frame) attitude.emplace(vio);
   out.reserve(r->size_bytes() / 200);  // ~300 bytes a row when written
-  TimeOrder order("observer");
+  TimeOrder& order = ctx.Order(kDetectionsFile, "observer");
+  bool frame_checked = false;
 
   while (r->Next()) {
+    if (!frame_checked) {
+      frame_checked = true;
+      if (!CheckDetectionFrameGiven(ctx, *r)) return out;
+    }
     Detection d;
-    if (!(r->GetDouble(c[0], d.t) && r->GetInt(c[1], d.observer) &&
+    if (!(r->GetDouble(c[0], d.t, kMaxAbsTimeS) && r->GetInt(c[1], d.observer) &&
           ctx.CheckDrone(*r, c[1], d.observer) && r->GetInt(c[2], d.target) &&
           ctx.CheckDrone(*r, c[2], d.target, /*allow_anonymous=*/true) &&
-          r->GetDouble(c[3], d.p.x()) && r->GetDouble(c[4], d.p.y()) &&
-          r->GetDouble(c[5], d.p.z()))) {
+          r->GetDouble(c[3], d.p.x(), kMaxAbsPositionM) &&
+          r->GetDouble(c[4], d.p.y(), kMaxAbsPositionM) &&
+          r->GetDouble(c[5], d.p.z(), kMaxAbsPositionM))) {
       continue;
     }
     if (d.target == d.observer) {
       r->Error(c[2], fmt::format("drone {} detects itself", d.observer));
       continue;
     }
-    if (any_sigma) {
-      double sd, sb;
-      if (!r->GetDouble(cov[0], sd) || !r->GetDouble(cov[1], sb)) continue;
-      if (!(sd > 0) || !(sb > 0)) {
-        r->Error(sd > 0 ? cov[1] : cov[0],
-                 fmt::format("sigma must be > 0, got {}", sd > 0 ? sb : sd));
-        continue;
-      }
-      if (!(d.p.norm() > 0)) {
-        r->Error(std::string("x,y,z"),
-                 "a detection at the observer's origin has no line of sight for its sigmas");
-        continue;
-      }
-      d.cov = LineOfSightCovariance(d.p, sd, sb);
-    } else {
-      double e[6];
-      bool good = true;
-      for (int i = 0; i < 6 && good; ++i) good = r->GetDouble(cov[i], e[i]);
-      if (!good) continue;
-      d.cov << e[0], e[1], e[2], e[1], e[3], e[4], e[2], e[4], e[5];
-      if (d.cov.llt().info() != Eigen::Success) {
-        r->Error(std::string("c_xx,c_xy,c_xz,c_yy,c_yz,c_zz"),
-                 "covariance is not positive definite");
-        continue;
-      }
+    if (!GetDetectionCovariance(*r, dc, d) || !GetBoundingBox(*r, dc, d) ||
+        !order.Check(*r, c[0], d.observer, d.t)) {
+      continue;
     }
-    if (any_box) {
-      int empty = 0;
-      for (int i = 0; i < 4; ++i) empty += r->Field(box[i]).empty();
-      if (empty != 0 && empty != 4) {
-        r->Error(std::string("u,v,w,h"), "bounding box must have all of u, v, w, h or none");
-        continue;
-      }
-      if (empty == 0) {
-        BoundingBox b;
-        if (!(r->GetDouble(box[0], b.u) && r->GetDouble(box[1], b.v) && r->GetDouble(box[2], b.w) &&
-              r->GetDouble(box[3], b.h))) {
-          continue;
-        }
-        if (b.w < 0 || b.h < 0) {
-          r->Error(b.w < 0 ? box[2] : box[3], "bounding box size must be >= 0");
-          continue;
-        }
-        d.bbox = b;
-      }
-    }
-    if (!order.Check(*r, c[0], d.observer, d.t)) continue;
-    if (camera_frame && ctx.meta->camera) {
-      const auto q = attitude->At(d.observer, d.t);
-      if (!q) {
-        const auto span = attitude->Span(d.observer);
-        r->Error(c[0], span ? fmt::format("no VIO of observer {} at t = {} to convert the camera "
-                                          "frame detection (its VIO spans [{}, {}])",
-                                          d.observer, d.t, span->first, span->second)
-                            : fmt::format("no VIO of observer {} to convert the camera frame "
-                                          "detection",
-                                          d.observer));
-        continue;
-      }
-      CameraToYawAligned(*ctx.meta->camera, *q, d.p, d.cov);
-    }
+    if (camera_frame && ctx.meta->camera && !ToYawAligned(ctx, *r, c[0], *attitude, d)) continue;
     out.push_back(std::move(d));
   }
   return out;
+}
+
+// Median VIO stamp: the log's time anchor, robust to a few corrupt stamps.
+std::optional<Time> MedianVioTime(const std::vector<VioSample>& vio) {
+  if (vio.empty()) return std::nullopt;
+  std::vector<Time> t(vio.size());
+  for (size_t i = 0; i < vio.size(); ++i) t[i] = vio[i].t;
+  std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+  return t[t.size() / 2];
+}
+
+// Every stamp within kMaxLogSpanS of the median VIO stamp. With each
+// sender's order checked, its first and last rows are its extremes, so a
+// single corrupt stamp (which made the replay step at 100 Hz up to 1e12 s)
+// is found at its line.
+void CheckLogSpan(Context& ctx, const std::vector<VioSample>& vio) {
+  const std::optional<Time> anchor = MedianVioTime(vio);
+  if (!anchor) return;
+  const auto check = [&](const std::string& file, const TimeOrder::Stamp& stamp) {
+    if (std::abs(stamp.t - *anchor) <= kMaxLogSpanS) return;
+    ctx.sink.Error({file, stamp.line, "t",
+                    fmt::format("t = {} is {:.3g} s from the log's median VIO time {}; every "
+                                "stamp must lie within {:g} s of it (a corrupt stamp?)",
+                                stamp.t, std::abs(stamp.t - *anchor), *anchor, kMaxLogSpanS)});
+  };
+  for (const auto& [file, order] : ctx.orders) {
+    for (const auto& [id, first] : order.first()) {
+      const TimeOrder::Stamp& last = order.last().at(id);
+      check(file, first);
+      if (last.line != first.line) check(file, last);
+    }
+  }
 }
 
 // Stable sort by (t, id): file order breaks ties. Skipped when sorted.
@@ -374,12 +495,12 @@ SwarmLog LoadLog(const fs::path& dir, const ReadOptions& options, IssueSink& sin
                                     : "log directory does not exist"});
     return log;
   }
-  Context ctx{dir, options, sink, std::nullopt, std::nullopt};
+  Context ctx{dir, options, sink, std::nullopt, std::nullopt, {}, {}};
   const std::string meta_path = ctx.Path(kMetaFile);
   if (std::optional<std::string> text = ReadFileText(dir / kMetaFile)) {
     // Meta errors carry "meta.yaml"; give them the path like the CSV errors.
     IssueSink meta_sink = IssueSink::Collecting(1 << 20);
-    ctx.meta = ParseMetaYaml(*text, meta_sink);
+    ctx.meta = ParseMetaYaml(*text, meta_sink, &ctx.meta_info);
     for (LogIssue issue : meta_sink.errors()) {
       issue.file = meta_path;
       sink.Error(std::move(issue));
@@ -393,15 +514,19 @@ SwarmLog LoadLog(const fs::path& dir, const ReadOptions& options, IssueSink& sin
       log.meta = *ctx.meta;
     }
   } else {
-    sink.Error(
-        {meta_path, 0, "",
-         fs::exists(dir / kMetaFile, ec) ? "cannot read the file" : "required file is missing"});
+    sink.Error({meta_path, 0, "",
+                fs::exists(dir / kMetaFile, ec) ? "cannot read the file"
+                : fs::exists(dir / kVioFile, ec)
+                    ? "required file is missing (a write that was interrupted? the log "
+                      "writer writes it last)"
+                    : "required file is missing"});
   }
 
   if (options.load_groundtruth) log.groundtruth = ReadGroundTruth(ctx);
   log.vio = ReadVio(ctx);
   log.uwb = ReadUwb(ctx);
   log.detections = ReadDetections(ctx, log.vio);
+  CheckLogSpan(ctx, log.vio);
 
   SortRows(log.groundtruth,
            [](const GroundTruthSample& s) { return std::make_pair(s.t, s.drone); });
@@ -426,6 +551,7 @@ ValidationReport ValidateLog(const fs::path& dir, const ValidateOptions& options
   report.errors = sink.errors();
   report.warnings = sink.warnings();
   report.suppressed_errors = sink.suppressed_errors();
+  report.suppressed_warnings = sink.suppressed_warnings();
   if (report.ok()) report.summary = SummarizeLog(log);
   return report;
 }

@@ -38,6 +38,7 @@ struct ValidationReport {
   std::vector<LogIssue> errors;
   std::vector<LogIssue> warnings;
   int suppressed_errors = 0;          // beyond max_errors_per_file
+  int suppressed_warnings = 0;        // likewise
   std::optional<LogSummary> summary;  // set when there is no error
   bool ok() const { return errors.empty() && suppressed_errors == 0; }
 };

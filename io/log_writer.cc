@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numeric>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "io/atomic_file.h"
 #include "io/detection_frame.h"
 #include "io/log_error.h"
 #include "io/log_format.h"
@@ -19,18 +19,6 @@ namespace swarmfuse::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-void WriteFile(const fs::path& path, std::string_view text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) {
-    throw fs::filesystem_error("cannot open for writing", path,
-                               std::make_error_code(std::errc::io_error));
-  }
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  if (!out.flush()) {
-    throw fs::filesystem_error("write failed", path, std::make_error_code(std::errc::io_error));
-  }
-}
 
 // Indices of `rows` stable-sorted by key(row), so ties keep input order.
 template <typename Row, typename Key>
@@ -236,17 +224,22 @@ void WriteLog(const SwarmLog& log, const fs::path& dir) {
     throw LogError(std::move(issue));
   }
 
+  // meta.yaml goes first and comes back last: every reader requires it, so a
+  // write killed half way leaves a log that `check` refuses, never old and
+  // new files that pass for one log. Each file appears whole (atomic_file.h).
   fs::create_directories(dir);
-  WriteFile(dir / kMetaFile, meta);
-  WriteFile(dir / kVioFile, vio);
-  WriteFile(dir / kUwbFile, uwb);
-  WriteFile(dir / kDetectionsFile, dets);
+  RemoveStaleTemporaries(dir);
+  fs::remove(dir / kMetaFile);
+  WriteFileAtomic(dir / kVioFile, vio);
+  WriteFileAtomic(dir / kUwbFile, uwb);
+  WriteFileAtomic(dir / kDetectionsFile, dets);
   if (!gt.empty()) {
-    WriteFile(dir / kGroundTruthFile, gt);
+    WriteFileAtomic(dir / kGroundTruthFile, gt);
   } else {
     // A stale ground truth from an earlier write would pass for this log's.
     fs::remove(dir / kGroundTruthFile);
   }
+  WriteFileAtomic(dir / kMetaFile, meta);
 }
 
 }  // namespace swarmfuse::io

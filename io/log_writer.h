@@ -15,7 +15,10 @@ namespace swarmfuse::io {
 // Detections are written in meta.detection_frame; for kCamera this needs
 // meta.camera and the observer's VIO around each detection (else LogError).
 // Throws LogError (before writing anything) for non-finite numbers or ids not
-// in meta.drones, std::filesystem::filesystem_error on I/O failure. It does
+// in meta.drones, std::filesystem::filesystem_error on I/O failure. Each file
+// is written under a temporary name and renamed; meta.yaml, which every
+// reader requires, is removed first and written last, so an interrupted
+// write never leaves a directory that reads as a log. It does
 // not repeat every reader check (quaternion norms, covariances, ...): run
 // ValidateLog on the result when the source is not trusted.
 void WriteLog(const SwarmLog& log, const std::filesystem::path& dir);

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <initializer_list>
@@ -44,6 +45,29 @@ void EmitIfSet(YAML::Emitter& out, const char* key, const std::string& value) {
 
 int LineOf(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
 
+// Within two edits (insert, delete, substitute, swap) of `known`: a typo
+// rather than a key from a newer writer.
+bool IsNearMiss(std::string_view key, std::string_view known) {
+  if (key.size() < 4 || key.size() + 2 < known.size() || known.size() + 2 < key.size()) {
+    return false;
+  }
+  // Optimal string alignment distance, on rows of the (short) keys.
+  const size_t n = key.size(), m = known.size();
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1));
+  for (size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
+  for (size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
+  for (size_t i = 1; i <= n; ++i) {
+    for (size_t j = 1; j <= m; ++j) {
+      const int cost = key[i - 1] == known[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && key[i - 1] == known[j - 2] && key[i - 2] == known[j - 1]) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[n][m] <= 2;
+}
+
 class MetaParser {
  public:
   explicit MetaParser(IssueSink& sink) : sink_(sink) {}
@@ -65,8 +89,19 @@ class MetaParser {
       }
       if (known.size() == 0) continue;
       bool found = false;
-      for (std::string_view k : known) found = found || key == k;
-      if (!found) sink_.Warning({kFile, LineOf(kv.first), prefix + key, "unknown key, ignored"});
+      std::string_view near;
+      for (std::string_view k : known) {
+        found = found || key == k;
+        if (near.empty() && IsNearMiss(key, k)) near = k;
+      }
+      if (found) continue;
+      if (!near.empty()) {
+        // A misspelt known key is an error: its value would be dropped.
+        Error(kv.first, prefix + key,
+              fmt::format("unknown key; did you mean '{}{}'?", prefix, near));
+      } else {
+        sink_.Warning({kFile, LineOf(kv.first), prefix + key, "unknown key, ignored"});
+      }
     }
   }
 
@@ -76,9 +111,19 @@ class MetaParser {
     return false;
   }
 
-  bool Double(const YAML::Node& node, const std::string& path, double& out) {
+  // A finite number with |out| <= max_abs (the plausibility limits of
+  // io/log_format.h).
+  bool Double(const YAML::Node& node, const std::string& path, double& out,
+              double max_abs = kMaxAbsPositionM) {
     if (!node.IsScalar() || !ParseDouble(node.Scalar(), out) || !std::isfinite(out)) {
       Error(node, path, fmt::format("expected a finite number, got '{}'", Text(node)));
+      return false;
+    }
+    if (!(std::abs(out) <= max_abs)) {
+      Error(node, path,
+            fmt::format("expected a number within ±{:g}, got '{}' (beyond the plausibility "
+                        "limits of docs/log-format.md: a corrupt value?)",
+                        max_abs, Text(node)));
       return false;
     }
     return true;
@@ -103,29 +148,30 @@ class MetaParser {
 
   // Optional numeric key of `map`; absent leaves `out` unchanged.
   bool OptionalDouble(const YAML::Node& map, const char* key, const std::string& prefix,
-                      double& out) {
+                      double& out, double max_abs = kMaxAbsPositionM) {
     const YAML::Node n = map[key];
     if (!n) return true;
-    return Double(n, prefix + key, out);
+    return Double(n, prefix + key, out, max_abs);
   }
 
   bool RequiredDouble(const YAML::Node& map, const char* key, const std::string& prefix,
-                      double& out) {
+                      double& out, double max_abs) {
     const YAML::Node n = map[key];
     if (!n) {
       Error(map, prefix + key, "required key is missing");
       return false;
     }
-    return Double(n, prefix + key, out);
+    return Double(n, prefix + key, out, max_abs);
   }
 
+  // A body-frame offset: within kMaxLeverArmM.
   bool Vector(const YAML::Node& node, const std::string& path, Eigen::Vector3d& out) {
     if (!node.IsSequence() || node.size() != 3) {
       Error(node, path, "expected a list of 3 numbers [x, y, z]");
       return false;
     }
     for (int i = 0; i < 3; ++i) {
-      if (!Double(node[i], fmt::format("{}[{}]", path, i), out[i])) return false;
+      if (!Double(node[i], fmt::format("{}[{}]", path, i), out[i], kMaxLeverArmM)) return false;
     }
     return true;
   }
@@ -319,8 +365,10 @@ void MetaParser::ParseCalibration(const YAML::Node& node, LogMeta& meta,
     RangeCalibration cal;
     ok = ok && OptionalDouble(e, "bias_m", prefix, cal.bias_m) &&
          OptionalDouble(e, "scale", prefix, cal.scale);
-    if (ok && cal.scale <= 0) {
-      Error(e["scale"], prefix + "scale", fmt::format("scale must be > 0, got {}", cal.scale));
+    if (ok && !(cal.scale >= kMinRangeScale && cal.scale <= kMaxRangeScale)) {
+      Error(e["scale"], prefix + "scale",
+            fmt::format("scale must be in [{:g}, {:g}], got {}", kMinRangeScale, kMaxRangeScale,
+                        cal.scale));
       ok = false;
     }
     if (!ok) continue;
@@ -336,10 +384,10 @@ void MetaParser::ParseCamera(const YAML::Node& node, LogMeta& meta) {
   CheckKeys(node, "camera.",
             {"fx", "fy", "cx", "cy", "width", "height", "p_body_camera", "q_body_camera"});
   CameraModel cam;
-  bool ok = RequiredDouble(node, "fx", "camera.", cam.fx) &&
-            RequiredDouble(node, "fy", "camera.", cam.fy) &&
-            RequiredDouble(node, "cx", "camera.", cam.cx) &&
-            RequiredDouble(node, "cy", "camera.", cam.cy);
+  bool ok = RequiredDouble(node, "fx", "camera.", cam.fx, kMaxPixels) &&
+            RequiredDouble(node, "fy", "camera.", cam.fy, kMaxPixels) &&
+            RequiredDouble(node, "cx", "camera.", cam.cx, kMaxPixels) &&
+            RequiredDouble(node, "cy", "camera.", cam.cy, kMaxPixels);
   for (const char* key : {"width", "height"}) {
     const YAML::Node n = node[key];
     int& out = std::string_view(key) == "width" ? cam.width : cam.height;
@@ -348,8 +396,9 @@ void MetaParser::ParseCamera(const YAML::Node& node, LogMeta& meta) {
       ok = false;
     } else if (!Int(n, std::string("camera.") + key, out)) {
       ok = false;
-    } else if (out <= 0) {
-      Error(n, std::string("camera.") + key, fmt::format("must be > 0, got {}", out));
+    } else if (out <= 0 || out > kMaxPixels) {
+      Error(n, std::string("camera.") + key,
+            fmt::format("must be in [1, {:g}], got {}", kMaxPixels, out));
       ok = false;
     }
   }
@@ -396,9 +445,16 @@ void MetaParser::ParseNoise(const YAML::Node& node, LogMeta& meta) {
   };
   for (const auto& [key, out] : fields) {
     double value = kUnknown;
-    if (!OptionalDouble(node, key, "noise.", value) || std::isnan(value)) continue;
+    const double max = out == &n.uwb_outlier_rate ? 1.0 : kMaxSigmaM;
+    if (!OptionalDouble(node, key, "noise.", value, max) || std::isnan(value)) continue;
     if (value < 0) {
       Error(node[key], std::string("noise.") + key, fmt::format("must be >= 0, got {}", value));
+      continue;
+    }
+    // Estimators use it as their range σ: 1e-300 would square to 0.
+    if (out == &n.uwb_std_m && value > 0 && value < kMinSigmaM) {
+      Error(node[key], "noise.uwb_std_m",
+            fmt::format("must be 0 (unknown) or >= {:g} m, got {}", kMinSigmaM, value));
       continue;
     }
     *out = value;
@@ -475,7 +531,7 @@ std::string FormatMetaYaml(const LogMeta& meta) {
   return std::string(out.c_str()) + "\n";
 }
 
-std::optional<LogMeta> ParseMetaYaml(const std::string& text, IssueSink& sink) {
+std::optional<LogMeta> ParseMetaYaml(const std::string& text, IssueSink& sink, MetaYamlInfo* info) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -486,6 +542,7 @@ std::optional<LogMeta> ParseMetaYaml(const std::string& text, IssueSink& sink) {
     return std::nullopt;
   }
   try {
+    if (info) info->has_detection_frame = root.IsMap() && root["detection_frame"].IsDefined();
     return MetaParser(sink).Parse(root);
   } catch (const YAML::Exception& e) {
     sink.Error({kFile, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});

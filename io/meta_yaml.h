@@ -14,11 +14,19 @@ namespace swarmfuse::io {
 // YAML text of `meta`, deterministic, numbers in shortest round-trip form.
 std::string FormatMetaYaml(const LogMeta& meta);
 
+// What ParseMetaYaml saw beyond the values it returns.
+struct MetaYamlInfo {
+  // Whether the file names detection_frame (a log with detections must: the
+  // reader refuses to guess the frame).
+  bool has_detection_frame = false;
+};
+
 // Parses meta.yaml text. Problems go to `sink` as file "meta.yaml" with the
 // YAML line and the key path as column (e.g. "camera.fx"). Returns nullopt
 // when the file is unusable (bad YAML, missing drones); smaller problems are
 // reported and the rest of the meta is still returned.
-std::optional<LogMeta> ParseMetaYaml(const std::string& text, IssueSink& sink);
+std::optional<LogMeta> ParseMetaYaml(const std::string& text, IssueSink& sink,
+                                     MetaYamlInfo* info = nullptr);
 
 }  // namespace swarmfuse::io
 

@@ -32,7 +32,6 @@ TableReader::TableReader(const std::filesystem::path& path, TableFormat format)
          std::filesystem::exists(path) ? "cannot read the file" : "file does not exist"});
   }
   text_ = std::move(*text);
-  if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;  // UTF-8 byte order mark
   if (!format_.columns.empty()) {
     columns_ = format_.columns;
     return;
@@ -42,13 +41,10 @@ TableReader::TableReader(const std::filesystem::path& path, TableFormat format)
 }
 
 bool TableReader::NextLine() {
-  while (pos_ < text_.size()) {
-    const char* begin = text_.data() + pos_;
-    const char* nl = static_cast<const char*>(std::memchr(begin, '\n', text_.size() - pos_));
-    const size_t len = nl ? static_cast<size_t>(nl - begin) : text_.size() - pos_;
-    pos_ += len + 1;
-    ++line_;
-    const std::string_view line = Trim(std::string_view(begin, len));
+  std::string_view raw;
+  while (scanner_.Next(text_, raw)) {
+    line_ = scanner_.line_number();
+    const std::string_view line = Trim(raw);
     if (line.empty() || (format_.comment != '\0' && line.front() == format_.comment)) continue;
     fields_.clear();
     unquoted_.clear();

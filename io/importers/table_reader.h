@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "io/line_scanner.h"
 #include "io/log_error.h"
 
 namespace swarmfuse::importers {
@@ -59,7 +60,7 @@ class TableReader {
   std::string file_;
   TableFormat format_;
   std::string text_;
-  size_t pos_ = 0;
+  io::LineScanner scanner_;
   int line_ = 0;
   std::vector<std::string> columns_;
   std::vector<std::string_view> fields_;
