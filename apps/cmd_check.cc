@@ -33,6 +33,10 @@ void AddCheckCommand(CLI::App& app, int& exit_code) {
       for (const io::LogIssue& w : report.warnings) {
         fmt::print(stderr, "warning: {}\n", io::FormatIssue(w));
       }
+      if (report.suppressed_warnings > 0) {
+        fmt::print(stderr, "... and {} more warning{}\n", report.suppressed_warnings,
+                   report.suppressed_warnings == 1 ? "" : "s");
+      }
     }
     if (!report.ok()) {
       for (const io::LogIssue& e : report.errors)

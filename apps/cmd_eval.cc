@@ -4,6 +4,7 @@
 #include "apps/commands.h"
 #include "eval/metrics.h"
 #include "eval/results_io.h"
+#include "io/atomic_file.h"
 #include "io/log_reader.h"
 
 namespace swarmfuse::apps {
@@ -26,9 +27,12 @@ void AddEvalCommand(CLI::App& app, int& exit_code) {
     opts.settle_s = *settle;
     const eval::EvalReport report = eval::Evaluate(log, r, opts);
     fmt::print("{}", eval::FormatReport(report));
-    if (!json->empty()) {
-      auto out = fmt::output_file(*json);
-      out.print("{}\n", eval::ToJson(report).dump(2));
+    if (!json->empty()) io::WriteFileAtomic(*json, eval::ToJson(report).dump(2) + "\n");
+    if (report.nothing_scored()) {
+      // RMSE of nothing is not 0: a script must not read this as a result.
+      fmt::print(stderr, "error: {}\n", eval::NothingScoredMessage(report));
+      exit_code = 1;
+      return;
     }
     exit_code = 0;
   });

@@ -1,5 +1,6 @@
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "apps/commands.h"
@@ -43,6 +44,17 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
                  e.observer, e.reinit ? "re-" : "", e.target, e.normalized_cost);
     }
     fmt::print("  results written to {}\n", *out_dir);
+    const size_t relative = std::count_if(result.estimates.begin(), result.estimates.end(),
+                                          [](const auto& e) { return e.target != e.observer; });
+    if (relative == 0) {
+      // A run that estimated nothing is not a result, whatever the cause.
+      fmt::print(stderr,
+                 "error: no drone estimated another drone ({:.1f} s of log, {} initializations); "
+                 "see `swarmfuse check --log {}` and docs/estimator-config.md (init)\n",
+                 result.log_duration_s, result.init_events.size(), *log_dir);
+      exit_code = 1;
+      return;
+    }
     exit_code = 0;
   });
 }

@@ -86,6 +86,42 @@ double Percentile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v.back();
 }
 
+constexpr double kCoverageBinS = 0.1;
+
+// Marks the 0.1 s bins of [t0, t1] that hold a scored estimate.
+class Coverage {
+ public:
+  Coverage(Time t0, Time t1)
+      : t0_(t0),
+        bins_(static_cast<size_t>(std::max(0.0, std::ceil((t1 - t0) / kCoverageBinS))) + 1) {}
+  void Add(Time t) {
+    const double b = std::floor((t - t0_) / kCoverageBinS);
+    if (b >= 0 && b < static_cast<double>(bins_.size())) bins_[static_cast<size_t>(b)] = true;
+  }
+  double Fraction() const {
+    return static_cast<double>(std::count(bins_.begin(), bins_.end(), true)) / bins_.size();
+  }
+  double LongestGapAfterFirst() const {
+    size_t longest = 0, run = 0;
+    bool started = false;
+    for (bool b : bins_) {
+      started = started || b;
+      run = b ? 0 : run + started;
+      longest = std::max(longest, run);
+    }
+    return longest * kCoverageBinS;
+  }
+
+ private:
+  Time t0_;
+  std::vector<bool> bins_;
+};
+
+std::pair<double, double> SpanOf(const std::vector<double>& t) {
+  if (t.empty()) return {NAN, NAN};
+  return {*std::min_element(t.begin(), t.end()), *std::max_element(t.begin(), t.end())};
+}
+
 nlohmann::json StatsJson(const ErrorStats& s) {
   return {{"n", s.n},
           {"rmse_x_m", s.rmse_x_m},
@@ -119,7 +155,11 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
     if (!init_at.count(key)) init_at[key] = e.t;
   }
   std::map<std::pair<DroneId, DroneId>, std::pair<ErrorAccumulator, ErrorAccumulator>> acc;
+  std::map<std::pair<DroneId, DroneId>, Coverage> coverage;
+  std::vector<double> est_t, gt_t;
+  for (const auto& g : log.groundtruth) gt_t.push_back(g.t);
   for (const auto& e : result.estimates) {
+    est_t.push_back(e.t);
     const auto key = std::make_pair(e.observer, e.target);
     auto it = init_at.find(key);
     if (it != init_at.end() && e.t < it->second + options.settle_s) continue;
@@ -127,7 +167,12 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
     if (!truth) continue;
     auto& a = acc[key];
     (e.kind == RelativeEstimate::Kind::kSolve ? a.second : a.first).Add(e.pose, *truth);
+    if (e.kind == RelativeEstimate::Kind::kPrediction) {
+      coverage.try_emplace(key, t0, std::max(t0, t1)).first->second.Add(e.t);
+    }
   }
+  std::tie(report.estimates_t_begin, report.estimates_t_end) = SpanOf(est_t);
+  std::tie(report.groundtruth_t_begin, report.groundtruth_t_end) = SpanOf(gt_t);
   ErrorAccumulator all_rt, all_solve;
   for (DroneId k : log.meta.drones) {
     for (DroneId i : log.meta.drones) {
@@ -142,6 +187,11 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
         all_rt.Merge(a->second.first);
         all_solve.Merge(a->second.second);
       }
+      if (auto c = coverage.find({k, i}); c != coverage.end()) {
+        p.scored_fraction = c->second.Fraction();
+        p.longest_unscored_gap_s = c->second.LongestGapAfterFirst();
+      }
+      report.scored_fraction += p.scored_fraction;
       auto it = init_at.find({k, i});
       if (it != init_at.end()) {
         p.init_time_s = it->second - t0;
@@ -152,6 +202,7 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
       report.pairs.push_back(p);
     }
   }
+  if (!report.pairs.empty()) report.scored_fraction /= report.pairs.size();
   report.realtime = all_rt.Finish();
   report.solve = all_solve.Finish();
   std::vector<double> ms;
@@ -182,6 +233,7 @@ nlohmann::json ToJson(const EvalReport& r) {
   j["solves"] = r.solves;
   j["init_time_s"] = r.init_time_s;
   j["uninitialized_pairs"] = r.uninitialized_pairs;
+  j["scored_fraction"] = r.scored_fraction;
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& p : r.pairs) {
     nlohmann::json pj = StatsJson(p.realtime);
@@ -189,10 +241,21 @@ nlohmann::json ToJson(const EvalReport& r) {
     pj["target"] = p.target;
     pj["solve"] = StatsJson(p.solve);
     pj["init_time_s"] = p.init_time_s;
+    pj["scored_fraction"] = p.scored_fraction;
+    pj["longest_unscored_gap_s"] = p.longest_unscored_gap_s;
     pairs.push_back(pj);
   }
   j["pairs"] = pairs;
   return j;
+}
+
+std::string NothingScoredMessage(const EvalReport& r) {
+  if (std::isnan(r.estimates_t_begin)) return "nothing was scored: the results hold no estimate";
+  return fmt::format(
+      "nothing was scored: no estimate overlaps the ground truth (estimates span [{:.3f}, "
+      "{:.3f}] s, ground truth [{:.3f}, {:.3f}] s; an estimate needs the ground truth of both "
+      "drones around its time)",
+      r.estimates_t_begin, r.estimates_t_end, r.groundtruth_t_begin, r.groundtruth_t_end);
 }
 
 std::string FormatReport(const EvalReport& r) {
@@ -205,24 +268,35 @@ std::string FormatReport(const EvalReport& r) {
     first = false;
   }
   s += ")\n";
-  s += fmt::format("{:>8} {:>6} | {:>8} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {:>7}\n",
+  s += fmt::format("{:>8} {:>6} | {:>8} {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {:>7} | {:>7}\n",
                    "observer", "target", "x [m]", "y [m]", "z [m]", "yaw [°]", "pos [m]", "solve",
-                   "pos [m]", "init s");
+                   "pos [m]", "init s", "scored");
+  // Nothing scored prints as n/a: an RMSE of 0.000 would read as perfect.
+  const auto num = [](const ErrorStats& e, double v, int decimals) {
+    return e.n ? fmt::format("{:8.{}f}", v, decimals) : fmt::format("{:>8}", "n/a");
+  };
   auto row = [&](const std::string& a, const std::string& b, const ErrorStats& rt,
-                 const ErrorStats& so, double init) {
-    s += fmt::format(
-        "{:>8} {:>6} | {:8.3f} {:8.3f} {:8.3f} {:8.2f} {:8.3f} | {:>8} {:8.3f} | {:7.1f}\n", a, b,
-        rt.rmse_x_m, rt.rmse_y_m, rt.rmse_z_m, rt.rmse_yaw_deg, rt.rmse_pos_m, "", so.rmse_pos_m,
-        init);
+                 const ErrorStats& so, double init, double scored) {
+    s += fmt::format("{:>8} {:>6} | {} {} {} {} {} | {:>8} {} | {:7.1f} | {:6.1f}%\n", a, b,
+                     num(rt, rt.rmse_x_m, 3), num(rt, rt.rmse_y_m, 3), num(rt, rt.rmse_z_m, 3),
+                     num(rt, rt.rmse_yaw_deg, 2), num(rt, rt.rmse_pos_m, 3), "",
+                     num(so, so.rmse_pos_m, 3), init, 100 * scored);
   };
   for (const auto& p : r.pairs) {
-    row(std::to_string(p.observer), std::to_string(p.target), p.realtime, p.solve, p.init_time_s);
+    row(std::to_string(p.observer), std::to_string(p.target), p.realtime, p.solve, p.init_time_s,
+        p.scored_fraction);
   }
-  row("all", "", r.realtime, r.solve, r.init_time_s);
+  row("all", "", r.realtime, r.solve, r.init_time_s, r.scored_fraction);
   s += fmt::format("solves: {}  solve time median {:.2f} ms, p95 {:.2f} ms, max {:.2f} ms\n",
                    r.solves, r.solve_ms_median, r.solve_ms_p95, r.solve_ms_max);
   if (r.uninitialized_pairs > 0) {
     s += fmt::format("warning: {} pair(s) never initialized\n", r.uninitialized_pairs);
+  }
+  for (const auto& p : r.pairs) {
+    if (p.longest_unscored_gap_s > kUnscoredGapWarningS) {
+      s += fmt::format("warning: pair {} → {} went {:.1f} s without a scored estimate\n",
+                       p.observer, p.target, p.longest_unscored_gap_s);
+    }
   }
   return s;
 }

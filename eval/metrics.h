@@ -36,6 +36,11 @@ struct PairReport {
   ErrorStats realtime;      // the 100 Hz stream: predictions between solves
   ErrorStats solve;         // solve outputs alone
   double init_time_s = -1;  // since the log start; −1 if never initialized
+  // Share of the log's duration, in 0.1 s bins, with a scored real-time
+  // estimate; and the longest run of unscored bins after the first scored
+  // one, in s (a pair that stops being tracked).
+  double scored_fraction = 0;
+  double longest_unscored_gap_s = 0;
 };
 
 struct EvalOptions {
@@ -55,7 +60,15 @@ struct EvalReport {
   size_t solves = 0;
   double init_time_s = -1;  // latest first-initialization over all pairs
   int uninitialized_pairs = 0;
+  double scored_fraction = 0;  // mean over pairs
+  // Time spans of the estimates and of the ground truth, for the message
+  // when nothing could be scored (NaN when empty).
+  double estimates_t_begin = 0, estimates_t_end = 0, groundtruth_t_begin = 0, groundtruth_t_end = 0;
+  bool nothing_scored() const { return realtime.n == 0 && solve.n == 0; }
 };
+
+// An unscored stretch longer than this is flagged in FormatReport.
+inline constexpr double kUnscoredGapWarningS = 1.0;
 
 // Throws std::invalid_argument when the log has no ground truth.
 EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result,
@@ -64,6 +77,8 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result,
 // Stable field names (docs/eval.md).
 nlohmann::json ToJson(const EvalReport& report);
 std::string FormatReport(const EvalReport& report);
+// Why nothing was scored (the time spans), for report.nothing_scored().
+std::string NothingScoredMessage(const EvalReport& report);
 
 // Ground truth ^{b_k}P_i at t, if both drones' truth brackets t.
 class GroundTruth {

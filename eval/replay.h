@@ -12,6 +12,8 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "core/relative_estimator.h"
@@ -30,6 +32,9 @@ struct ReplayOptions {
   // Called once per (message, receiver) in a fixed order, so a seeded model
   // gives the same losses on every run.
   LinkModel link;
+  // Optional: a second copy of a delivered message (a network that
+  // duplicates), called with its first arrival; nullopt for no copy.
+  LinkModel duplicate_link;
   // Optional: only these observers run (empty = all drones).
   std::vector<DroneId> observers;
   std::function<void(double)> progress;  // fraction done, from any thread
@@ -43,6 +48,25 @@ struct ReplayResult {
   double log_duration_s = 0.0;
   size_t messages_sent = 0;
   size_t messages_lost = 0;
+  size_t messages_duplicated = 0;
+};
+
+// The longest replay: a week within ±1e10 s (the log reader's limits are
+// tighter). A longer span would step at 100 Hz for hours or overflow.
+inline constexpr double kMaxReplaySpanS = 7 * 86400.0;
+inline constexpr double kMaxReplayAbsTimeS = 1e10;
+
+// An estimator thread threw: which drone, when, and what. Replay stops the
+// other estimators and throws this instead of ending the process.
+class ReplayError : public std::runtime_error {
+ public:
+  ReplayError(DroneId observer, Time t, const std::string& what);
+  DroneId observer() const { return observer_; }
+  Time t() const { return t_; }
+
+ private:
+  DroneId observer_;
+  Time t_;
 };
 
 using EstimatorFactory = std::function<std::unique_ptr<RelativeEstimatorInterface>(DroneId self)>;
@@ -50,6 +74,8 @@ using EstimatorFactory = std::function<std::unique_ptr<RelativeEstimatorInterfac
 // The messages a log's drones broadcast, sorted by stamp.
 std::vector<BroadcastMessage> BroadcastsOf(const SwarmLog& log);
 
+// Throws ReplayError when an estimator throws, std::invalid_argument for a
+// log beyond the replay limits.
 ReplayResult Replay(const SwarmLog& log, const EstimatorFactory& make,
                     const ReplayOptions& options);
 

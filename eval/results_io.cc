@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "io/atomic_file.h"
 #include "io/csv_reader.h"
 #include "io/log_error.h"
 
@@ -14,37 +15,54 @@ namespace swarmfuse::eval {
 namespace fs = std::filesystem;
 
 void WriteResults(const ReplayResult& result, const std::string& method, const fs::path& dir) {
+  // run.json goes first and comes back last: ReadResults requires it, so an
+  // interrupted write never passes for complete results (io/atomic_file.h).
   fs::create_directories(dir);
+  io::RemoveStaleTemporaries(dir);
+  fs::remove(dir / "run.json");
   std::map<DroneId, std::vector<const RelativeEstimate*>> by_observer;
   for (const auto& e : result.estimates) by_observer[e.observer].push_back(&e);
+  // Estimates of observers this run does not have are a previous run's.
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    int id = 0;
+    if (name.rfind("estimates_", 0) == 0 && entry.path().extension() == ".csv" &&
+        io::ParseInt(name.substr(10, name.size() - 14), id) && !by_observer.count(id)) {
+      fs::remove(entry.path());
+    }
+  }
   for (auto& [obs, list] : by_observer) {
     std::stable_sort(list.begin(), list.end(),
                      [](const auto* a, const auto* b) { return a->t < b->t; });
-    auto out = fmt::output_file((dir / fmt::format("estimates_{}.csv", obs)).string());
-    out.print("t,observer,target,x,y,z,yaw,kind\n");
+    io::AtomicFile f(dir / fmt::format("estimates_{}.csv", obs));
+    f.out().print("t,observer,target,x,y,z,yaw,kind\n");
     for (const auto* e : list) {
-      out.print("{},{},{},{},{},{},{},{}\n", e->t, e->observer, e->target, e->pose.p().x(),
-                e->pose.p().y(), e->pose.p().z(), e->pose.yaw(),
-                e->kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction");
+      f.out().print("{},{},{},{},{},{},{},{}\n", e->t, e->observer, e->target, e->pose.p().x(),
+                    e->pose.p().y(), e->pose.p().z(), e->pose.yaw(),
+                    e->kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction");
     }
+    f.Commit();
   }
   {
-    auto out = fmt::output_file((dir / "solves.csv").string());
-    out.print(
+    io::AtomicFile f(dir / "solves.csv");
+    f.out().print(
         "t,observer,solve_ms,iterations,residuals_before_pruning,residuals,"
         "variables_before_pruning,variables,keyframes\n");
     for (const auto& s : result.solves) {
-      out.print("{},{},{},{},{},{},{},{},{}\n", s.t, s.observer, s.solve_ms, s.iterations,
-                s.residuals_before_pruning, s.residuals, s.variables_before_pruning, s.variables,
-                s.keyframes);
+      f.out().print("{},{},{},{},{},{},{},{},{}\n", s.t, s.observer, s.solve_ms, s.iterations,
+                    s.residuals_before_pruning, s.residuals, s.variables_before_pruning,
+                    s.variables, s.keyframes);
     }
+    f.Commit();
   }
   {
-    auto out = fmt::output_file((dir / "init_events.csv").string());
-    out.print("t,observer,target,reinit,normalized_cost\n");
+    io::AtomicFile f(dir / "init_events.csv");
+    f.out().print("t,observer,target,reinit,normalized_cost\n");
     for (const auto& e : result.init_events) {
-      out.print("{},{},{},{},{}\n", e.t, e.observer, e.target, e.reinit ? 1 : 0, e.normalized_cost);
+      f.out().print("{},{},{},{},{}\n", e.t, e.observer, e.target, e.reinit ? 1 : 0,
+                    e.normalized_cost);
     }
+    f.Commit();
   }
   nlohmann::json j;
   j["method"] = method;
@@ -52,8 +70,8 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
   j["log_duration_s"] = result.log_duration_s;
   j["messages_sent"] = result.messages_sent;
   j["messages_lost"] = result.messages_lost;
-  auto out = fmt::output_file((dir / "run.json").string());
-  out.print("{}\n", j.dump(2));
+  j["messages_duplicated"] = result.messages_duplicated;
+  io::WriteFileAtomic(dir / "run.json", j.dump(2) + "\n");
 }
 
 namespace {
@@ -111,6 +129,11 @@ ReplayResult ReadResults(const fs::path& dir) {
   }
   if (!any) {
     throw io::LogError({dir.string(), 0, "", "no estimates_<observer>.csv files in results"});
+  }
+  if (!fs::exists(dir / "run.json")) {
+    throw io::LogError({(dir / "run.json").string(), 0, "",
+                        "missing: the results are incomplete (a run that was interrupted? "
+                        "run.json is written last)"});
   }
   if (fs::exists(dir / "solves.csv")) {
     io::CsvReader csv((dir / "solves.csv").string(), Text(dir / "solves.csv"), sink);
