@@ -313,6 +313,9 @@ eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
   if (config.use_comm_model) {
     comm = std::make_shared<sim::CommModel>(config.comm, config.comm_seed);
     ro.link = [comm](DroneId from, DroneId to, Time t) { return comm->Arrival(from, to, t); };
+    ro.duplicate_link = [comm](DroneId from, DroneId to, Time t) {
+      return comm->Duplicate(from, to, t);
+    };
   }
   eval::EstimatorFactory factory;
   if (config.method == "swarmfuse" || config.method == "paper") {

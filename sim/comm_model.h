@@ -20,6 +20,15 @@ struct LinkOptions {
   // each other unless CommOptions::preserve_order.
   double latency_ms = 20.0;
   double jitter_ms = 5.0;
+  // Network faults (docs/robustness.md), drawn from their own random stream
+  // so that they leave the losses and delays above unchanged:
+  // with this probability a delivered packet arrives a second time,
+  // latency_ms (± jitter) after its first arrival;
+  double duplicate_rate = 0.0;
+  // with this probability a packet is held reorder_delay_ms longer, so that
+  // later packets overtake it.
+  double reorder_rate = 0.0;
+  double reorder_delay_ms = 100.0;
 };
 
 struct CommOptions {
@@ -41,14 +50,19 @@ class CommModel {
   // link draws from its own stream, so a link's results depend only on the
   // seed and the order of that link's calls.
   std::optional<Time> Arrival(DroneId from, DroneId to, Time t_sent);
+  // The arrival of a second copy of a packet that first arrived at
+  // `first_arrival`, or nullopt (LinkOptions::duplicate_rate).
+  std::optional<Time> Duplicate(DroneId from, DroneId to, Time first_arrival);
 
   const LinkOptions& Link(DroneId from, DroneId to) const;
 
  private:
   struct LinkState {
     Rng rng;
+    Rng fault_rng;  // duplicates and reordering only
     Time last_arrival;
   };
+  LinkState& State(DroneId from, DroneId to);
 
   CommOptions opts_;
   uint64_t seed_;

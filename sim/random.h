@@ -23,6 +23,8 @@ enum class Stream : uint64_t {
   kUwbCalibration = 4,
   kDetection = 5,
   kComm = 6,
+  kCommFaults = 7,  // duplicates and reordering (sim/comm_model.h)
+  kFaults = 8,      // injected sensor faults (sim/faults.h)
 };
 
 // splitmix64 finalizer: a bijective, well-mixing hash of 64 bits.

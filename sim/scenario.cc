@@ -1,5 +1,7 @@
 #include "sim/scenario.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -347,6 +349,10 @@ Flight PlanFlight(const Scenario& s) {
   double end = 0.0;
   for (const DroneFlight& d : drones) end = std::max(end, d.position.duration());
   end = std::max(end + s.final_hover_s, s.min_duration_s);
+  if (!(end <= kMaxFlightDurationS)) {
+    PlanError(s, fmt::format("the flight would last {:.4g} s; the simulator flies at most {:g} s",
+                             end, kMaxFlightDurationS));
+  }
   for (DroneFlight& d : drones) d.position.AppendHover(end - d.position.duration());
   try {
     Flight flight(std::move(drones), s.yaw_dynamics);

@@ -113,8 +113,13 @@ Scenario LoadScenarioFile(const std::filesystem::path& path);
 // A built-in name, else a path to a YAML file.
 Scenario LoadScenario(const std::string& name_or_yaml_path);
 
+// The longest flight PlanFlight plans: an hour. Longer (hover_s: 1e12)
+// would make the simulator allocate without end.
+inline constexpr double kMaxFlightDurationS = 3600.0;
+
 // Plans all trajectories and yaw profiles. Throws ScenarioError when the plan
-// is inconsistent or two drones come within min_separation_m.
+// is inconsistent, lasts over kMaxFlightDurationS, or two drones come within
+// min_separation_m.
 Flight PlanFlight(const Scenario& scenario);
 
 // Smallest distance between any two drones, sampled every dt seconds, and
