@@ -13,6 +13,20 @@ add_compile_options(-Wall -Wextra)
 
 option(SWARMFUSE_BUILD_TESTS "Build the unit tests" ON)
 option(SWARMFUSE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The second CI pass (scripts/dev.sh test, docs/robustness.md): everything
+# built with AddressSanitizer and UndefinedBehaviorSanitizer, any report fatal.
+option(SWARMFUSE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# libFuzzer targets of every reader of outside input (tests/fuzz); needs clang.
+option(SWARMFUSE_FUZZ "Build the libFuzzer targets (clang)" OFF)
+
+if(SWARMFUSE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SWARMFUSE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "SWARMFUSE_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -31,18 +45,23 @@ if(SWARMFUSE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
-# swarmfuse_test(<name> SOURCES <files...> LIBS <targets...>)
+# swarmfuse_test(<name> SOURCES <files...> LIBS <targets...> [LABELS <labels...>])
 # Unit tests live next to the code they test (foo_test.cc beside foo.cc).
+# LABELS no_sanitizer keeps a test out of the sanitizer pass (docs/robustness.md).
 function(swarmfuse_test name)
   if(NOT SWARMFUSE_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} swarmfuse_testing GTest::gtest_main)
+  set(props ENVIRONMENT "SWARMFUSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(ARG_LABELS)
+    list(APPEND props LABELS "${ARG_LABELS}")
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "SWARMFUSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    PROPERTIES ${props}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -63,3 +82,6 @@ if(SWARMFUSE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 add_subdirectory(apps)
+if(SWARMFUSE_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)  # the fuzz checks' regression test; the fuzzers with SWARMFUSE_FUZZ
+endif()

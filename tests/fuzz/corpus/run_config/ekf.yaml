@@ -1,0 +1,2 @@
+method: ekf
+threads: 1
