@@ -20,6 +20,7 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
     std::string out;
     int jobs = 2;
     bool no_timeseries = false;
+    bool resume = false;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -34,6 +35,8 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
   cmd->add_flag("--no-timeseries", args->no_timeseries, "Skip timeseries/<run_id>.csv");
+  cmd->add_flag("--resume", args->resume,
+                "Keep the finished runs of an interrupted experiment in --out; run the rest");
   cmd->callback([args, &exit_code]() {
     std::ifstream in(args->config);
     if (!in) throw ConfigError(args->config + ": cannot open experiment file");
@@ -44,15 +47,19 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
     const size_t n = ExpandGrid(config).size();
     fmt::print(
         "experiment: {} scenario(s) × {} seed(s) × {} window(s) × {} pruning × {} "
-        "strateg{} = {} runs, {} in parallel\n",
+        "strateg{}{} = {} runs, {} in parallel\n",
         config.scenarios.size(), config.seeds.size(), config.windows.size(), config.pruning.size(),
-        config.strategies.size(), config.strategies.size() == 1 ? "y" : "ies", n,
-        std::min<size_t>(args->jobs, n));
+        config.strategies.size(), config.strategies.size() == 1 ? "y" : "ies",
+        config.faults.size() > 1
+            ? fmt::format(" × {} faults (clean included)", config.faults.size())
+            : std::string(),
+        n, std::min<size_t>(args->jobs, n));
     std::fflush(stdout);
     ProgressBar bar("experiment");
     ExperimentOptions opts;
     opts.jobs = args->jobs;
     opts.write_timeseries = !args->no_timeseries;
+    opts.resume = args->resume;
     opts.progress = [&bar](double f, const std::string& status) { bar.Update(f, status); };
     const ExperimentResult result = RunExperiment(config, opts, args->out, text.str());
     bar.Finish();
@@ -61,6 +68,16 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
     fmt::print("{} runs in {:.1f} s\n  {}\n  {}\n", result.rows.size(), result.wall_s,
                (out / "runs.csv").string(), (out / "summary.md").string());
     if (opts.write_timeseries) fmt::print("  {}\n", (out / "timeseries").string() + "/");
+    if (result.resumed > 0) fmt::print("  {} runs kept from before (--resume)\n", result.resumed);
+    if (result.errors > 0) {
+      for (const RunRow& row : result.rows) {
+        if (row.status != "ok") fmt::print(stderr, "error: run {}: {}\n", row.run_id, row.status);
+      }
+      fmt::print(stderr, "{} of {} runs failed (runs.csv, column status)\n", result.errors,
+                 result.rows.size());
+      exit_code = 1;
+      return;
+    }
     exit_code = 0;
   });
 }

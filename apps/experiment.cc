@@ -19,6 +19,9 @@
 #include <thread>
 #include <tuple>
 
+#include "io/atomic_file.h"
+#include "io/csv_reader.h"
+#include "sim/faults.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 
@@ -28,8 +31,6 @@ using marginalization::MarginalizationStrategy;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 // Top-level fields handed to ParseRunConfig, so that the estimator block has
 // exactly the schema (and the error messages) of a run config.
 const std::set<std::string>& RunConfigKeys() {
@@ -38,8 +39,9 @@ const std::set<std::string>& RunConfigKeys() {
   return keys;
 }
 const std::set<std::string>& ExperimentKeys() {
-  static const std::set<std::string> keys = {"scenarios",  "seeds",    "windows",      "pruning",
-                                             "strategies", "settle_s", "timeseries_hz"};
+  static const std::set<std::string> keys = {"scenarios",     "seeds",      "windows",
+                                             "pruning",       "strategies", "settle_s",
+                                             "timeseries_hz", "faults",     "recovery_threshold_m"};
   return keys;
 }
 
@@ -185,20 +187,6 @@ std::string SanitizeId(const std::string& s) {
   return out;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// Empty ErrorStats (nothing scored) read as NaN rather than a perfect 0.
-eval::ErrorStats OrNaN(eval::ErrorStats s) {
-  if (s.n > 0) return s;
-  s.rmse_x_m = s.rmse_y_m = s.rmse_z_m = s.rmse_yaw_deg = s.rmse_pos_m = kNaN;
-  return s;
-}
-
 }  // namespace
 
 ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::string& filename,
@@ -272,7 +260,10 @@ ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::
           sc.source = p.lexically_normal().string();
         }
         try {
-          sc.name = sim::LoadScenario(sc.source).name;
+          const sim::Scenario scenario = sim::LoadScenario(sc.source);
+          sc.name = scenario.name;
+          for (const sim::DronePlan& d : scenario.drones) sc.drones.push_back(d.id);
+          if (scenario.formation) sc.drones = scenario.formation->drones;
         } catch (const std::exception& e) {
           Fail(filename, n, fmt::format("field '{}': {}", path, e.what()));
         }
@@ -325,6 +316,31 @@ ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::
       });
   c.eval.settle_s = ReadNumber(const_root, "settle_s", filename, c.eval.settle_s, 0.0, false);
   c.timeseries_hz = ReadNumber(const_root, "timeseries_hz", filename, c.timeseries_hz, 0.0, true);
+  c.recovery_threshold_m =
+      ReadNumber(const_root, "recovery_threshold_m", filename, c.recovery_threshold_m, 0.0, true);
+  c.faults = ParseFaults(const_root["faults"], filename);
+  for (size_t i = 1; i < c.faults.size(); ++i) {
+    const sim::FaultOptions& o = c.faults[i].options;
+    for (const auto& [drone, field] :
+         {std::make_pair(o.lost_drone, "lost_drone"), std::make_pair(o.vio_drone, "vio_drone")}) {
+      for (const ExperimentScenario& sc : c.scenarios) {
+        if (!drone || std::count(sc.drones.begin(), sc.drones.end(), *drone)) continue;
+        Fail(filename, const_root["faults"][i - 1],
+             fmt::format("field 'faults[{}].{}': scenario '{}' has no drone {}", i - 1, field,
+                         sc.name, *drone));
+      }
+    }
+  }
+  if (c.faults.size() > 1) {
+    // Fail now, not after hours of runs: a link fault needs the link model.
+    for (const ExperimentFault& f : c.faults) {
+      try {
+        WithNetworkFaults(c.base, f);
+      } catch (const ConfigError& e) {
+        Fail(filename, const_root["faults"], fmt::format("field 'faults': {}", e.what()));
+      }
+    }
+  }
   return c;
 }
 
@@ -342,7 +358,11 @@ std::vector<ExperimentCell> ExpandGrid(const ExperimentConfig& config) {
     for (uint64_t seed : config.seeds) {
       for (int w : config.windows) {
         for (MarginalizationStrategy st : config.strategies) {
-          for (bool p : config.pruning) cells.push_back({s, seed, w, p, st});
+          for (bool p : config.pruning) {
+            for (size_t f = 0; f < config.faults.size(); ++f) {
+              cells.push_back({s, seed, w, p, st, f});
+            }
+          }
         }
       }
     }
@@ -351,9 +371,11 @@ std::vector<ExperimentCell> ExpandGrid(const ExperimentConfig& config) {
 }
 
 std::string RunId(const ExperimentConfig& config, const ExperimentCell& cell) {
-  return SanitizeId(fmt::format("{}_s{}_w{}_{}_{}", config.scenarios.at(cell.scenario).name,
-                                cell.seed, cell.window, marginalization::ToString(cell.strategy),
-                                cell.pruning ? "pruned" : "unpruned"));
+  std::string id = fmt::format("{}_s{}_w{}_{}_{}", config.scenarios.at(cell.scenario).name,
+                               cell.seed, cell.window, marginalization::ToString(cell.strategy),
+                               cell.pruning ? "pruned" : "unpruned");
+  if (cell.fault > 0) id += "_" + config.faults.at(cell.fault).name;
+  return SanitizeId(id);
 }
 
 RunConfig CellRunConfig(const ExperimentConfig& config, const ExperimentCell& cell,
@@ -368,392 +390,7 @@ RunConfig CellRunConfig(const ExperimentConfig& config, const ExperimentCell& ce
     c.threads = 1;
     c.estimator.solver.num_threads = 1;
   }
-  return c;
-}
-
-RunRow SummarizeRun(const ExperimentConfig& config, const ExperimentCell& cell,
-                    const eval::EvalReport& report, const eval::ReplayResult& result,
-                    const RunConfig& run_config) {
-  RunRow r;
-  r.run_id = RunId(config, cell);
-  r.scenario = config.scenarios.at(cell.scenario).name;
-  r.seed = cell.seed;
-  r.strategy = marginalization::ToString(cell.strategy);
-  r.pruning = cell.pruning;
-  r.window = cell.window;
-  r.realtime = OrNaN(report.realtime);
-  r.solve = OrNaN(report.solve);
-  r.solves = report.solves;
-  r.solve_ms_median = report.solves ? report.solve_ms_median : kNaN;
-  r.solve_ms_p95 = report.solves ? report.solve_ms_p95 : kNaN;
-  std::vector<double> res, res0, var, var0, kf;
-  for (const SolveStats& s : result.solves) {
-    res.push_back(s.residuals);
-    res0.push_back(s.residuals_before_pruning);
-    var.push_back(s.variables);
-    var0.push_back(s.variables_before_pruning);
-    kf.push_back(s.keyframes);
-  }
-  r.residuals = Median(res);
-  r.residuals_before_pruning = Median(res0);
-  r.variables = Median(var);
-  r.variables_before_pruning = Median(var0);
-  r.keyframes = Median(kf);
-  r.init_time_s = report.init_time_s;
-  r.uninitialized_pairs = report.uninitialized_pairs;
-  r.wall_s = result.wall_s;
-  r.replay_threads = run_config.threads;
-  r.solver_threads = run_config.estimator.solver.num_threads;
-  return r;
-}
-
-std::vector<ErrorSample> RealtimeErrorSeries(const SwarmLog& log, const eval::ReplayResult& result,
-                                             double rate_hz, double max_gt_gap_s) {
-  const eval::GroundTruth gt(log, max_gt_gap_s);
-  // The same time origin as Evaluate's init_time_s.
-  Time t0 = std::numeric_limits<double>::infinity();
-  for (const auto& v : log.vio) t0 = std::min(t0, v.t);
-  if (!std::isfinite(t0)) t0 = 0.0;
-  std::vector<const RelativeEstimate*> pred;
-  for (const auto& e : result.estimates) {
-    if (e.kind == RelativeEstimate::Kind::kPrediction) pred.push_back(&e);
-  }
-  std::stable_sort(pred.begin(), pred.end(), [](const auto* a, const auto* b) {
-    return std::tie(a->observer, a->target, a->t) < std::tie(b->observer, b->target, b->t);
-  });
-  // The first estimate of each pair in each 1/rate_hz bin of the log clock.
-  std::map<std::pair<DroneId, DroneId>, int64_t> last_bin;
-  std::vector<ErrorSample> out;
-  for (const RelativeEstimate* e : pred) {
-    const int64_t bin = static_cast<int64_t>(std::floor((e->t - t0) * rate_hz + 1e-6));
-    const auto key = std::make_pair(e->observer, e->target);
-    auto it = last_bin.find(key);
-    if (it != last_bin.end() && it->second >= bin) continue;
-    const auto truth = gt.Relative(e->observer, e->target, e->t);
-    if (!truth) continue;
-    last_bin[key] = bin;
-    const Vector4 d = e->pose.Boxminus(*truth);
-    out.push_back(
-        {e->t - t0, e->observer, e->target, d.head<3>().norm(), std::abs(d[3]) * 180.0 / M_PI});
-  }
-  std::stable_sort(out.begin(), out.end(), [](const ErrorSample& a, const ErrorSample& b) {
-    return std::tie(a.t, a.observer, a.target) < std::tie(b.t, b.observer, b.target);
-  });
-  return out;
-}
-
-void WriteRunsCsv(const std::vector<RunRow>& rows, const fs::path& path) {
-  // Written to a temporary and renamed, so that a reader never sees half a
-  // file while the experiment rewrites it.
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    auto out = fmt::output_file(tmp.string());
-    out.print(
-        "run_id,scenario,seed,strategy,pruning,window,rmse_x_m,rmse_y_m,rmse_z_m,rmse_yaw_deg,"
-        "rmse_pos_m,solve_rmse_pos_m,solve_rmse_yaw_deg,scored_estimates,solve_ms_median,"
-        "solve_ms_p95,solves,residuals_median,residuals_before_pruning_median,variables_median,"
-        "variables_before_pruning_median,keyframes_median,init_time_s,uninitialized_pairs,wall_s,"
-        "replay_threads,solver_threads\n");
-    for (const RunRow& r : rows) {
-      out.print(
-          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-          r.run_id, r.scenario, r.seed, r.strategy, r.pruning ? "true" : "false", r.window,
-          r.realtime.rmse_x_m, r.realtime.rmse_y_m, r.realtime.rmse_z_m, r.realtime.rmse_yaw_deg,
-          r.realtime.rmse_pos_m, r.solve.rmse_pos_m, r.solve.rmse_yaw_deg, r.realtime.n,
-          r.solve_ms_median, r.solve_ms_p95, r.solves, r.residuals, r.residuals_before_pruning,
-          r.variables, r.variables_before_pruning, r.keyframes, r.init_time_s,
-          r.uninitialized_pairs, r.wall_s, r.replay_threads, r.solver_threads);
-    }
-  }
-  fs::rename(tmp, path);
-}
-
-void WriteTimeseriesCsv(const std::vector<ErrorSample>& samples, const fs::path& path) {
-  auto out = fmt::output_file(path.string());
-  out.print("t,observer,target,err_pos_m,err_yaw_deg\n");
-  for (const ErrorSample& s : samples) {
-    out.print("{:.3f},{},{},{:.6g},{:.6g}\n", s.t, s.observer, s.target, s.err_pos_m,
-              s.err_yaw_deg);
-  }
-}
-
-namespace {
-
-// Mean over the finite values (NaN marks "nothing measured").
-double Mean(const std::vector<double>& v) {
-  double sum = 0;
-  int n = 0;
-  for (double x : v) {
-    if (std::isfinite(x)) {
-      sum += x;
-      ++n;
-    }
-  }
-  return n ? sum / n : kNaN;
-}
-
-struct ConfigMeans {
-  std::string scenario, strategy;
-  int window = 0;
-  bool pruning = false;
-  int seeds = 0;
-  double rmse_pos = 0, rmse_yaw = 0, solve_rmse_pos = 0, ms_median = 0, ms_p95 = 0;
-  double residuals = 0, residuals0 = 0, variables = 0, variables0 = 0, keyframes = 0;
-  double init_s = 0;
-  int uninitialized = 0;
-};
-
-std::vector<ConfigMeans> AverageOverSeeds(const std::vector<RunRow>& rows) {
-  using Key = std::tuple<std::string, int, std::string, bool>;
-  std::vector<Key> order;
-  std::map<Key, std::vector<const RunRow*>> groups;
-  for (const RunRow& r : rows) {
-    const Key k{r.scenario, r.window, r.strategy, r.pruning};
-    if (!groups.count(k)) order.push_back(k);
-    groups[k].push_back(&r);
-  }
-  std::vector<ConfigMeans> out;
-  for (const Key& k : order) {
-    const auto& g = groups[k];
-    auto mean = [&](auto field) {
-      std::vector<double> v;
-      for (const RunRow* r : g) v.push_back(field(*r));
-      return Mean(v);
-    };
-    ConfigMeans m;
-    std::tie(m.scenario, m.window, m.strategy, m.pruning) = k;
-    m.seeds = static_cast<int>(g.size());
-    m.rmse_pos = mean([](const RunRow& r) { return r.realtime.rmse_pos_m; });
-    m.rmse_yaw = mean([](const RunRow& r) { return r.realtime.rmse_yaw_deg; });
-    m.solve_rmse_pos = mean([](const RunRow& r) { return r.solve.rmse_pos_m; });
-    m.ms_median = mean([](const RunRow& r) { return r.solve_ms_median; });
-    m.ms_p95 = mean([](const RunRow& r) { return r.solve_ms_p95; });
-    m.residuals = mean([](const RunRow& r) { return r.residuals; });
-    m.residuals0 = mean([](const RunRow& r) { return r.residuals_before_pruning; });
-    m.variables = mean([](const RunRow& r) { return r.variables; });
-    m.variables0 = mean([](const RunRow& r) { return r.variables_before_pruning; });
-    m.keyframes = mean([](const RunRow& r) { return r.keyframes; });
-    m.init_s = mean([](const RunRow& r) { return r.init_time_s >= 0 ? r.init_time_s : kNaN; });
-    for (const RunRow* r : g) m.uninitialized += r->uninitialized_pairs;
-    out.push_back(m);
-  }
-  return out;
-}
-
-std::string Num(double v, int decimals) {
-  return std::isfinite(v) ? fmt::format("{:.{}f}", v, decimals) : "—";
-}
-// Relative change in percent, signed.
-std::string Pct(double now, double before) {
-  if (!std::isfinite(now) || !std::isfinite(before) || before == 0) return "—";
-  return fmt::format("{:+.1f}%", 100.0 * (now / before - 1.0));
-}
-std::string Reduction(double now, double before) {
-  if (!std::isfinite(now) || !std::isfinite(before) || before == 0) return "—";
-  return fmt::format("{:.1f}%", 100.0 * (1.0 - now / before));
-}
-std::string Ratio(double num, double den) {
-  if (!std::isfinite(num) || !std::isfinite(den) || den <= 0) return "—";
-  return fmt::format("{:.2f}×", num / den);
-}
-
-}  // namespace
-
-std::string FormatSummaryMarkdown(const std::vector<RunRow>& rows, int parallel_jobs) {
-  const std::vector<ConfigMeans> means = AverageOverSeeds(rows);
-  std::string s;
-  s += "## Runs, averaged over seeds\n\n";
-  s += "RMSE of the real-time stream unless marked *solve*; solve times in ms; residuals, "
-       "variables and keyframes are medians over solves.\n\n";
-  s +=
-      "| scenario | window | strategy | pruning | seeds | RMSE pos [m] | RMSE yaw [°] | solve RMSE "
-      "pos [m] | solve ms median | solve ms p95 | residuals | variables | keyframes | init [s] | "
-      "uninit. pairs |\n";
-  s += "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const ConfigMeans& m : means) {
-    s += fmt::format(
-        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-        m.scenario, m.window, m.strategy, m.pruning ? "on" : "off", m.seeds, Num(m.rmse_pos, 3),
-        Num(m.rmse_yaw, 2), Num(m.solve_rmse_pos, 3), Num(m.ms_median, 2), Num(m.ms_p95, 2),
-        Num(m.residuals, 0), Num(m.variables, 0), Num(m.keyframes, 0), Num(m.init_s, 1),
-        m.uninitialized);
-  }
-
-  // Pruning on against off, same scenario, window and strategy.
-  auto find = [&](const ConfigMeans& m, bool pruning) -> const ConfigMeans* {
-    for (const ConfigMeans& o : means) {
-      if (o.scenario == m.scenario && o.window == m.window && o.strategy == m.strategy &&
-          o.pruning == pruning) {
-        return &o;
-      }
-    }
-    return nullptr;
-  };
-  std::string effect;
-  for (const ConfigMeans& on : means) {
-    if (!on.pruning) continue;
-    const ConfigMeans* off = find(on, false);
-    if (!off) continue;
-    effect += fmt::format(
-        "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", on.scenario, on.window, on.strategy,
-        Reduction(on.residuals, off->residuals), Reduction(on.variables, off->variables),
-        Ratio(off->ms_median, on.ms_median), Pct(on.rmse_pos, off->rmse_pos),
-        Reduction(on.residuals, on.residuals0), Reduction(on.variables, on.variables0));
-  }
-  if (!effect.empty()) {
-    s += "\n## Effect of hover pruning\n\n";
-    s += "Pruned run against the unpruned run of the same scenario, window and strategy (means "
-         "over seeds). *In-run* compares the pruned window with what it would hold unpruned.\n\n";
-    if (parallel_jobs > 1) {
-      s += fmt::format(
-          "**Speed-ups here are rough:** {} runs shared the cores, and a run's solve times "
-          "depend on what ran beside it (by a third or more on 2 cores). Rerun the cells with "
-          "`--jobs 1` to measure them.\n\n",
-          parallel_jobs);
-    }
-    s += "| scenario | window | strategy | residuals −% | variables −% | solve speedup | RMSE pos "
-         "change | residuals −% (in-run) | variables −% (in-run) |\n";
-    s += "|---|---:|---|---:|---:|---:|---:|---:|---:|\n";
-    s += effect;
-  }
-
-  // Each strategy against drop, same scenario, window and pruning.
-  std::string vs_drop;
-  for (const ConfigMeans& m : means) {
-    if (m.strategy == "drop") continue;
-    const ConfigMeans* drop = nullptr;
-    for (const ConfigMeans& o : means) {
-      if (o.scenario == m.scenario && o.window == m.window && o.pruning == m.pruning &&
-          o.strategy == "drop") {
-        drop = &o;
-      }
-    }
-    if (!drop) continue;
-    vs_drop += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", m.scenario, m.window,
-                           m.pruning ? "on" : "off", m.strategy, Pct(m.rmse_pos, drop->rmse_pos),
-                           Pct(m.solve_rmse_pos, drop->solve_rmse_pos),
-                           Ratio(m.ms_median, drop->ms_median));
-  }
-  if (!vs_drop.empty()) {
-    s += "\n## Strategies against drop\n\n";
-    s += "| scenario | window | pruning | strategy | RMSE pos change | solve RMSE pos change | "
-         "solve time (× drop) |\n";
-    s += "|---|---:|---|---|---:|---:|---:|\n";
-    s += vs_drop;
-  }
-  return s;
-}
-
-ExperimentResult RunExperiment(const ExperimentConfig& config, const ExperimentOptions& options,
-                               const fs::path& out_dir, const std::string& config_text) {
-  const auto start = std::chrono::steady_clock::now();
-  const std::vector<ExperimentCell> cells = ExpandGrid(config);
-  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(cells.size())));
-  const bool single_threaded = options.jobs > 1;
-  fs::create_directories(out_dir);
-  if (options.write_timeseries) fs::create_directories(out_dir / "timeseries");
-  if (!config_text.empty()) {
-    std::ofstream(out_dir / "experiment.yaml") << config_text;
-  }
-
-  // One simulated log per (scenario, seed), made by the first cell that
-  // needs it (others wait on the mutex) and freed after its last cell.
-  struct LogSlot {
-    std::mutex mu;
-    std::shared_ptr<const SwarmLog> log;
-    int remaining = 0;
-  };
-  std::map<std::pair<size_t, uint64_t>, LogSlot> slots;
-  for (const ExperimentCell& c : cells) ++slots[{c.scenario, c.seed}].remaining;
-
-  std::vector<RunRow> rows(cells.size());
-  std::vector<bool> done(cells.size(), false);
-  std::mutex rows_mu;
-  std::atomic<size_t> n_done{0};
-  std::vector<std::atomic<double>> worker_fraction(jobs);
-  for (auto& f : worker_fraction) f = 0.0;
-  auto report = [&](size_t finished) {
-    if (!options.progress) return;
-    double sum = static_cast<double>(finished);
-    for (const auto& f : worker_fraction) sum += f.load();
-    options.progress(sum / cells.size(), fmt::format("{}/{} runs", finished, cells.size()));
-  };
-
-  std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  auto run_cell = [&](int worker, size_t i) {
-    const ExperimentCell& cell = cells[i];
-    LogSlot& slot = slots.at({cell.scenario, cell.seed});
-    std::shared_ptr<const SwarmLog> log;
-    {
-      std::lock_guard<std::mutex> lock(slot.mu);
-      if (!slot.log) {
-        slot.log = std::make_shared<const SwarmLog>(
-            sim::SimulateScenario(config.scenarios[cell.scenario].source, cell.seed));
-      }
-      log = slot.log;
-    }
-    const RunConfig rc = CellRunConfig(config, cell, single_threaded);
-    const eval::ReplayResult result = RunMethod(*log, rc, [&](double f) {
-      worker_fraction[worker] = f;
-      report(n_done.load());
-    });
-    const eval::EvalReport ev = eval::Evaluate(*log, result, config.eval);
-    RunRow row = SummarizeRun(config, cell, ev, result, rc);
-    if (options.write_timeseries) {
-      WriteTimeseriesCsv(
-          RealtimeErrorSeries(*log, result, config.timeseries_hz, config.eval.max_gt_gap_s),
-          out_dir / "timeseries" / (row.run_id + ".csv"));
-    }
-    {
-      std::lock_guard<std::mutex> lock(slot.mu);
-      if (--slot.remaining == 0) slot.log.reset();
-    }
-    worker_fraction[worker] = 0.0;
-    size_t finished;
-    {
-      // runs.csv is rewritten after every run so that an interrupted
-      // experiment keeps what it finished.
-      std::lock_guard<std::mutex> lock(rows_mu);
-      rows[i] = std::move(row);
-      done[i] = true;
-      finished = ++n_done;
-      std::vector<RunRow> so_far;
-      for (size_t k = 0; k < rows.size(); ++k) {
-        if (done[k]) so_far.push_back(rows[k]);
-      }
-      WriteRunsCsv(so_far, out_dir / "runs.csv");
-    }
-    report(finished);
-  };
-  auto worker = [&](int w) {
-    while (!failed) {
-      const size_t i = next++;
-      if (i >= cells.size()) return;
-      try {
-        run_cell(w, i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(rows_mu);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < jobs; ++w) threads.emplace_back(worker, w);
-  for (auto& t : threads) t.join();
-  if (error) std::rethrow_exception(error);
-
-  {
-    std::ofstream md(out_dir / "summary.md");
-    md << "# Experiment summary\n\n" << FormatSummaryMarkdown(rows, jobs);
-  }
-  ExperimentResult r;
-  r.rows = std::move(rows);
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.jobs = jobs;
-  return r;
+  return WithNetworkFaults(c, config.faults.at(cell.fault));
 }
 
 }  // namespace swarmfuse::apps

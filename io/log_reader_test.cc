@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 
@@ -84,6 +85,18 @@ const BrokenCase kBrokenCases[] = {
      "no VIO of observer 1 at t = 0.5 to convert the camera frame detection (its VIO spans [0, "
      "0.2])"},
     {"camera_frame_no_camera", "meta.yaml", 3, "detection_frame", "there is no 'camera'"},
+    // The probe's cases (issue 16): each passed `check`, then aborted or hung `run`.
+    {"vio_huge_coordinate", "vio.csv", 4, "x", "expected a number within ±100000, got '1e300'"},
+    {"huge_covariance", "detections.csv", 2, "c_xx,c_xy,c_xz,c_yy,c_yz,c_zz",
+     "each axis must be within [1e-06, 100000] m"},
+    {"tiny_covariance", "detections.csv", 2, "c_xx,c_xy,c_xz,c_yy,c_yz,c_zz",
+     "each axis must be within [1e-06, 100000] m"},
+    {"tiny_range_std", "uwb.csv", 2, "std_m", "standard deviation must be in [1e-06, 100000] m"},
+    {"huge_lever_arm", "meta.yaml", 5, "antennas.1[0][2]", "expected a number within ±100,"},
+    {"huge_timestamp", "vio.csv", 7, "t", "t = 1000000000 is 1e+09 s from the log's median VIO"},
+    {"overflowing_timestamp", "uwb.csv", 4, "t", "expected a number within ±1e+10, got '1e300'"},
+    {"meta_truncated", "meta.yaml", 0, "detection_frame", "required key is missing"},
+    {"meta_frame_typo", "meta.yaml", 3, "detecton_frame", "did you mean 'detection_frame'?"},
 };
 
 class BrokenLogTest : public ::testing::TestWithParam<BrokenCase> {};
@@ -222,6 +235,46 @@ TEST(ReadLogTest, ToleratesCrlfSpacesBomAndBlankLines) {
   EXPECT_EQ(log.uwb[1].t, 0.6);
   EXPECT_EQ(log.uwb[1].from, 1);
   EXPECT_TRUE(std::isnan(log.uwb[0].std_m));
+}
+
+// The probe's case: a log saved with old-Mac line ends. `check` read each
+// file as one line with thousands of columns, compared them pairwise (104 s)
+// and printed 180 million lines.
+TEST(ReadLogTest, CrOnlyLineEndsReadLikeNewlines) {
+  const fs::path dir = FreshDir("cr_only");
+  const SwarmLog full = MakeFullLog();
+  WriteLog(full, dir);
+  for (const char* f : {"vio.csv", "uwb.csv", "detections.csv", "groundtruth.csv"}) {
+    std::string text = *ReadFileText(dir / f);
+    std::replace(text.begin(), text.end(), '\n', '\r');
+    WriteText(dir / f, text);
+  }
+  const ValidationReport report = ValidateLog(dir);
+  EXPECT_TRUE(report.ok()) << (report.errors.empty() ? "" : FormatIssue(report.errors[0]));
+  const SwarmLog log = ReadLog(dir);
+  EXPECT_EQ(log.vio.size(), full.vio.size());
+  EXPECT_EQ(log.uwb.size(), full.uwb.size());
+  EXPECT_EQ(log.detections.size(), full.detections.size());
+}
+
+TEST(ValidateLogTest, AGarbageHeaderGivesCappedReports) {
+  const fs::path dir = FreshDir("garbage_header");
+  WriteLog(MakeFullLog(), dir);
+  // One line of 300k fields, most of them repeated: every one is a duplicate
+  // column and an unknown column.
+  std::string line = "t,drone,x,y,z,qx,qy,qz,qw,vx,vy,vz";
+  for (int i = 0; i < 300000; ++i) line += i % 2 ? ",0" : ",a";
+  WriteText(dir / "vio.csv", line);
+  // And 5000 distinct unknown columns: a warning each.
+  std::string gt = "t,drone,x,y,z,qx,qy,qz,qw";
+  for (int i = 0; i < 5000; ++i) gt += ",c" + std::to_string(i);
+  WriteText(dir / "groundtruth.csv", gt + "\n");
+  const ValidationReport report = ValidateLog(dir);
+  EXPECT_FALSE(report.ok());
+  EXPECT_LE(report.errors.size(), 20u + 20u);  // vio.csv's cap, and the others' few
+  EXPECT_LE(report.warnings.size(), 20u);
+  EXPECT_GT(report.suppressed_errors, 299000);
+  EXPECT_EQ(report.suppressed_warnings, 5000 - 20);
 }
 
 TEST(ReadLogTest, SigmasBecomeLineOfSightCovariance) {

@@ -118,6 +118,29 @@ CASES = {
         "detections.csv": BASE["detections.csv"].replace("0.15,1,-1,-2,0,0", "0.5,1,-1,0,0,2")},
     "camera_frame_no_camera": {"meta.yaml": BASE["meta.yaml"].replace("yaw_aligned_body",
                                                                       "camera")},
+    # The probe's cases (issue 16): values `check` used to pass that then
+    # aborted or hung `run`.
+    "vio_huge_coordinate": {"vio.csv": replace_line(BASE["vio.csv"], 4,
+                                                    "0.1,0,1e300,0,1,0,0,0,1,1,0,0")},
+    "huge_covariance": {"detections.csv": replace_line(
+        BASE["detections.csv"], 2, "0.1,0,1,2,0,0,1e300,0,0,1e300,0,1e300")},
+    "tiny_covariance": {"detections.csv": replace_line(
+        BASE["detections.csv"], 2, "0.1,0,1,2,0,0,1e-300,0,0,1e-300,0,1e-300")},
+    "tiny_range_std": {"uwb.csv": replace_line(BASE["uwb.csv"], 2, "0.05,0,1,2.01,1e-300,0,1")},
+    "huge_lever_arm": {"meta.yaml": BASE["meta.yaml"].replace("[[0, 0, 0.1], [0.1, 0, 0]]",
+                                                              "[[0, 0, 1e300], [0.1, 0, 0]]")},
+    # One stamp far beyond the others, the last of drone 1's stream: the
+    # replay stepped at 100 Hz up to it.
+    "huge_timestamp": {"vio.csv": replace_line(BASE["vio.csv"], 7,
+                                               "1e9,1,2.2,0,1,0,0,0,1,1,0,0")},
+    "overflowing_timestamp": {"uwb.csv": replace_line(BASE["uwb.csv"], 4,
+                                                      "1e300,0,1,2.03,,0,0")},
+    # meta.yaml cut after two lines: the detections' frame is unknown.
+    # (The ranges use antenna 0 only: the cut also lost drone 1's antennas.)
+    "meta_truncated": {"meta.yaml": "format_version: 1\ndrones: [0, 1]\n",
+                       "uwb.csv": replace_line(BASE["uwb.csv"], 2, "0.05,0,1,2.01,0.1,0,0")},
+    "meta_frame_typo": {"meta.yaml": BASE["meta.yaml"].replace("detection_frame:",
+                                                               "detecton_frame:")},
     # Several errors in several files: ValidateLog must list them all.
     "many_errors": {
         "vio.csv": replace_line(replace_line(BASE["vio.csv"], 3, "0,1,2,0,1,0,0,0,1,0,0,x"), 5,
