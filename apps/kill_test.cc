@@ -185,7 +185,9 @@ TEST(KillTest, AKilledRunNeverLeavesResultsThatLookComplete) {
         if (want == 0) want = eval::ReadResults(ref).estimates.size();
         if (!fs::exists(dir / "run.json")) {
           ++incomplete;
-          if (fs::is_directory(dir)) EXPECT_THROW(eval::ReadResults(dir), io::LogError);
+          if (fs::is_directory(dir)) {
+            EXPECT_THROW(eval::ReadResults(dir), io::LogError);
+          }
           return;
         }
         EXPECT_EQ(eval::ReadResults(dir).estimates.size(), want) << "kill " << i;

@@ -122,9 +122,15 @@ Violation CheckReplay(const SwarmLog& log) {
   if (!(t1 - t0 <= 5.0) || log.vio.size() + log.uwb.size() + log.detections.size() > 4000) {
     return std::nullopt;
   }
+  // A small window and few initialization trials keep this fast; the code
+  // paths are those of the defaults.
   apps::RunConfig config;
   config.threads = 1;
   config.use_comm_model = false;
+  config.estimator.keyframes.window_size = 6;
+  config.estimator.init.yaw_hypotheses = 4;
+  config.estimator.init.translation_trials = 1;
+  config.estimator.solver.max_iterations = 5;
   try {
     const eval::ReplayResult r = apps::RunMethod(log, config);
     for (const RelativeEstimate& e : r.estimates) {

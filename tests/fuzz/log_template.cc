@@ -27,8 +27,8 @@ SwarmLog TemplateLog() {
   // Drone 0 flies along x, drone 1 along y from (3, 0, 1); drone 1's VIO
   // frame is yawed by 0.5 rad and shifted.
   const Eigen::Quaterniond vio_yaw(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
-  for (int k = 0; k <= 40; ++k) {
-    const double t = 0.05 * k;
+  for (int k = 0; k <= 20; ++k) {
+    const double t = 0.1 * k;
     const Eigen::Vector3d p[2] = {Eigen::Vector3d(t, 0, 1), Eigen::Vector3d(3, 0.8 * t, 1.2)};
     const Eigen::Quaterniond q(Eigen::AngleAxisd(0.2 * t, Eigen::Vector3d::UnitZ()));
     for (int d = 0; d < 2; ++d) {
@@ -42,25 +42,25 @@ SwarmLog TemplateLog() {
           d == 0 ? Eigen::Vector3d(1, 0, 0) : Eigen::Vector3d(vio_yaw * Eigen::Vector3d(0, 0.8, 0));
       log.vio.push_back(v);
     }
-    if (k % 2 == 1) {
+    {
       UwbRange r;
       r.t = t;
-      r.from = k % 4 == 1 ? 0 : 1;
+      r.from = k % 2 ? 0 : 1;
       r.to = 1 - r.from;
       r.range_m = (p[0] - p[1]).norm() + 0.1;
-      r.std_m = k % 8 == 1 ? kUnknown : 0.1;
+      r.std_m = k % 4 == 1 ? kUnknown : 0.1;
       r.power_dbm = -80;
-      r.from_antenna = r.from == 1 ? k / 4 % 2 : 0;
+      r.from_antenna = r.from == 1 ? k / 2 % 2 : 0;
       log.uwb.push_back(r);
     }
-    if (k % 4 == 2) {
+    if (k % 2 == 0 && k < 20) {  // inside the VIO span, also in the camera frame
       Detection det;
       det.t = t + 0.01;
       det.observer = 0;
-      det.target = k % 8 == 2 ? 1 : kAnonymousDrone;
+      det.target = k % 4 == 2 ? 1 : kAnonymousDrone;
       det.p = q.inverse() * (p[1] - p[0]);
       det.cov = Eigen::Matrix3d::Identity() * 0.01;
-      if (k % 8 == 6) det.bbox = BoundingBox{300, 220, 40, 20};
+      if (k % 4 == 0) det.bbox = BoundingBox{300, 220, 40, 20};
       log.detections.push_back(det);
     }
   }
