@@ -187,6 +187,28 @@ std::string SanitizeId(const std::string& s) {
   return out;
 }
 
+// A fault's drone must be in every scenario, and a link fault needs the
+// link model: found now, not after hours of runs.
+void CheckFaults(const ExperimentConfig& c, const YAML::Node& faults, const std::string& file) {
+  for (size_t i = 1; i < c.faults.size(); ++i) {
+    const sim::FaultOptions& o = c.faults[i].options;
+    for (const auto& [drone, field] :
+         {std::make_pair(o.lost_drone, "lost_drone"), std::make_pair(o.vio_drone, "vio_drone")}) {
+      for (const ExperimentScenario& sc : c.scenarios) {
+        if (!drone || std::count(sc.drones.begin(), sc.drones.end(), *drone)) continue;
+        Fail(file, faults[i - 1],
+             fmt::format("field 'faults[{}].{}': scenario '{}' has no drone {}", i - 1, field,
+                         sc.name, *drone));
+      }
+    }
+    try {
+      WithNetworkFaults(c.base, c.faults[i]);
+    } catch (const ConfigError& e) {
+      Fail(file, faults[i - 1], fmt::format("field 'faults[{}]': {}", i - 1, e.what()));
+    }
+  }
+}
+
 }  // namespace
 
 ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::string& filename,
@@ -319,28 +341,7 @@ ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::
   c.recovery_threshold_m =
       ReadNumber(const_root, "recovery_threshold_m", filename, c.recovery_threshold_m, 0.0, true);
   c.faults = ParseFaults(const_root["faults"], filename);
-  for (size_t i = 1; i < c.faults.size(); ++i) {
-    const sim::FaultOptions& o = c.faults[i].options;
-    for (const auto& [drone, field] :
-         {std::make_pair(o.lost_drone, "lost_drone"), std::make_pair(o.vio_drone, "vio_drone")}) {
-      for (const ExperimentScenario& sc : c.scenarios) {
-        if (!drone || std::count(sc.drones.begin(), sc.drones.end(), *drone)) continue;
-        Fail(filename, const_root["faults"][i - 1],
-             fmt::format("field 'faults[{}].{}': scenario '{}' has no drone {}", i - 1, field,
-                         sc.name, *drone));
-      }
-    }
-  }
-  if (c.faults.size() > 1) {
-    // Fail now, not after hours of runs: a link fault needs the link model.
-    for (const ExperimentFault& f : c.faults) {
-      try {
-        WithNetworkFaults(c.base, f);
-      } catch (const ConfigError& e) {
-        Fail(filename, const_root["faults"], fmt::format("field 'faults': {}", e.what()));
-      }
-    }
-  }
+  CheckFaults(c, const_root["faults"], filename);
   return c;
 }
 

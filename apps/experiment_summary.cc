@@ -93,6 +93,35 @@ std::string Ratio(double num, double den) {
   return fmt::format("{:.2f}×", num / den);
 }
 
+// Each strategy against drop, same scenario, window and pruning.
+std::string StrategiesAgainstDrop(const std::vector<ConfigMeans>& means) {
+  std::string s;
+  std::string vs_drop;
+  for (const ConfigMeans& m : means) {
+    if (m.strategy == "drop") continue;
+    const ConfigMeans* drop = nullptr;
+    for (const ConfigMeans& o : means) {
+      if (o.scenario == m.scenario && o.window == m.window && o.pruning == m.pruning &&
+          o.strategy == "drop") {
+        drop = &o;
+      }
+    }
+    if (!drop) continue;
+    vs_drop += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", m.scenario, m.window,
+                           m.pruning ? "on" : "off", m.strategy, Pct(m.rmse_pos, drop->rmse_pos),
+                           Pct(m.solve_rmse_pos, drop->solve_rmse_pos),
+                           Ratio(m.ms_median, drop->ms_median));
+  }
+  if (!vs_drop.empty()) {
+    s += "\n## Strategies against drop\n\n";
+    s += "| scenario | window | pruning | strategy | RMSE pos change | solve RMSE pos change | "
+         "solve time (× drop) |\n";
+    s += "|---|---:|---|---|---:|---:|---:|\n";
+    s += vs_drop;
+  }
+  return s;
+}
+
 }  // namespace
 
 std::string FormatSummaryMarkdown(const std::vector<RunRow>& all_rows, int parallel_jobs) {
@@ -159,30 +188,7 @@ std::string FormatSummaryMarkdown(const std::vector<RunRow>& all_rows, int paral
     s += effect;
   }
 
-  // Each strategy against drop, same scenario, window and pruning.
-  std::string vs_drop;
-  for (const ConfigMeans& m : means) {
-    if (m.strategy == "drop") continue;
-    const ConfigMeans* drop = nullptr;
-    for (const ConfigMeans& o : means) {
-      if (o.scenario == m.scenario && o.window == m.window && o.pruning == m.pruning &&
-          o.strategy == "drop") {
-        drop = &o;
-      }
-    }
-    if (!drop) continue;
-    vs_drop += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", m.scenario, m.window,
-                           m.pruning ? "on" : "off", m.strategy, Pct(m.rmse_pos, drop->rmse_pos),
-                           Pct(m.solve_rmse_pos, drop->solve_rmse_pos),
-                           Ratio(m.ms_median, drop->ms_median));
-  }
-  if (!vs_drop.empty()) {
-    s += "\n## Strategies against drop\n\n";
-    s += "| scenario | window | pruning | strategy | RMSE pos change | solve RMSE pos change | "
-         "solve time (× drop) |\n";
-    s += "|---|---:|---|---|---:|---:|---:|\n";
-    s += vs_drop;
-  }
+  s += StrategiesAgainstDrop(means);
   const std::string faults = FormatFaultTable(all_rows);
   if (!faults.empty()) s += "\n" + faults;
   return s;

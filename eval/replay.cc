@@ -71,6 +71,26 @@ std::vector<std::vector<Delivery>> Deliveries(const std::vector<BroadcastMessage
   return inbox;
 }
 
+// The reader refuses such logs (io/log_format.h); an in-memory one would
+// step at 100 Hz across centuries, or overflow the tick count.
+void CheckSpan(Time t0, Time t1) {
+  if (!(std::abs(t0) <= kMaxReplayAbsTimeS && std::abs(t1) <= kMaxReplayAbsTimeS &&
+        t1 - t0 <= kMaxReplaySpanS)) {
+    throw std::invalid_argument(fmt::format(
+        "Replay: the messages span [{}, {}] s; a replay covers at most {:g} s within ±{:g} s", t0,
+        t1, kMaxReplaySpanS, kMaxReplayAbsTimeS));
+  }
+}
+
+// Joins the per-observer results in observer order.
+void Append(std::vector<ReplayResult>& per, ReplayResult& result) {
+  for (auto& r : per) {
+    result.estimates.insert(result.estimates.end(), r.estimates.begin(), r.estimates.end());
+    result.init_events.insert(result.init_events.end(), r.init_events.begin(), r.init_events.end());
+    result.solves.insert(result.solves.end(), r.solves.begin(), r.solves.end());
+  }
+}
+
 }  // namespace
 
 ReplayError::ReplayError(DroneId observer, Time t, const std::string& what)
@@ -87,14 +107,7 @@ ReplayResult Replay(const SwarmLog& log, const EstimatorFactory& make,
   if (msgs.empty()) return result;
   const Time t0 = msgs.front().t, t1 = msgs.back().t;
   result.log_duration_s = t1 - t0;
-  // The reader refuses such logs (io/log_format.h); an in-memory one would
-  // step at 100 Hz across centuries, or overflow the tick count.
-  if (!(std::abs(t0) <= kMaxReplayAbsTimeS && std::abs(t1) <= kMaxReplayAbsTimeS &&
-        t1 - t0 <= kMaxReplaySpanS)) {
-    throw std::invalid_argument(fmt::format(
-        "Replay: the messages span [{}, {}] s; a replay covers at most {:g} s within ±{:g} s", t0,
-        t1, kMaxReplaySpanS, kMaxReplayAbsTimeS));
-  }
+  CheckSpan(t0, t1);
 
   std::vector<DroneId> observers = options.observers;
   if (observers.empty()) observers = log.meta.drones;
@@ -161,11 +174,7 @@ ReplayResult Replay(const SwarmLog& log, const EstimatorFactory& make,
   for (auto& th : pool) th.join();
   if (error) throw *error;
 
-  for (auto& r : per) {
-    result.estimates.insert(result.estimates.end(), r.estimates.begin(), r.estimates.end());
-    result.init_events.insert(result.init_events.end(), r.init_events.begin(), r.init_events.end());
-    result.solves.insert(result.solves.end(), r.solves.begin(), r.solves.end());
-  }
+  Append(per, result);
   if (options.progress) options.progress(1.0);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return result;

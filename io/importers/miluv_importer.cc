@@ -20,6 +20,7 @@
 #include "io/importers/table_reader.h"
 #include "io/importers/truth_check.h"
 #include "io/log_error.h"
+#include "io/log_format.h"
 
 namespace swarmfuse::importers {
 namespace {
@@ -136,8 +137,8 @@ void ReadMocap(const fs::path& path, DroneId drone, std::vector<GroundTruthSampl
   while (r.Next()) {
     GroundTruthSample s;
     s.drone = drone;
-    s.t = r.Double(ct);
-    for (int i = 0; i < 3; ++i) s.p[i] = r.Double(cp[i]);
+    s.t = r.Stamp(ct);
+    for (int i = 0; i < 3; ++i) s.p[i] = r.Double(cp[i], io::kMaxAbsPositionM);
     s.q = Eigen::Quaterniond(r.Double(cq[3]), r.Double(cq[0]), r.Double(cq[1]), r.Double(cq[2]));
     const double norm = s.q.norm();
     if (std::abs(norm - 1.0) > 1e-2) {
@@ -179,7 +180,7 @@ void ReadUwbRanges(const fs::path& path, const TagConfig& tags, const std::set<i
       continue;
     }
     UwbRange u;
-    u.t = r.Double(ct);
+    u.t = r.Stamp(ct);
     u.from = from->second.drone;
     u.to = to->second.drone;
     u.from_antenna = from->second.antenna;
@@ -230,7 +231,7 @@ void CheckPassive(const fs::path& path, const TagConfig& tags,
         ta->second.drone == tb->second.drone) {
       continue;
     }
-    const auto key = std::make_tuple(a, b, std::llround(r.Double(ct) * 1e6));
+    const auto key = std::make_tuple(a, b, std::llround(r.Stamp(ct) * 1e6));
     if (!seen.insert(key).second) continue;
     ++check.drone_pairs;
     check.missing += !active.count(key);

@@ -18,6 +18,7 @@
 #include "io/importers/stream_cleaning.h"
 #include "io/importers/table_reader.h"
 #include "io/importers/truth_check.h"
+#include "io/log_format.h"
 
 namespace swarmfuse::importers {
 namespace {
@@ -150,9 +151,10 @@ ImportResult ImportMrclam(const MrclamOptions& o) {
       std::vector<GroundTruthSample> rows;
       while (r.Next()) {
         GroundTruthSample s;
-        s.t = r.Double(0);
+        s.t = r.Stamp(0);
         s.drone = id;
-        s.p = Eigen::Vector3d(r.Double(1), r.Double(2), 0.0);
+        s.p = Eigen::Vector3d(r.Double(1, io::kMaxAbsPositionM), r.Double(2, io::kMaxAbsPositionM),
+                              0.0);
         s.q = YawQuaternion(r.Double(3));
         rows.push_back(s);
       }
@@ -165,7 +167,11 @@ ImportResult ImportMrclam(const MrclamOptions& o) {
       TableReader r(dir / fmt::format("Robot{}_Odometry.dat", id),
                     DatFormat({"time", "forward velocity", "angular velocity"}));
       std::vector<OdometryRow>& rows = odometry[id];
-      while (r.Next()) rows.push_back({r.Double(0), r.Double(1), r.Double(2)});
+      // Velocities bounded like the log's: a corrupt one would integrate to
+      // positions beyond the limits.
+      while (r.Next()) {
+        rows.push_back({r.Stamp(0), r.Double(1, io::kMaxSpeedMps), r.Double(2, 1e3)});
+      }
       odo_stats.read += rows.size();
       odo_stats.out_of_order += CountOutOfOrder(
           rows, [](const auto& s) { return s.t; }, [](const auto&) { return 0; });
@@ -176,7 +182,7 @@ ImportResult ImportMrclam(const MrclamOptions& o) {
       std::vector<RawMeasurement> rows;
       while (r.Next()) {
         ++det_stats.read;
-        const Time t = r.Double(0);
+        const Time t = r.Stamp(0);
         const int barcode = r.Int(1);
         const auto it = subject_of.find(barcode);
         if (it == subject_of.end()) {

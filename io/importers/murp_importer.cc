@@ -18,6 +18,7 @@
 #include "io/importers/stream_cleaning.h"
 #include "io/importers/table_reader.h"
 #include "io/importers/truth_check.h"
+#include "io/log_format.h"
 
 namespace swarmfuse::importers {
 namespace {
@@ -102,7 +103,9 @@ GroundTruthSample Pose(const TableReader& r, const int cols[6], DroneId id, Time
   GroundTruthSample s;
   s.t = t;
   s.drone = id;
-  s.p = Eigen::Vector3d(r.Double(cols[0]), r.Double(cols[1]), r.Double(cols[2]));
+  s.p = Eigen::Vector3d(r.Double(cols[0], io::kMaxAbsPositionM),
+                        r.Double(cols[1], io::kMaxAbsPositionM),
+                        r.Double(cols[2], io::kMaxAbsPositionM));
   s.q = Eigen::Quaterniond(MurpRotation(r.Double(cols[3]), r.Double(cols[4]), r.Double(cols[5])));
   s.q.normalize();
   return s;
@@ -192,7 +195,7 @@ ImportResult ImportMurp(const MurpOptions& o) {
       uwb_rows.push_back(u);
     };
     while (r.Next()) {
-      const Time t = r.Double(c.t);
+      const Time t = r.Stamp(c.t);
       gt_rows.push_back(Pose(r, c.a, file.base, t));
       gt_rows.push_back(Pose(r, c.b, file.target, t));
       const GroundTruthSample& A = gt_rows[gt_rows.size() - 2];

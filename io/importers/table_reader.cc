@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "io/csv_reader.h"
+#include "io/log_format.h"
 
 namespace swarmfuse::importers {
 namespace {
@@ -142,6 +143,29 @@ double TableReader::Double(int col) const {
     throw Error(col, fmt::format("expected a finite number, got '{}'", Shorten(fields_[col])));
   }
   return v;
+}
+
+double TableReader::Double(int col, double max_abs) const {
+  const double v = Double(col);
+  if (!(std::abs(v) <= max_abs)) {
+    throw Error(col, fmt::format("expected a number within ±{:g}, got '{}' (a corrupt value?)",
+                                 max_abs, Shorten(fields_[col])));
+  }
+  return v;
+}
+
+double TableReader::Stamp(int col) {
+  const double t = Double(col, io::kMaxAbsTimeS);
+  if (!first_stamp_) {
+    first_stamp_ = t;
+    first_stamp_line_ = line_;
+  } else if (!(std::abs(t - *first_stamp_) <= io::kMaxLogSpanS)) {
+    throw Error(col, fmt::format("time {} is {:.3g} s from the file's first stamp {} (line {}); a "
+                                 "log spans at most {:g} s (a corrupt stamp?)",
+                                 t, std::abs(t - *first_stamp_), *first_stamp_, first_stamp_line_,
+                                 io::kMaxLogSpanS));
+  }
+  return t;
 }
 
 double TableReader::OptionalDouble(int col, double fallback) const {

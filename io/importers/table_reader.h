@@ -6,6 +6,7 @@
 #define SWARMFUSE_IO_IMPORTERS_TABLE_READER_H_
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,7 +48,13 @@ class TableReader {
   std::string_view Field(int col) const { return fields_[col]; }
 
   // Field parsers for the current row; they throw io::LogError on bad input.
-  double Double(int col) const;                           // finite number
+  double Double(int col) const;  // finite number
+  // Finite, |x| <= max_abs (the log format's plausibility limits).
+  double Double(int col, double max_abs) const;
+  // A time stamp: finite, within ±io::kMaxAbsTimeS, and within
+  // io::kMaxLogSpanS of the file's first stamp (a corrupt stamp would make
+  // the log span centuries).
+  double Stamp(int col);
   double OptionalDouble(int col, double fallback) const;  // col -1, empty or nan: fallback
   int Int(int col) const;
 
@@ -65,6 +72,8 @@ class TableReader {
   std::vector<std::string> columns_;
   std::vector<std::string_view> fields_;
   std::vector<std::string> unquoted_;  // storage for fields that had quotes
+  std::optional<double> first_stamp_;
+  int first_stamp_line_ = 0;
 };
 
 }  // namespace swarmfuse::importers
