@@ -6,3 +6,5 @@ add_library(swarmfuse_eval
 target_include_directories(swarmfuse_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmfuse_eval PUBLIC swarmfuse_core swarmfuse_io fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads)
+
+swarmfuse_test(eval_test SOURCES replay_test.cc LIBS swarmfuse_eval)
