@@ -29,7 +29,9 @@ class MapReader {
   ~MapReader() noexcept(false) {
     if (!node_ || std::uncaught_exceptions() > 0) return;
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      // A list or mapping as a key (`? [a]`) has no text: yaml-cpp's "bad
+      // conversion" named neither file nor field (found by fuzzing).
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "<non-scalar key>";
       if (!known_.count(key)) {
         std::string list;
         for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;

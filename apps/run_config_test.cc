@@ -57,5 +57,19 @@ TEST(RunConfigTest, BadValueNamesFileAndField) {
   }
 }
 
+// Found by inspection, then by fuzz_run_config's regressions: a list or
+// mapping as a key escaped as yaml-cpp's "bad conversion".
+TEST(RunConfigTest, ANonScalarKeyIsAnUnknownFieldWithFileAndLine) {
+  try {
+    ParseRunConfig("estimator:\n  keyframes:\n    ? {a: 1}\n    : 2\n", "cfg.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(
+                  "cfg.yaml:3: unknown field 'estimator.keyframes.<non-scalar key>'", 0),
+              0u)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace swarmfuse::apps

@@ -200,5 +200,30 @@ TEST(ScenarioTest, PlanErrorsAreClear) {
   EXPECT_THROW(LoadScenario("/no/such/file.yaml"), ScenarioError);
 }
 
+// Found by fuzz_scenario_yaml: a list or mapping as a key escaped as
+// yaml-cpp's "bad conversion", with no file or field.
+TEST(ScenarioYamlTest, ANonScalarKeyIsAnUnknownFieldWithFileAndLine) {
+  try {
+    ParseScenarioYaml("name: x\n? [a]\n: 1\n", "s.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("s.yaml:2:3: field '<a list>': unknown field", 0), 0u)
+        << e.what();
+  }
+}
+
+// A flight of a thousand hours would make the simulator allocate without end.
+TEST(ScenarioTest, AFlightLongerThanAnHourIsRefused) {
+  Scenario s = BuiltinScenario("three_drone");
+  s.min_duration_s = 1e12;
+  try {
+    PlanFlight(s);
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("the simulator flies at most 3600 s"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace swarmfuse::sim

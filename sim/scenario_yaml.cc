@@ -49,10 +49,17 @@ class Field {
     return Field(Const()[i], path_ + "[" + std::to_string(i) + "]", *file_, node_.Mark());
   }
 
+  // A key as text; a list or mapping used as a key (`? [a]`) is refused by
+  // name rather than by yaml-cpp's "bad conversion" (found by fuzzing).
+  static std::string KeyText(const YAML::Node& key) {
+    if (key.IsScalar()) return key.Scalar();
+    return key.IsNull() ? "~" : key.IsMap() ? "<a mapping>" : "<a list>";
+  }
+
   void ExpectMap(const std::set<std::string>& known) const {
     if (!node_.IsMap()) Fail("expected a mapping");
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = KeyText(kv.first);
       if (!known.count(key)) {
         std::string list;
         for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
@@ -66,7 +73,7 @@ class Field {
     if (!node_.IsMap()) Fail("expected a mapping");
     std::vector<std::pair<Field, Field>> out;
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = KeyText(kv.first);
       out.emplace_back(Field(kv.first, Join(key), *file_, node_.Mark()),
                        Field(kv.second, Join(key), *file_, node_.Mark()));
     }
