@@ -209,6 +209,86 @@ void CheckFaults(const ExperimentConfig& c, const YAML::Node& faults, const std:
   }
 }
 
+// One entry of the scenarios axis: a built-in name or a scenario file
+// (relative to base_dir), loaded to learn its name and drones.
+ExperimentScenario ReadScenarioEntry(const YAML::Node& n, const std::string& path,
+                                     const std::string& filename, const fs::path& base_dir,
+                                     std::set<std::string>* names) {
+  const std::string s = n.Scalar();
+  const auto& builtins = sim::BuiltinScenarioNames();
+  ExperimentScenario sc;
+  sc.source = s;
+  if (std::find(builtins.begin(), builtins.end(), s) == builtins.end()) {
+    fs::path p(s);
+    if (p.is_relative()) p = base_dir / p;
+    if (!fs::exists(p)) {
+      std::string list;
+      for (const auto& b : builtins) list += (list.empty() ? "" : ", ") + b;
+      Fail(filename, n,
+           fmt::format("field '{}': '{}' is neither a built-in scenario ({}) nor a file "
+                       "(relative paths are from {})",
+                       path, s, list, base_dir.string()));
+    }
+    sc.source = p.lexically_normal().string();
+  }
+  try {
+    const sim::Scenario scenario = sim::LoadScenario(sc.source);
+    sc.name = scenario.name;
+    for (const sim::DronePlan& d : scenario.drones) sc.drones.push_back(d.id);
+    if (scenario.formation) sc.drones = scenario.formation->drones;
+  } catch (const std::exception& e) {
+    Fail(filename, n, fmt::format("field '{}': {}", path, e.what()));
+  }
+  // Equal sources have equal names: this catches them too.
+  if (!names->insert(sc.name).second) {
+    Fail(filename, n, fmt::format("field '{}': a second scenario named '{}'", path, sc.name));
+  }
+  return sc;
+}
+
+// The seeds, windows, pruning and strategies axes of the grid.
+void ReadGridAxes(const YAML::Node& root, const std::string& filename, ExperimentConfig* c) {
+  c->seeds = ReadAxis<uint64_t>(
+      root, "seeds", filename, c->seeds, [&](const YAML::Node& n, const std::string& path) {
+        const std::string& s = n.Scalar();
+        if (s.empty() || s.size() > 19 || s.find_first_not_of("0123456789") != std::string::npos) {
+          Fail(filename, n,
+               fmt::format("field '{}': cannot read '{}' as a non-negative integer", path, s));
+        }
+        return static_cast<uint64_t>(std::stoull(s));
+      });
+  c->windows = ReadAxis<int>(
+      root, "windows", filename, c->windows, [&](const YAML::Node& n, const std::string& path) {
+        int w = 0;
+        try {
+          w = n.as<int>();
+        } catch (const YAML::Exception&) {
+          Fail(filename, n,
+               fmt::format("field '{}': cannot read '{}' as an integer", path, n.Scalar()));
+        }
+        if (w < 2) Fail(filename, n, fmt::format("field '{}': a window needs ≥ 2 keyframes", path));
+        return w;
+      });
+  c->pruning = ReadAxis<bool>(
+      root, "pruning", filename, c->pruning, [&](const YAML::Node& n, const std::string& path) {
+        try {
+          return n.as<bool>();
+        } catch (const YAML::Exception&) {
+          Fail(filename, n,
+               fmt::format("field '{}': cannot read '{}' as a boolean", path, n.Scalar()));
+        }
+      });
+  c->strategies = ReadAxis<MarginalizationStrategy>(
+      root, "strategies", filename, c->strategies,
+      [&](const YAML::Node& n, const std::string& path) {
+        try {
+          return marginalization::ParseMarginalizationStrategy(n.Scalar());
+        } catch (const std::exception& e) {
+          Fail(filename, n, fmt::format("field '{}': {}", path, e.what()));
+        }
+      });
+}
+
 }  // namespace
 
 ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::string& filename,
@@ -264,78 +344,9 @@ ExperimentConfig ParseExperimentConfig(const std::string& yaml_text, const std::
   std::set<std::string> names;
   c.scenarios = ReadAxis<ExperimentScenario>(
       const_root, "scenarios", filename, {}, [&](const YAML::Node& n, const std::string& path) {
-        const std::string s = n.Scalar();
-        const auto& builtins = sim::BuiltinScenarioNames();
-        ExperimentScenario sc;
-        sc.source = s;
-        if (std::find(builtins.begin(), builtins.end(), s) == builtins.end()) {
-          fs::path p(s);
-          if (p.is_relative()) p = base_dir / p;
-          if (!fs::exists(p)) {
-            std::string list;
-            for (const auto& b : builtins) list += (list.empty() ? "" : ", ") + b;
-            Fail(filename, n,
-                 fmt::format("field '{}': '{}' is neither a built-in scenario ({}) nor a file "
-                             "(relative paths are from {})",
-                             path, s, list, base_dir.string()));
-          }
-          sc.source = p.lexically_normal().string();
-        }
-        try {
-          const sim::Scenario scenario = sim::LoadScenario(sc.source);
-          sc.name = scenario.name;
-          for (const sim::DronePlan& d : scenario.drones) sc.drones.push_back(d.id);
-          if (scenario.formation) sc.drones = scenario.formation->drones;
-        } catch (const std::exception& e) {
-          Fail(filename, n, fmt::format("field '{}': {}", path, e.what()));
-        }
-        if (!names.insert(sc.name).second) {
-          Fail(filename, n, fmt::format("field '{}': a second scenario named '{}'", path, sc.name));
-        }
-        return sc;
+        return ReadScenarioEntry(n, path, filename, base_dir, &names);
       });
-  // Equal sources are caught by the name check above.
-  c.seeds = ReadAxis<uint64_t>(
-      const_root, "seeds", filename, c.seeds, [&](const YAML::Node& n, const std::string& path) {
-        const std::string& s = n.Scalar();
-        if (s.empty() || s.size() > 19 || s.find_first_not_of("0123456789") != std::string::npos) {
-          Fail(filename, n,
-               fmt::format("field '{}': cannot read '{}' as a non-negative integer", path, s));
-        }
-        return static_cast<uint64_t>(std::stoull(s));
-      });
-  c.windows = ReadAxis<int>(
-      const_root, "windows", filename, c.windows,
-      [&](const YAML::Node& n, const std::string& path) {
-        int w = 0;
-        try {
-          w = n.as<int>();
-        } catch (const YAML::Exception&) {
-          Fail(filename, n,
-               fmt::format("field '{}': cannot read '{}' as an integer", path, n.Scalar()));
-        }
-        if (w < 2) Fail(filename, n, fmt::format("field '{}': a window needs ≥ 2 keyframes", path));
-        return w;
-      });
-  c.pruning = ReadAxis<bool>(
-      const_root, "pruning", filename, c.pruning,
-      [&](const YAML::Node& n, const std::string& path) {
-        try {
-          return n.as<bool>();
-        } catch (const YAML::Exception&) {
-          Fail(filename, n,
-               fmt::format("field '{}': cannot read '{}' as a boolean", path, n.Scalar()));
-        }
-      });
-  c.strategies = ReadAxis<MarginalizationStrategy>(
-      const_root, "strategies", filename, c.strategies,
-      [&](const YAML::Node& n, const std::string& path) {
-        try {
-          return marginalization::ParseMarginalizationStrategy(n.Scalar());
-        } catch (const std::exception& e) {
-          Fail(filename, n, fmt::format("field '{}': {}", path, e.what()));
-        }
-      });
+  ReadGridAxes(const_root, filename, &c);
   c.eval.settle_s = ReadNumber(const_root, "settle_s", filename, c.eval.settle_s, 0.0, false);
   c.timeseries_hz = ReadNumber(const_root, "timeseries_hz", filename, c.timeseries_hz, 0.0, true);
   c.recovery_threshold_m =

@@ -45,9 +45,8 @@ TEST(ExperimentConfigTest, DefaultsForOmittedAxes) {
 TEST(ExperimentConfigTest, DocumentedConfigsLoad) {
   // The experiment files in docs/ are what users copy: they must parse, and
   // expand to the run counts their comments promise.
-  const std::map<std::string, size_t> runs = {{"experiment.example.yaml", 54},
-                                              {"experiment.pruning.yaml", 108},
-                                              {"robustness.yaml", 54}};
+  const std::map<std::string, size_t> runs = {
+      {"experiment.example.yaml", 54}, {"experiment.pruning.yaml", 108}, {"robustness.yaml", 54}};
   for (const auto& [file, n] : runs) {
     SCOPED_TRACE(file);
     const ExperimentConfig c = LoadExperimentConfig(SourceDir() / "docs" / file);
