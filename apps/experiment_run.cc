@@ -93,11 +93,9 @@ double RecoveryTime(const SwarmLog& log, const eval::ReplayResult& result, Drone
   return worst;
 }
 
-}  // namespace
-
-RunRow SummarizeRun(const ExperimentConfig& config, const ExperimentCell& cell,
-                    const eval::EvalReport& report, const eval::ReplayResult& result,
-                    const RunConfig& run_config, const SwarmLog& log) {
+// A row with the cell's identity (run id, scenario, seed, strategy,
+// pruning, window) and nothing measured yet.
+RunRow CellRow(const ExperimentConfig& config, const ExperimentCell& cell) {
   RunRow r;
   r.run_id = RunId(config, cell);
   r.scenario = config.scenarios.at(cell.scenario).name;
@@ -105,6 +103,15 @@ RunRow SummarizeRun(const ExperimentConfig& config, const ExperimentCell& cell,
   r.strategy = marginalization::ToString(cell.strategy);
   r.pruning = cell.pruning;
   r.window = cell.window;
+  return r;
+}
+
+}  // namespace
+
+RunRow SummarizeRun(const ExperimentConfig& config, const ExperimentCell& cell,
+                    const eval::EvalReport& report, const eval::ReplayResult& result,
+                    const RunConfig& run_config, const SwarmLog& log) {
+  RunRow r = CellRow(config, cell);
   r.realtime = OrNaN(report.realtime);
   r.solve = OrNaN(report.solve);
   r.solves = report.solves;
@@ -193,13 +200,7 @@ namespace {
 // The row of a run that threw: what it threw, and NaN for every figure.
 RunRow FailedRow(const ExperimentConfig& config, const ExperimentCell& cell,
                  const std::string& what) {
-  RunRow r;
-  r.run_id = RunId(config, cell);
-  r.scenario = config.scenarios.at(cell.scenario).name;
-  r.seed = cell.seed;
-  r.strategy = marginalization::ToString(cell.strategy);
-  r.pruning = cell.pruning;
-  r.window = cell.window;
+  RunRow r = CellRow(config, cell);
   r.realtime = r.solve = OrNaN({});
   r.solve_ms_median = r.solve_ms_p95 = r.residuals = r.residuals_before_pruning = kNaN;
   r.variables = r.variables_before_pruning = r.keyframes = r.wall_s = kNaN;

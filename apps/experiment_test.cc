@@ -11,18 +11,16 @@
 #include <sstream>
 #include <string>
 
+#include "apps/experiment_test_util.h"
+
 namespace swarmfuse::apps {
-namespace {
+namespace test {
 
-namespace fs = std::filesystem;
-using marginalization::MarginalizationStrategy;
-
-fs::path SourceDir() {
+std::filesystem::path SourceDir() {
   const char* dir = std::getenv("SWARMFUSE_SOURCE_DIR");
-  return dir ? fs::path(dir) : fs::current_path();
+  return dir ? std::filesystem::path(dir) : std::filesystem::current_path();
 }
 
-// The ConfigError message of parsing `yaml`, or "" when it parses.
 std::string ParseError(const std::string& yaml) {
   try {
     ParseExperimentConfig(yaml, "exp.yaml");
@@ -31,6 +29,16 @@ std::string ParseError(const std::string& yaml) {
   }
   return "";
 }
+
+}  // namespace test
+
+namespace {
+
+using test::ParseError;
+using test::SourceDir;
+
+namespace fs = std::filesystem;
+using marginalization::MarginalizationStrategy;
 
 TEST(ExperimentConfigTest, DefaultsForOmittedAxes) {
   const ExperimentConfig c = ParseExperimentConfig("scenarios: [three_drone]\n", "exp.yaml");

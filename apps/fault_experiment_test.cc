@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "apps/experiment.h"
+#include "apps/experiment_test_util.h"
 #include "apps/fault_config.h"
 
 namespace swarmfuse::apps {
@@ -16,19 +17,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path SourceDir() {
-  const char* dir = std::getenv("SWARMFUSE_SOURCE_DIR");
-  return dir ? fs::path(dir) : fs::current_path();
-}
-
-std::string ParseError(const std::string& yaml) {
-  try {
-    ParseExperimentConfig(yaml, "exp.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ParseError;
+using test::SourceDir;
 
 TEST(FaultConfigTest, CleanComesFirstAndEntriesAreNamed) {
   const ExperimentConfig c = ParseExperimentConfig(
