@@ -29,7 +29,9 @@ class MapReader {
   ~MapReader() noexcept(false) {
     if (!node_ || std::uncaught_exceptions() > 0) return;
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      // A list or mapping as a key (`? [a]`) has no text: yaml-cpp's "bad
+      // conversion" named neither file nor field (found by fuzzing).
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "<non-scalar key>";
       if (!known_.count(key)) {
         std::string list;
         for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
@@ -341,6 +343,9 @@ eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
   if (config.use_comm_model) {
     comm = std::make_shared<sim::CommModel>(config.comm, config.comm_seed);
     ro.link = [comm](DroneId from, DroneId to, Time t) { return comm->Arrival(from, to, t); };
+    ro.duplicate_link = [comm](DroneId from, DroneId to, Time t) {
+      return comm->Duplicate(from, to, t);
+    };
   }
   const eval::EstimatorFactory factory = MakeEstimatorFactory(log, config);
   if (config.method != "ekf" || log.meta.range_calibration.empty()) {

@@ -41,7 +41,8 @@ NodeResults ReadNode(const NodeRecord& n) {
     if (e.path().extension() == ".csv") TrimPartialLine(e.path());
   }
   try {
-    r.result = eval::ReadResults(n.dir);
+    // A killed node never wrote its run.json.
+    r.result = eval::ReadResults(n.dir, eval::ResultsCompleteness::kPartial);
   } catch (const std::exception& e) {
     r.error = e.what();  // e.g. killed before it wrote anything
   }

@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "io/atomic_file.h"
 #include "io/csv_reader.h"
 #include "io/log_error.h"
 
@@ -58,25 +59,41 @@ void WriteAll(int fd, const std::string& text, const fs::path& path) {
 }  // namespace
 
 void WriteResults(const ReplayResult& result, const std::string& method, const fs::path& dir) {
+  // run.json goes first and comes back last: ReadResults requires it, so an
+  // interrupted write never passes for complete results (io/atomic_file.h).
   fs::create_directories(dir);
+  io::RemoveStaleTemporaries(dir);
+  fs::remove(dir / "run.json");
   std::map<DroneId, std::vector<const RelativeEstimate*>> by_observer;
   for (const auto& e : result.estimates) by_observer[e.observer].push_back(&e);
+  // Estimates of observers this run does not have are a previous run's.
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    int id = 0;
+    if (name.rfind("estimates_", 0) == 0 && entry.path().extension() == ".csv" &&
+        io::ParseInt(name.substr(10, name.size() - 14), id) && !by_observer.count(id)) {
+      fs::remove(entry.path());
+    }
+  }
   for (auto& [obs, list] : by_observer) {
     std::stable_sort(list.begin(), list.end(),
                      [](const auto* a, const auto* b) { return a->t < b->t; });
-    auto out = fmt::output_file(EstimatesFile(dir, obs).string());
-    out.print("{}", kEstimatesHeader);
-    for (const auto* e : list) out.print("{}", EstimateRow(*e));
+    io::AtomicFile f(EstimatesFile(dir, obs));
+    f.out().print("{}", kEstimatesHeader);
+    for (const auto* e : list) f.out().print("{}", EstimateRow(*e));
+    f.Commit();
   }
   {
-    auto out = fmt::output_file((dir / "solves.csv").string());
-    out.print("{}", kSolvesHeader);
-    for (const auto& s : result.solves) out.print("{}", SolveRow(s));
+    io::AtomicFile f(dir / "solves.csv");
+    f.out().print("{}", kSolvesHeader);
+    for (const auto& s : result.solves) f.out().print("{}", SolveRow(s));
+    f.Commit();
   }
   {
-    auto out = fmt::output_file((dir / "init_events.csv").string());
-    out.print("{}", kInitEventsHeader);
-    for (const auto& e : result.init_events) out.print("{}", InitEventRow(e));
+    io::AtomicFile f(dir / "init_events.csv");
+    f.out().print("{}", kInitEventsHeader);
+    for (const auto& e : result.init_events) f.out().print("{}", InitEventRow(e));
+    f.Commit();
   }
   nlohmann::json j;
   j["method"] = method;
@@ -84,8 +101,8 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
   j["log_duration_s"] = result.log_duration_s;
   j["messages_sent"] = result.messages_sent;
   j["messages_lost"] = result.messages_lost;
-  auto out = fmt::output_file((dir / "run.json").string());
-  out.print("{}\n", j.dump(2));
+  j["messages_duplicated"] = result.messages_duplicated;
+  io::WriteFileAtomic(dir / "run.json", j.dump(2) + "\n");
 }
 
 ResultsAppender::ResultsAppender(const fs::path& dir, DroneId observer) {
@@ -131,7 +148,7 @@ std::string Text(const fs::path& p) {
 
 }  // namespace
 
-ReplayResult ReadResults(const fs::path& dir) {
+ReplayResult ReadResults(const fs::path& dir, ResultsCompleteness need) {
   if (!fs::is_directory(dir)) {
     throw io::LogError({dir.string(), 0, "", "results directory does not exist"});
   }
@@ -176,6 +193,11 @@ ReplayResult ReadResults(const fs::path& dir) {
   }
   if (!any) {
     throw io::LogError({dir.string(), 0, "", "no estimates_<observer>.csv files in results"});
+  }
+  if (need == ResultsCompleteness::kComplete && !fs::exists(dir / "run.json")) {
+    throw io::LogError({(dir / "run.json").string(), 0, "",
+                        "missing: the results are incomplete (a run that was interrupted? "
+                        "run.json is written last)"});
   }
   if (fs::exists(dir / "solves.csv")) {
     io::CsvReader csv((dir / "solves.csv").string(), Text(dir / "solves.csv"), sink);

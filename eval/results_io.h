@@ -19,7 +19,8 @@ void WriteResults(const ReplayResult& result, const std::string& method,
                   const std::filesystem::path& dir);
 // A running node's results, appended as they come to the files WriteResults
 // writes (its run.json excepted), whole lines at a time: a process killed at
-// any moment leaves files that ReadResults reads, up to its last Append.
+// any moment leaves files that ReadResults(dir, kPartial) reads, up to its
+// last Append.
 // Estimates go to estimates_<observer>.csv, in the order appended.
 class ResultsAppender {
  public:
@@ -37,8 +38,14 @@ class ResultsAppender {
   int fds_[3] = {-1, -1, -1};
 };
 
+// kComplete requires run.json, which WriteResults writes last, so that an
+// interrupted run never passes for a whole one; kPartial reads what a
+// ResultsAppender left (a killed node's files).
+enum class ResultsCompleteness { kComplete, kPartial };
+
 // Throws io::LogError naming file, line and column on bad input.
-ReplayResult ReadResults(const std::filesystem::path& dir);
+ReplayResult ReadResults(const std::filesystem::path& dir,
+                         ResultsCompleteness need = ResultsCompleteness::kComplete);
 
 }  // namespace swarmfuse::eval
 

@@ -5,6 +5,8 @@
 
 #include <fstream>
 
+#include "io/log_error.h"
+
 namespace swarmfuse::eval {
 namespace {
 namespace fs = std::filesystem;
@@ -27,7 +29,7 @@ TEST(ResultsAppenderTest, AppendedResultsReadBackAfterEveryAppend) {
   fs::remove_all(dir);
   ResultsAppender out(dir, 2);
   out.Append({Estimate(1.0, RelativeEstimate::Kind::kPrediction)}, {}, {});
-  EXPECT_EQ(ReadResults(dir).estimates.size(), 1u);
+  EXPECT_EQ(ReadResults(dir, ResultsCompleteness::kPartial).estimates.size(), 1u);
   SolveStats s;
   s.t = 1.5;
   s.observer = 2;
@@ -37,13 +39,15 @@ TEST(ResultsAppenderTest, AppendedResultsReadBackAfterEveryAppend) {
   i.observer = 2;
   i.target = 0;
   out.Append({Estimate(1.5, RelativeEstimate::Kind::kSolve)}, {s}, {i});
-  const ReplayResult r = ReadResults(dir);
+  const ReplayResult r = ReadResults(dir, ResultsCompleteness::kPartial);
   ASSERT_EQ(r.estimates.size(), 2u);
   EXPECT_EQ(r.estimates[1].kind, RelativeEstimate::Kind::kSolve);
   EXPECT_NEAR(r.estimates[1].pose.yaw(), 0.25, 1e-12);
   ASSERT_EQ(r.solves.size(), 1u);
   EXPECT_DOUBLE_EQ(r.solves[0].solve_ms, 3.5);
   ASSERT_EQ(r.init_events.size(), 1u);
+  // Without run.json they are not a complete run.
+  EXPECT_THROW(ReadResults(dir), io::LogError);
   fs::remove_all(dir);
 }
 
