@@ -1,5 +1,6 @@
 # io module: the on-disk swarm log format (docs/log-format.md).
 add_library(swarmfuse_io
+  atomic_file.cc
   csv_reader.cc
   detection_frame.cc
   log_error.cc
@@ -9,7 +10,7 @@ add_library(swarmfuse_io
   log_writer.cc
   meta_yaml.cc
 )
-target_link_libraries(swarmfuse_io PUBLIC swarmfuse_core PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(swarmfuse_io PUBLIC swarmfuse_core fmt::fmt PRIVATE yaml-cpp)
 
 swarmfuse_test(io_test
   SOURCES
