@@ -227,4 +227,6 @@ std::string FormatReport(const EvalReport& r) {
   return s;
 }
 
+double Quantile(std::vector<double> values, double q) { return Percentile(std::move(values), q); }
+
 }  // namespace swarmfuse::eval

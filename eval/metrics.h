@@ -78,6 +78,11 @@ class GroundTruth {
   double max_gap_;
 };
 
+// The q-quantile of `values`, linearly interpolated (q = 0.5: the median, as
+// numpy's); 0 for an empty set. The solve times and the error distributions
+// (eval/error_detail.h) share it.
+double Quantile(std::vector<double> values, double q);
+
 }  // namespace swarmfuse::eval
 
 #endif  // SWARMFUSE_EVAL_METRICS_H_
