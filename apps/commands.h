@@ -19,6 +19,7 @@ void AddImportCommand(CLI::App& app, int& exit_code);
 void AddExperimentCommand(CLI::App& app, int& exit_code);
 void AddNodeCommand(CLI::App& app, int& exit_code);
 void AddSwarmCommand(CLI::App& app, int& exit_code);
+void AddExportCommand(CLI::App& app, int& exit_code);
 
 // The link flags of `node` and `swarm` (apps/node.h), defined in cmd_node.cc.
 struct LinkFlags;

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   swarmfuse::apps::AddExperimentCommand(app, exit_code);
   swarmfuse::apps::AddNodeCommand(app, exit_code);
   swarmfuse::apps::AddSwarmCommand(app, exit_code);
+  swarmfuse::apps::AddExportCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
