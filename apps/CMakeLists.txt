@@ -30,9 +30,14 @@ add_executable(swarmfuse
   cmd_experiment.cc
   cmd_node.cc
   cmd_swarm.cc
+  cmd_export.cc
 )
 target_link_libraries(swarmfuse PRIVATE swarmfuse_node swarmfuse_app_support swarmfuse_importers swarmfuse_core swarmfuse_io swarmfuse_sim CLI11::CLI11 fmt::fmt Threads::Threads)
 target_compile_definitions(swarmfuse PRIVATE SWARMFUSE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
+if(SWARMFUSE_HAVE_ROSBAG)
+  target_link_libraries(swarmfuse PRIVATE swarmfuse_rosbag)
+  target_compile_definitions(swarmfuse PRIVATE SWARMFUSE_HAVE_ROSBAG)
+endif()
 
 swarmfuse_test(experiment_test SOURCES experiment_test.cc LIBS swarmfuse_app_support)
 swarmfuse_test(run_config_test SOURCES run_config_test.cc LIBS swarmfuse_app_support)

@@ -19,6 +19,9 @@
 #include "io/log_error.h"
 #include "io/log_reader.h"
 #include "io/log_writer.h"
+#ifdef SWARMFUSE_HAVE_ROSBAG
+#include "io/rosbag/rosbag_importer.h"
+#endif
 
 namespace swarmfuse::apps {
 namespace {
@@ -109,6 +112,43 @@ void Run(const CommonArgs& a, const std::string& label, int& exit_code,
 
 std::optional<fs::path> Src(const CommonArgs& a) {
   return a.src.empty() ? std::nullopt : std::optional<fs::path>(a.src);
+}
+
+// import rosbag: a ROS 1 bag and a topics.yaml (docs/rosbag.md).
+void AddRosbagImport(CLI::App* cmd, int& exit_code) {
+  struct Args {
+    CommonArgs common;
+    std::string bag, config;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub =
+      cmd->add_subcommand("rosbag",
+                          "A ROS 1 bag: nav_msgs/Odometry VIO, ranges, detections, mocap truth "
+                          "(topics named in --config, docs/rosbag.md)");
+  sub->add_option("--bag", a->bag, "The .bag file")->required();
+  sub->add_option("--config", a->config, "topics.yaml: which topic is which stream")->required();
+  sub->add_option("--out", a->common.out, "Log directory to create")->required();
+  sub->add_option("--duration", a->common.duration, "Import only the first S seconds (0: all)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--force", a->common.force, "Write into --out even if it is not empty");
+  sub->add_flag("--quiet", a->common.quiet, "No progress bar and no summary");
+  sub->callback([a, &exit_code]() {
+#ifdef SWARMFUSE_HAVE_ROSBAG
+    Run(a->common, "import rosbag", exit_code, [&](const importers::ProgressFn& progress) {
+      rosbag_io::RosbagImportOptions o;
+      o.bag = a->bag;
+      o.config = a->config;
+      o.max_duration_s = a->common.duration;
+      o.progress = progress;
+      return rosbag_io::ImportRosbag(o);
+    });
+#else
+    fmt::print(stderr,
+               "error: this swarmfuse was built without ROS bag support (install the "
+               "packages of scripts/install-deps.sh and reconfigure)\n");
+    exit_code = 1;
+#endif
+  });
 }
 
 }  // namespace
@@ -224,6 +264,7 @@ void AddImportCommand(CLI::App& app, int& exit_code) {
       });
     });
   }
+  AddRosbagImport(cmd, exit_code);
 }
 
 }  // namespace swarmfuse::apps
