@@ -7,3 +7,13 @@ target_link_libraries(swarmfuse_testing INTERFACE Ceres::ceres Eigen3::Eigen GTe
 add_test(NAME notebook_strategies
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/notebook_test.sh $<TARGET_FILE:swarmfuse>)
 set_tests_properties(notebook_strategies PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The outputs users' tools read (docs/eval.md "Export for evo", docs/rosbag.md):
+# export files checked against eval by an independent reader, and a ROS bag
+# written by ROS's Python library imported back.
+add_test(NAME outputs_export_evo
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/outputs_test.sh export $<TARGET_FILE:swarmfuse>)
+add_test(NAME outputs_rosbag_roundtrip
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/outputs_test.sh rosbag $<TARGET_FILE:swarmfuse>)
+set_tests_properties(outputs_export_evo outputs_rosbag_roundtrip PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 300)
