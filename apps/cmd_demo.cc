@@ -1,7 +1,7 @@
 // `swarmfuse demo`: the paper's simulated experiments end to end. Simulates
 // the three built-in scenarios, runs the decentralized estimators in three
 // configurations, prints Tables I and II and a consistency summary, and
-// writes logs, results, metrics and plots under --out.
+// writes logs, results, metrics, per-sample errors and plots under --out.
 #include <fmt/core.h>
 #include <fmt/os.h>
 
@@ -13,8 +13,11 @@
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
 #include "apps/run_config.h"
+#include "eval/error_detail.h"
 #include "eval/metrics.h"
 #include "eval/results_io.h"
+#include "eval/samples.h"
+#include "io/atomic_file.h"
 #include "io/log_writer.h"
 #include "sim/simulator.h"
 
@@ -98,8 +101,12 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
         const fs::path res_dir = fs::path(*out) / sc / col.preset;
         eval::WriteResults(r, config.method, res_dir);
         const eval::EvalReport rep = eval::Evaluate(log, r);
+        // Per-sample errors for the error-over-time plots, and their distributions.
+        const auto samples = eval::ScoredSamples(log, r);
+        eval::WriteErrorsCsv(samples, res_dir / "errors.csv");
         auto j = eval::ToJson(rep);
-        fmt::output_file((res_dir / "metrics.json").string()).print("{}\n", j.dump(2));
+        eval::AddDetailToJson(eval::EvaluateDetail(samples, log.meta.drones, 1.0), j);
+        io::WriteFileAtomic(res_dir / "metrics.json", j.dump(2) + "\n");
         all[sc][col.preset] = j;
         reports[{sc, col.preset}] = rep;
         if (sc == "five_drone_formation" && col.preset == "proposed") five_proposed = std::move(r);
@@ -130,7 +137,7 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
         "Paper (real flights): 2 drones 0.029/0.058/0.022 m, 2.1°; 3 drones "
         "0.046/0.052/0.013 m, 1.0°.\n");
     PrintConsistency(logs["five_drone_formation"], five_proposed);
-    fmt::output_file((fs::path(*out) / "metrics.json").string()).print("{}\n", all.dump(2));
+    io::WriteFileAtomic(fs::path(*out) / "metrics.json", all.dump(2) + "\n");
 
     if (*plots) {
       const char* env = std::getenv("SWARMFUSE_SOURCE_DIR");

@@ -344,28 +344,45 @@ def plot(res, path):
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
 
-    def panel(ax, curves, xs, get, xlabel, title, ncol):
-        """One curve family per value in `curves`, x over `xs`; get(c, x, **kw)."""
+    from matplotlib.lines import Line2D
+    variants = (("pruning on", "-", "o"), ("pruning off", "--", "s"),
+                ("paper-faithful", ":", "x"))
+
+    def panel(ax, curves, xs, get, xlabel, title):
+        """One colour per value in `curves`, one line style and marker per variant, x over
+        `xs`; get(c, x, pruning) with pruning None for paper-faithful. Points: median wall
+        time; bars: fastest to p90 of the timed repetitions."""
         for i, c in enumerate(curves):
             color = colors[i % len(colors)]
-            for label, style, marker, fetch in (
-                    ("pruning on", "-", "o", lambda x: get(c, x, "on")),
-                    ("pruning off", "--", "o", lambda x: get(c, x, "off")),
-                    ("paper-faithful", ":", "x", lambda x: get(c, x, None))):
-                pts = [(x, fetch(x)) for x in xs]
-                pts = [(x, r["median_ms"]) for x, r in pts if r]
-                if pts:
-                    ax.plot(*zip(*pts), style, marker=marker, color=color,
-                            label=f"{c[0]}={c[1]}, {label}")
+            for (label, style, marker), pruning in zip(variants, ("on", "off", None)):
+                pts = [(x, get(c, x, pruning)) for x in xs]
+                pts = [(x, r) for x, r in pts if r]
+                if not pts:
+                    continue
+                x = [p[0] for p in pts]
+                med = [p[1]["median_ms"] for p in pts]
+                lo = [max(0.0, m - p[1].get("min_ms", m)) for m, p in zip(med, pts)]
+                hi = [max(0.0, p[1].get("p90_ms", m) - m) for m, p in zip(med, pts)]
+                ax.errorbar(x, med, yerr=[lo, hi], ls=style, marker=marker, color=color,
+                            ms=4, capsize=2, elinewidth=0.7)
+        ax.axhline(TARGET_MS, color="grey", lw=1.0, ls="-.")
         ax.set_xlabel(xlabel)
-        ax.set_ylabel("median solve time (ms)")
+        ax.set_ylabel("median solve time, wall [ms]")
         ax.set_yscale("log")
         ax.set_xscale("log")
         ax.set_xticks(xs, [str(x) for x in xs])
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_title(title)
-        ax.axhline(TARGET_MS, color="grey", lw=0.8)
-        ax.legend(fontsize=6, ncol=ncol)
+        ax.grid(True, which="both", alpha=0.2)
+        handles = [Line2D([], [], color=colors[i % len(colors)], lw=2, label=f"{c[0]} = {c[1]}")
+                   for i, c in enumerate(curves)]
+        handles += [Line2D([], [], color="black", ls=st, marker=mk, label=lb)
+                    for lb, st, mk in variants]
+        handles += [Line2D([], [], color="grey", ls="-.",
+                           label=f"target: {TARGET_MS:g} ms (5 drones × 100 keyframes)"),
+                    Line2D([], [], color="black", marker="|", ms=10, ls="",
+                           label="bars: fastest to p90 of the repetitions")]
+        ax.legend(handles=handles, fontsize=6)
 
     def by_n(c, m, pruning):
         n = c[1]
@@ -376,8 +393,8 @@ def plot(res, path):
         return res.paper(n, m) if pruning is None else res.proposed(n, m, pruning)
 
     panel(a, [("n", n) for n in ns], ms, by_n, "keyframes in the window m",
-          "Solve time vs window size", 2)
-    panel(b, [("m", m) for m in ms], ns, by_m, "drones n", "Solve time vs drone count", 1)
+          "Solve time vs window size")
+    panel(b, [("m", m) for m in ms], ns, by_m, "drones n", "Solve time vs drone count")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     return True
@@ -545,8 +562,11 @@ def main():
         L.append("![Median solve time vs window size and drone count]"
                  "(benchmarks_solve_time.png)")
         L.append("")
-        L.append("Wall-time medians, log-log axes. Solid: pruning on; dashed: pruning off; "
-                 "dotted crosses: paper-faithful. The grey line is the 10 ms target.")
+        L.append("Wall-time medians, log-log axes; colour: the drone count n (left) or the "
+                 "window size m (right). Solid circles: pruning on; dashed squares: pruning off; "
+                 "dotted crosses: paper-faithful. Bars run from the fastest to the p90 of the "
+                 "timed repetitions of each solve; the dash-dotted grey line is the 10 ms target "
+                 "(set for 5 drones × 100 keyframes).")
         L.append("")
     L.append("## Solve time, proposed configuration")
     L.append("")

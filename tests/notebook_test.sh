@@ -39,7 +39,7 @@ export SWARMFUSE_EXPERIMENT_DIR="$out" MPLBACKEND=Agg PYDEVD_DISABLE_FILE_VALIDA
   --ExecutePreprocessor.kernel_name=python3 --ExecutePreprocessor.timeout=120 \
   --output-dir "$tmp" --output strategies.executed.ipynb "$src/notebooks/strategies.ipynb"
 
-for png in accuracy_vs_solve_time.png error_over_time.png; do
+for png in accuracy_vs_solve_time.png rmse_over_seeds.png error_over_time.png; do
   [[ -s "$out/$png" ]] || { echo "the notebook did not write $png" >&2; exit 1; }
 done
 echo "notebook ok: $(ls "$out"/*.png | xargs -n1 basename | tr '\n' ' ')"
