@@ -11,7 +11,9 @@ BUILD=${SWARMFUSE_BUILD_DIR:-$ROOT/build}
 JOBS=${JOBS:-$(nproc)}
 
 bash scripts/install-deps.sh
-cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+# ROS bag support is optional for a hand-made build; here the packages were just
+# installed, so its absence is an error rather than tests that silently vanish.
+cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSWARMFUSE_REQUIRE_ROSBAG=ON >/dev/null
 cmake --build "$BUILD" -j "$JOBS"
 
 case "${1:-build}" in

@@ -26,9 +26,10 @@ PACKAGES=(
   # fuzzing and sanitizers
   clang libclang-rt-14-dev
   # ROS 1 bags (io/rosbag, docs/rosbag.md): Noetic's bag storage and message
-  # headers, linked by name; Python's rosbag and messages for the bag tests
+  # headers, linked by name (and Boost.Filesystem, which rosbag's headers use);
+  # Python's rosbag and messages for the bag tests
   librosbag-storage-dev libroscpp-core-dev libstd-msgs-dev libgeometry-msgs-dev
-  libnav-msgs-dev libsensor-msgs-dev
+  libnav-msgs-dev libsensor-msgs-dev libboost-filesystem-dev
   python3-rosbag python3-std-msgs python3-geometry-msgs python3-nav-msgs python3-sensor-msgs
 )
 
