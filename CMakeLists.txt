@@ -5,6 +5,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# core/version.h (kVersion, compiled into logs and results) must say the same.
+file(STRINGS ${PROJECT_SOURCE_DIR}/core/version.h _swarmfuse_kversion REGEX "kVersion = ")
+string(REGEX MATCH "\"([^\"]+)\"" _ "${_swarmfuse_kversion}")
+if(NOT CMAKE_MATCH_1 STREQUAL PROJECT_VERSION)
+  message(FATAL_ERROR "core/version.h says ${CMAKE_MATCH_1}, project() says ${PROJECT_VERSION}")
+endif()
+
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -21,6 +28,7 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of provenance.json
 
 if(SWARMFUSE_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -1,3 +1,22 @@
+# The version and git commit this build is from (apps/build_info.h). The
+# commit is read at every build, not at configure time; the header changes
+# only when the commit or the tracked files' state does.
+set(_swarmfuse_commit_h ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.h)
+add_custom_target(swarmfuse_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${_swarmfuse_commit_h}
+    -P ${PROJECT_SOURCE_DIR}/cmake/GitCommit.cmake
+  BYPRODUCTS ${_swarmfuse_commit_h}
+  VERBATIM)
+# provenance.json beside every results directory (apps/provenance.h).
+add_library(swarmfuse_provenance build_info.cc provenance.cc)
+add_dependencies(swarmfuse_provenance swarmfuse_git_commit)
+target_include_directories(swarmfuse_provenance PUBLIC ${PROJECT_SOURCE_DIR}
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(swarmfuse_provenance PRIVATE SWARMFUSE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+target_link_libraries(swarmfuse_provenance PUBLIC swarmfuse_core nlohmann_json::nlohmann_json
+  PRIVATE swarmfuse_io OpenSSL::Crypto fmt::fmt)
+swarmfuse_test(provenance_test SOURCES provenance_test.cc LIBS swarmfuse_provenance swarmfuse_io)
+
 # Shared by the subcommands, the benchmarks and the integration tests.
 add_library(swarmfuse_app_support
   run_config.cc
@@ -32,7 +51,7 @@ add_executable(swarmfuse
   cmd_swarm.cc
   cmd_export.cc
 )
-target_link_libraries(swarmfuse PRIVATE swarmfuse_node swarmfuse_app_support swarmfuse_importers swarmfuse_core swarmfuse_io swarmfuse_sim CLI11::CLI11 fmt::fmt Threads::Threads)
+target_link_libraries(swarmfuse PRIVATE swarmfuse_provenance swarmfuse_node swarmfuse_app_support swarmfuse_importers swarmfuse_core swarmfuse_io swarmfuse_sim CLI11::CLI11 fmt::fmt Threads::Threads)
 target_compile_definitions(swarmfuse PRIVATE SWARMFUSE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 if(SWARMFUSE_HAVE_ROSBAG)
   target_link_libraries(swarmfuse PRIVATE swarmfuse_rosbag)

@@ -12,6 +12,7 @@
 
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
+#include "apps/provenance.h"
 #include "apps/run_config.h"
 #include "eval/error_detail.h"
 #include "eval/metrics.h"
@@ -100,12 +101,14 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
         bar.Finish();
         const fs::path res_dir = fs::path(*out) / sc / col.preset;
         eval::WriteResults(r, config.method, res_dir);
+        WriteProvenance(res_dir, {"demo", log_dir, &log.meta, config.method, col.preset, ""});
         const eval::EvalReport rep = eval::Evaluate(log, r);
         // Per-sample errors for the error-over-time plots, and their distributions.
         const auto samples = eval::ScoredSamples(log, r);
         eval::WriteErrorsCsv(samples, res_dir / "errors.csv");
         auto j = eval::ToJson(rep);
         eval::AddDetailToJson(eval::EvaluateDetail(samples, log.meta.drones, 1.0), j);
+        j["provenance"] = (res_dir / kProvenanceFile).string();
         io::WriteFileAtomic(res_dir / "metrics.json", j.dump(2) + "\n");
         all[sc][col.preset] = j;
         reports[{sc, col.preset}] = rep;

@@ -1,7 +1,10 @@
 #include <fmt/core.h>
 #include <fmt/os.h>
 
+#include <filesystem>
+
 #include "apps/commands.h"
+#include "apps/provenance.h"
 #include "eval/error_detail.h"
 #include "eval/metrics.h"
 #include "eval/results_io.h"
@@ -45,6 +48,9 @@ void AddEvalCommand(CLI::App& app, int& exit_code) {
     if (!json->empty()) {
       nlohmann::json j = eval::ToJson(report);
       eval::AddDetailToJson(detail, j);
+      // What produced the results (written by run, demo, experiment, swarm).
+      const std::filesystem::path prov = std::filesystem::path(*results) / kProvenanceFile;
+      if (std::filesystem::exists(prov)) j["provenance"] = prov.string();
       io::WriteFileAtomic(*json, j.dump(2) + "\n");
     }
     if (!errors->empty()) eval::WriteErrorsCsv(samples, *errors);

@@ -11,6 +11,7 @@
 #include "apps/commands.h"
 #include "apps/experiment.h"
 #include "apps/progress_bar.h"
+#include "apps/provenance.h"
 
 namespace swarmfuse::apps {
 
@@ -49,6 +50,8 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
         config.strategies.size(), config.strategies.size() == 1 ? "y" : "ies", n,
         std::min<size_t>(args->jobs, n));
     std::fflush(stdout);
+    // Written first, so that an interrupted experiment's rows are traceable too.
+    WriteProvenance(args->out, {"experiment", "", nullptr, "", "", args->config});
     ProgressBar bar("experiment");
     ExperimentOptions opts;
     opts.jobs = args->jobs;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "apps/commands.h"
+#include "apps/provenance.h"
 #include "eval/error_detail.h"
 #include "eval/export.h"
 #include "eval/results_io.h"
@@ -94,10 +95,7 @@ void PrintTrajectoryIndex(const std::vector<eval::ExportedPair>& pairs,
 
 int RunExport(const ExportArgs& a) {
   const fs::path out(a.out);
-  if (!a.force && fs::exists(out) && (!fs::is_directory(out) || !fs::is_empty(out))) {
-    fmt::print(stderr, "error: {} exists and is not an empty directory (use --force)\n", a.out);
-    return 1;
-  }
+  if (!OutputDirUsable(out, a.force)) return 1;
   const SwarmLog log = io::ReadLog(a.log);
   const eval::ReplayResult r = eval::ReadResults(a.results);
   eval::EvalOptions opts;

@@ -11,6 +11,7 @@
 
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
+#include "apps/provenance.h"
 #include "io/importers/dataset_paths.h"
 #include "io/importers/import_report.h"
 #include "io/importers/miluv_importer.h"
@@ -90,8 +91,7 @@ int Finish(const CommonArgs& a, importers::ImportResult& result) {
 void Run(const CommonArgs& a, const std::string& label, int& exit_code,
          const std::function<importers::ImportResult(const importers::ProgressFn&)>& import) {
   const fs::path out(a.out);
-  if (!a.force && fs::exists(out) && (!fs::is_directory(out) || !fs::is_empty(out))) {
-    fmt::print(stderr, "error: {} exists and is not an empty directory (use --force)\n", a.out);
+  if (!OutputDirUsable(out, a.force)) {
     exit_code = 1;
     return;
   }

@@ -4,6 +4,7 @@
 
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
+#include "apps/provenance.h"
 #include "apps/run_config.h"
 #include "eval/results_io.h"
 #include "io/log_reader.h"
@@ -22,8 +23,15 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--preset", *preset,
                   "Starting configuration: proposed, paper, no_uwb, no_detection, vio_only, ekf")
       ->capture_default_str();
-  cmd->add_option("--out", *out_dir, "Results directory")->required();
+  cmd->add_option("--out", *out_dir, "Results directory (absent or empty, unless --force)")
+      ->required();
+  auto force = std::make_shared<bool>(false);
+  cmd->add_flag("--force", *force, "Write into --out even if it is not empty");
   cmd->callback([=, &exit_code]() {
+    if (!OutputDirUsable(*out_dir, *force)) {
+      exit_code = 1;
+      return;
+    }
     RunConfig config = PresetConfig(*preset);
     if (!config_path->empty()) config = LoadRunConfig(*config_path, config);
     const SwarmLog log = io::ReadLog(*log_dir);
@@ -31,6 +39,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
     const eval::ReplayResult result = RunMethod(log, config, [&bar](double f) { bar.Update(f); });
     bar.Finish();
     eval::WriteResults(result, config.method, *out_dir);
+    WriteProvenance(*out_dir, {"run", *log_dir, &log.meta, config.method, *preset, *config_path});
     size_t solves = result.solves.size();
     fmt::print("{}: {} drones, {:.1f} s of log replayed in {:.1f} s ({:.1f}x real time)\n",
                config.method, log.meta.drones.size(), result.log_duration_s, result.wall_s,

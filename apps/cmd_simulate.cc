@@ -11,6 +11,7 @@
 
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
+#include "apps/provenance.h"
 #include "io/log_writer.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
@@ -69,10 +70,7 @@ void AddSimulateCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--quiet", args->quiet, "No progress bar and no summary");
   cmd->callback([args, &exit_code]() {
     const std::filesystem::path out(args->out);
-    if (!args->force && std::filesystem::exists(out) &&
-        (!std::filesystem::is_directory(out) || !std::filesystem::is_empty(out))) {
-      fmt::print(stderr, "error: {} exists and is not an empty directory (use --force)\n",
-                 args->out);
+    if (!OutputDirUsable(out, args->force)) {
       exit_code = 1;
       return;
     }

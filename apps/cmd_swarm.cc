@@ -3,6 +3,7 @@
 #include <csignal>
 
 #include "apps/commands.h"
+#include "apps/provenance.h"
 #include "apps/run_config.h"
 #include "apps/swarm.h"
 
@@ -52,6 +53,9 @@ void AddSwarmCommand(CLI::App& app, int& exit_code) {
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     exit_code = RunSwarm(o, g_stop);
+    if (exit_code == 0) {
+      WriteProvenance(o.out_dir, {"swarm", o.log_dir, nullptr, "", o.preset, o.config_path});
+    }
     if (exit_code == 0 && !o.quiet) fmt::print("  results written to {}\n", o.out_dir.string());
   });
 }

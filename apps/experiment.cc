@@ -19,6 +19,7 @@
 #include <thread>
 #include <tuple>
 
+#include "apps/provenance.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 
@@ -453,16 +454,16 @@ void WriteRunsCsv(const std::vector<RunRow>& rows, const fs::path& path) {
         "rmse_pos_m,solve_rmse_pos_m,solve_rmse_yaw_deg,scored_estimates,solve_ms_median,"
         "solve_ms_p95,solves,residuals_median,residuals_before_pruning_median,variables_median,"
         "variables_before_pruning_median,keyframes_median,init_time_s,uninitialized_pairs,wall_s,"
-        "replay_threads,solver_threads\n");
+        "replay_threads,solver_threads,provenance\n");
     for (const RunRow& r : rows) {
       out.print(
-          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
           r.run_id, r.scenario, r.seed, r.strategy, r.pruning ? "true" : "false", r.window,
           r.realtime.rmse_x_m, r.realtime.rmse_y_m, r.realtime.rmse_z_m, r.realtime.rmse_yaw_deg,
           r.realtime.rmse_pos_m, r.solve.rmse_pos_m, r.solve.rmse_yaw_deg, r.realtime.n,
           r.solve_ms_median, r.solve_ms_p95, r.solves, r.residuals, r.residuals_before_pruning,
           r.variables, r.variables_before_pruning, r.keyframes, r.init_time_s,
-          r.uninitialized_pairs, r.wall_s, r.replay_threads, r.solver_threads);
+          r.uninitialized_pairs, r.wall_s, r.replay_threads, r.solver_threads, kProvenanceFile);
     }
   }
   fs::rename(tmp, path);

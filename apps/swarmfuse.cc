@@ -4,10 +4,13 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 
+#include "apps/build_info.h"
 #include "apps/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"swarmfuse: decentralized relative state estimation for aerial swarms"};
+  app.set_version_flag("--version", swarmfuse::apps::VersionLine(),
+                       "Print the version and the git commit of this build, then exit");
   app.require_subcommand(1);
   int exit_code = 0;
   swarmfuse::apps::AddVersionCommand(app, exit_code);

@@ -12,6 +12,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # configuration, CLI, output
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+  # SHA-256 of the inputs recorded in provenance.json
+  libssl-dev
   # notebooks and plots (run with /usr/bin/python3)
   python3 python3-numpy python3-pandas python3-matplotlib python3-yaml
   jupyter-nbconvert python3-nbformat python3-ipykernel

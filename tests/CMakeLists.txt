@@ -17,3 +17,8 @@ add_test(NAME outputs_rosbag_roundtrip
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/outputs_test.sh rosbag $<TARGET_FILE:swarmfuse>)
 set_tests_properties(outputs_export_evo outputs_rosbag_roundtrip PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# `swarmfuse --version`: the project version and the git commit of the source tree.
+add_test(NAME version_command
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/version_test.sh $<TARGET_FILE:swarmfuse>
+    ${PROJECT_VERSION})

@@ -36,6 +36,36 @@ simulate_and_run() {
   "$swarmfuse" run --log "$tmp/log" --out "$tmp/results" >"$tmp/run.txt"
 }
 
+# run wrote provenance.json (checked against hashes computed here), eval's
+# metrics.json points to it, and a second run into the same directory is
+# refused without --force.
+check_provenance() {
+  "$py" - "$tmp/results/provenance.json" "$tmp/log" "$tmp/metrics.json" "$swarmfuse" <<'EOF'
+import hashlib, json, os, subprocess, sys
+prov_path, log, metrics, swarmfuse = sys.argv[1:]
+p = json.load(open(prov_path))
+line = subprocess.run([swarmfuse, "--version"], capture_output=True, text=True).stdout
+assert f"swarmfuse {p['swarmfuse_version']} (git {p['git_commit']}" in line, (line, p)
+assert p["command"] == "run" and p["command_line"][1] == "run", p["command_line"]
+assert p["log"]["path"] == os.path.abspath(log), (p["log"]["path"], log)
+assert p["log"]["provenance"]["kind"] == "simulated", p["log"]["provenance"]
+files = {}
+for root, _, names in os.walk(log):
+    for n in names:
+        f = os.path.join(root, n)
+        files[os.path.relpath(f, log)] = hashlib.sha256(open(f, "rb").read()).hexdigest()
+assert p["log"]["files_sha256"] == files, (sorted(p["log"]["files_sha256"]), sorted(files))
+assert json.load(open(metrics))["provenance"] == prov_path, "metrics.json does not point to it"
+print(f"provenance ok: {len(files)} log files hashed, commit {p['git_commit'][:12]}")
+EOF
+  if "$swarmfuse" run --log "$tmp/log" --out "$tmp/results" >"$tmp/rerun.txt" 2>&1; then
+    echo "FAIL: run wrote into a non-empty directory without --force" >&2; exit 1
+  fi
+  grep -q "use --force" "$tmp/rerun.txt" || { cat "$tmp/rerun.txt" >&2; exit 1; }
+  "$swarmfuse" run --log "$tmp/log" --out "$tmp/results" --force >/dev/null
+  echo "run --force ok"
+}
+
 case "$mode" in
   export)
     simulate_and_run
@@ -53,6 +83,7 @@ case "$mode" in
     fi
     "$py" "$src/tests/export_check.py" --metrics "$tmp/metrics.json" --errors "$tmp/errors.csv" \
       --tum "$tmp/tum" --kitti "$tmp/kitti" --rpe-delta 0.5 ${bag[@]+"${bag[@]}"}
+    check_provenance
     ;;
   rosbag)
     has_rosbag_build || { echo "SKIP: $swarmfuse was built without ROS bag support" >&2; exit 77; }
