@@ -73,3 +73,6 @@ if(SWARMFUSE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 add_subdirectory(apps)
+
+# install() and the swarmfuse CMake package (find_package(swarmfuse)).
+include(cmake/Install.cmake)

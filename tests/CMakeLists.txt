@@ -22,3 +22,8 @@ set_tests_properties(outputs_export_evo outputs_rosbag_roundtrip PROPERTIES
 add_test(NAME version_command
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/version_test.sh $<TARGET_FILE:swarmfuse>
     ${PROJECT_VERSION})
+
+# The installed CMake package, used by a project outside this tree (tests/consumer).
+add_test(NAME cmake_package_consumer
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_GENERATOR})
+set_tests_properties(cmake_package_consumer PROPERTIES TIMEOUT 600)

@@ -21,4 +21,6 @@ swarmfuse_test(importers_test
   SOURCES antenna_fit_test.cc dataset_paths_test.cc miluv_importer_test.cc mrclam_importer_test.cc
           murp_importer_test.cc odometry_test.cc stream_cleaning_test.cc table_reader_test.cc
   LIBS swarmfuse_importers fmt::fmt)
-target_compile_definitions(importers_test PRIVATE SWARMFUSE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET importers_test)  # absent with SWARMFUSE_BUILD_TESTS=OFF
+  target_compile_definitions(importers_test PRIVATE SWARMFUSE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
