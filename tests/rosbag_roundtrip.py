@@ -19,6 +19,14 @@ import sys
 OFFSET = 1.7e9
 
 
+def set_pose(pose, r):
+    """geometry_msgs/Pose from a log row's x, y, z, qx, qy, qz, qw; returns the orientation."""
+    p, q = pose.position, pose.orientation
+    p.x, p.y, p.z = float(r["x"]), float(r["y"]), float(r["z"])
+    q.x, q.y, q.z, q.w = (float(r[c]) for c in ("qx", "qy", "qz", "qw"))
+    return q
+
+
 def rows(log, name):
     path = os.path.join(log, name)
     if not os.path.exists(path):
@@ -52,9 +60,7 @@ def write(log, bag_path, topics_path):
             m = Odometry()
             m.header.stamp = stamp(r["t"])
             m.header.frame_id = f"drone{r['drone']}/vio"
-            p, q = m.pose.pose.position, m.pose.pose.orientation
-            p.x, p.y, p.z = float(r["x"]), float(r["y"]), float(r["z"])
-            q.x, q.y, q.z, q.w = (float(r[c]) for c in ("qx", "qy", "qz", "qw"))
+            q = set_pose(m.pose.pose, r)
             vb = rotate_inverse((q.x, q.y, q.z, q.w), [float(r[c]) for c in ("vx", "vy", "vz")])
             m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z = vb
             topic = f"/drone{r['drone']}/odometry"
@@ -63,9 +69,7 @@ def write(log, bag_path, topics_path):
         for r in rows(log, "groundtruth.csv"):
             m = PoseStamped()
             m.header.stamp = stamp(r["t"])
-            p, q = m.pose.position, m.pose.orientation
-            p.x, p.y, p.z = float(r["x"]), float(r["y"]), float(r["z"])
-            q.x, q.y, q.z, q.w = (float(r[c]) for c in ("qx", "qy", "qz", "qw"))
+            set_pose(m.pose, r)
             topic = f"/mocap/drone{r['drone']}/pose"
             gt_topics.add((topic, r["drone"]))
             bag.write(topic, m, m.header.stamp)
