@@ -67,6 +67,22 @@ void PrintConsistency(const SwarmLog& log, const eval::ReplayResult& r) {
   }
 }
 
+// One configuration's results, errors.csv (for the error-over-time plots)
+// and metrics.json (with the distributions) in `res_dir`.
+eval::EvalReport WriteScored(const SwarmLog& log, const eval::ReplayResult& r,
+                             const std::string& method, const fs::path& res_dir,
+                             nlohmann::json* metrics) {
+  eval::WriteResults(r, method, res_dir);
+  const eval::EvalReport rep = eval::Evaluate(log, r);
+  const auto samples = eval::ScoredSamples(log, r);
+  eval::WriteErrorsCsv(samples, res_dir / "errors.csv");
+  *metrics = eval::ToJson(rep);
+  eval::AddDetailToJson(eval::EvaluateDetail(samples, log.meta.drones, 1.0), *metrics);
+  (*metrics)["provenance"] = (res_dir / kProvenanceFile).string();
+  io::WriteFileAtomic(res_dir / "metrics.json", metrics->dump(2) + "\n");
+  return rep;
+}
+
 }  // namespace
 
 void AddDemoCommand(CLI::App& app, int& exit_code) {
@@ -100,18 +116,9 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
         eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
         bar.Finish();
         const fs::path res_dir = fs::path(*out) / sc / col.preset;
-        eval::WriteResults(r, config.method, res_dir);
         WriteProvenance(res_dir, {"demo", log_dir, &log.meta, config.method, col.preset, ""});
-        const eval::EvalReport rep = eval::Evaluate(log, r);
-        // Per-sample errors for the error-over-time plots, and their distributions.
-        const auto samples = eval::ScoredSamples(log, r);
-        eval::WriteErrorsCsv(samples, res_dir / "errors.csv");
-        auto j = eval::ToJson(rep);
-        eval::AddDetailToJson(eval::EvaluateDetail(samples, log.meta.drones, 1.0), j);
-        j["provenance"] = (res_dir / kProvenanceFile).string();
-        io::WriteFileAtomic(res_dir / "metrics.json", j.dump(2) + "\n");
-        all[sc][col.preset] = j;
-        reports[{sc, col.preset}] = rep;
+        reports[{sc, col.preset}] =
+            WriteScored(log, r, config.method, res_dir, &all[sc][col.preset]);
         if (sc == "five_drone_formation" && col.preset == "proposed") five_proposed = std::move(r);
       }
       logs[sc] = std::move(log);
