@@ -56,6 +56,11 @@ def write(log, bag_path, topics_path):
 
     vio_topics, gt_topics, range_topics, det_topics = set(), set(), set(), set()
     with rosbag.Bag(bag_path, "w") as bag:
+        def put(topics, entry, m):
+            """Writes m on entry[0] and remembers the entry for topics.yaml."""
+            topics.add(entry)
+            bag.write(entry[0], m, m.header.stamp)
+
         for r in rows(log, "vio.csv"):
             m = Odometry()
             m.header.stamp = stamp(r["t"])
@@ -63,31 +68,24 @@ def write(log, bag_path, topics_path):
             q = set_pose(m.pose.pose, r)
             vb = rotate_inverse((q.x, q.y, q.z, q.w), [float(r[c]) for c in ("vx", "vy", "vz")])
             m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z = vb
-            topic = f"/drone{r['drone']}/odometry"
-            vio_topics.add((topic, r["drone"]))
-            bag.write(topic, m, m.header.stamp)
+            put(vio_topics, (f"/drone{r['drone']}/odometry", r["drone"]), m)
         for r in rows(log, "groundtruth.csv"):
             m = PoseStamped()
             m.header.stamp = stamp(r["t"])
             set_pose(m.pose, r)
-            topic = f"/mocap/drone{r['drone']}/pose"
-            gt_topics.add((topic, r["drone"]))
-            bag.write(topic, m, m.header.stamp)
+            put(gt_topics, (f"/mocap/drone{r['drone']}/pose", r["drone"]), m)
         for r in rows(log, "uwb.csv"):
             m = Range()
             m.header.stamp = stamp(r["t"])
             m.radiation_type = 2  # not infrared or ultrasound
             m.min_range, m.max_range, m.range = 0.0, 200.0, float(r["range_m"])
-            topic = f"/uwb/range_{r['from']}_{r['to']}"
-            range_topics.add((topic, r["from"], r["to"]))
-            bag.write(topic, m, m.header.stamp)
+            put(range_topics, (f"/uwb/range_{r['from']}_{r['to']}", r["from"], r["to"]), m)
         for r in rows(log, "detections.csv"):
             m = PointStamped()
             m.header.stamp = stamp(r["t"])
             m.point.x, m.point.y, m.point.z = float(r["x"]), float(r["y"]), float(r["z"])
             topic = f"/drone{r['observer']}/detections/{r['target'].replace('-', 'm')}"
-            det_topics.add((topic, r["observer"], r["target"]))
-            bag.write(topic, m, m.header.stamp)
+            put(det_topics, (topic, r["observer"], r["target"]), m)
     # The log's meta.yaml (camera, antennas, range calibration, noise) goes
     # with the bag, as `meta:` of topics.yaml: detections.csv is in the frame
     # it names, and so are the PointStamped messages.
