@@ -1,7 +1,7 @@
 // `swarmfuse demo`: the paper's simulated experiments end to end. Simulates
 // the three built-in scenarios, runs the decentralized estimators in three
 // configurations, prints Tables I and II and a consistency summary, and
-// writes logs, results, metrics and plots under --out.
+// writes logs, results, metrics, per-sample errors and plots under --out.
 #include <fmt/core.h>
 #include <fmt/os.h>
 
@@ -12,9 +12,13 @@
 
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
+#include "apps/provenance.h"
 #include "apps/run_config.h"
+#include "eval/error_detail.h"
 #include "eval/metrics.h"
 #include "eval/results_io.h"
+#include "eval/samples.h"
+#include "io/atomic_file.h"
 #include "io/log_writer.h"
 #include "sim/simulator.h"
 
@@ -63,6 +67,22 @@ void PrintConsistency(const SwarmLog& log, const eval::ReplayResult& r) {
   }
 }
 
+// One configuration's results, errors.csv (for the error-over-time plots)
+// and metrics.json (with the distributions) in `res_dir`.
+eval::EvalReport WriteScored(const SwarmLog& log, const eval::ReplayResult& r,
+                             const std::string& method, const fs::path& res_dir,
+                             nlohmann::json* metrics) {
+  eval::WriteResults(r, method, res_dir);
+  const eval::EvalReport rep = eval::Evaluate(log, r);
+  const auto samples = eval::ScoredSamples(log, r);
+  eval::WriteErrorsCsv(samples, res_dir / "errors.csv");
+  *metrics = eval::ToJson(rep);
+  eval::AddDetailToJson(eval::EvaluateDetail(samples, log.meta.drones, 1.0), *metrics);
+  (*metrics)["provenance"] = (res_dir / kProvenanceFile).string();
+  io::WriteFileAtomic(res_dir / "metrics.json", metrics->dump(2) + "\n");
+  return rep;
+}
+
 }  // namespace
 
 void AddDemoCommand(CLI::App& app, int& exit_code) {
@@ -96,12 +116,9 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
         eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
         bar.Finish();
         const fs::path res_dir = fs::path(*out) / sc / col.preset;
-        eval::WriteResults(r, config.method, res_dir);
-        const eval::EvalReport rep = eval::Evaluate(log, r);
-        auto j = eval::ToJson(rep);
-        fmt::output_file((res_dir / "metrics.json").string()).print("{}\n", j.dump(2));
-        all[sc][col.preset] = j;
-        reports[{sc, col.preset}] = rep;
+        WriteProvenance(res_dir, {"demo", log_dir, &log.meta, config.method, col.preset, ""});
+        reports[{sc, col.preset}] =
+            WriteScored(log, r, config.method, res_dir, &all[sc][col.preset]);
         if (sc == "five_drone_formation" && col.preset == "proposed") five_proposed = std::move(r);
       }
       logs[sc] = std::move(log);
@@ -130,7 +147,7 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
         "Paper (real flights): 2 drones 0.029/0.058/0.022 m, 2.1°; 3 drones "
         "0.046/0.052/0.013 m, 1.0°.\n");
     PrintConsistency(logs["five_drone_formation"], five_proposed);
-    fmt::output_file((fs::path(*out) / "metrics.json").string()).print("{}\n", all.dump(2));
+    io::WriteFileAtomic(fs::path(*out) / "metrics.json", all.dump(2) + "\n");
 
     if (*plots) {
       const char* env = std::getenv("SWARMFUSE_SOURCE_DIR");

@@ -11,6 +11,7 @@
 #include "apps/commands.h"
 #include "apps/experiment.h"
 #include "apps/progress_bar.h"
+#include "apps/provenance.h"
 
 namespace swarmfuse::apps {
 
@@ -55,6 +56,8 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
             : std::string(),
         n, std::min<size_t>(args->jobs, n));
     std::fflush(stdout);
+    // Written first, so that an interrupted experiment's rows are traceable too.
+    WriteProvenance(args->out, {"experiment", "", nullptr, "", "", args->config});
     ProgressBar bar("experiment");
     ExperimentOptions opts;
     opts.jobs = args->jobs;

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "apps/experiment.h"
+#include "apps/provenance.h"
 #include "io/atomic_file.h"
 #include "io/csv_reader.h"
 #include "io/log_error.h"
@@ -103,6 +104,9 @@ const std::vector<RunColumn>& RunColumns() {
       Real("rmse_pos_m_unaffected", &RunRow::rmse_pos_m_unaffected),
       Real("recovery_s", &RunRow::recovery_s),
       Count("nonfinite_estimates", &RunRow::nonfinite_estimates),
+      // The provenance.json beside runs.csv (written by the command).
+      {"provenance", [](const RunRow&) { return std::string(kProvenanceFile); },
+       [](std::string_view s, RunRow&) { return s == kProvenanceFile; }},
       // Last, and with commas made safe: the error message of a failed run.
       {"status",
        [](const RunRow& r) {

@@ -33,7 +33,9 @@ sanitizer_pass() {
 
 bash scripts/install-deps.sh
 if [ "${1:-build}" != test-sanitize ]; then
-  cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  # ROS bag support is optional for a hand-made build; here the packages were
+  # just installed, so its absence is an error rather than tests that vanish.
+  cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSWARMFUSE_REQUIRE_ROSBAG=ON >/dev/null
   cmake --build "$BUILD" -j "$JOBS"
 fi
 
