@@ -236,8 +236,9 @@ Violation CheckExperimentConfig(std::string_view text) {
     const apps::ExperimentConfig c =
         apps::ParseExperimentConfig(std::string(text), "fuzz.yaml", dir);
     const size_t n = apps::ExpandGrid(c).size();
+    // `faults` holds the clean run first: one cell per fault setting.
     if (n != c.scenarios.size() * c.seeds.size() * c.windows.size() * c.pruning.size() *
-                 c.strategies.size()) {
+                 c.strategies.size() * c.faults.size()) {
       return fmt::format("the grid has {} cells, not the product of its axes", n);
     }
   } catch (const apps::ConfigError&) {
