@@ -16,6 +16,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <system_error>
 #include <thread>
 #include <tuple>
 
@@ -221,13 +222,16 @@ ExperimentScenario ReadScenarioEntry(const YAML::Node& n, const std::string& pat
   if (std::find(builtins.begin(), builtins.end(), s) == builtins.end()) {
     fs::path p(s);
     if (p.is_relative()) p = base_dir / p;
-    if (!fs::exists(p)) {
+    // The error_code form: a name too long for the file system is an answer
+    // here, not a std::filesystem_error (found by fuzz_experiment_config).
+    std::error_code ec;
+    if (!fs::exists(p, ec)) {
       std::string list;
       for (const auto& b : builtins) list += (list.empty() ? "" : ", ") + b;
       Fail(filename, n,
            fmt::format("field '{}': '{}' is neither a built-in scenario ({}) nor a file "
-                       "(relative paths are from {})",
-                       path, s, list, base_dir.string()));
+                       "(relative paths are from {}){}",
+                       path, s, list, base_dir.string(), ec ? ": " + ec.message() : ""));
     }
     sc.source = p.lexically_normal().string();
   }

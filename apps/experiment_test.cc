@@ -40,6 +40,15 @@ using test::SourceDir;
 namespace fs = std::filesystem;
 using marginalization::MarginalizationStrategy;
 
+// Found by fuzz_experiment_config: a name too long for the file system threw
+// std::filesystem_error from the existence check.
+TEST(ExperimentConfigTest, AScenarioNameTooLongForAPathIsAnError) {
+  const std::string e = ParseError("scenarios: [" + std::string(300, 'x') + ".yaml]\n");
+  EXPECT_EQ(e.rfind("exp.yaml:1:", 0), 0u) << e;
+  EXPECT_NE(e.find("is neither a built-in scenario"), std::string::npos) << e;
+  EXPECT_NE(e.find("File name too long"), std::string::npos) << e;
+}
+
 TEST(ExperimentConfigTest, DefaultsForOmittedAxes) {
   const ExperimentConfig c = ParseExperimentConfig("scenarios: [three_drone]\n", "exp.yaml");
   ASSERT_EQ(c.scenarios.size(), 1u);

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <optional>
 #include <string>
+#include <system_error>
 
 #include "core/pose4.h"
 
@@ -332,7 +333,8 @@ Scenario LoadScenario(const std::string& name_or_yaml_path) {
     return BuiltinScenario(name_or_yaml_path);
   }
   const std::filesystem::path path(name_or_yaml_path);
-  if (std::filesystem::exists(path)) return LoadScenarioFile(path);
+  std::error_code ec;  // a name too long for a path is not an existing file
+  if (std::filesystem::exists(path, ec)) return LoadScenarioFile(path);
   std::string known;
   for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
   throw ScenarioError("'" + name_or_yaml_path +
