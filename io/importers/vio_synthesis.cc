@@ -1,9 +1,13 @@
 #include "io/importers/vio_synthesis.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <stdexcept>
 
 #include "io/importers/truth_check.h"
+#include "io/log_error.h"
+#include "io/log_format.h"
 
 namespace swarmfuse::importers {
 
@@ -50,6 +54,18 @@ std::vector<VioSample> SynthesizeSwarmVio(const std::vector<GroundTruthSample>& 
       const Pose4 truth_end = track.vio_from_world.back().Inverse() * vio_end;
       const Pose4 predicted = track.vio_from_world.front() * truth_end;
       info->end_drift_m[id] = (vio_end.p() - predicted.p()).norm();
+    }
+    // Truth rows close in time but far apart make a speed no log may hold:
+    // refuse here rather than write a log that fails its own validation
+    // (found by fuzz_import_murp).
+    for (const VioSample& v : track.samples) {
+      if (!(v.v.cwiseAbs().maxCoeff() <= io::kMaxSpeedMps)) {
+        throw io::LogError({fmt::format("ground truth of drone {}", id), 0, "t",
+                            fmt::format("a speed of {:.4g} m/s at t = {:.9g} s, beyond the limit "
+                                        "of {:g} m/s (docs/log-format.md): a corrupt position "
+                                        "or stamp near this time?",
+                                        v.v.norm(), v.t, io::kMaxSpeedMps)});
+      }
     }
     out.insert(out.end(), track.samples.begin(), track.samples.end());
   }
