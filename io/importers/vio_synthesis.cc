@@ -46,7 +46,14 @@ std::vector<VioSample> SynthesizeSwarmVio(const std::vector<GroundTruthSample>& 
   }
   std::vector<VioSample> out;
   for (DroneId id : drones) {
-    sim::VioTrack track = sim::SynthesizeVioTrack(id, gt, drift, options.seed);
+    sim::VioTrack track;
+    try {
+      track = sim::SynthesizeVioTrack(id, gt, drift, options.seed);
+    } catch (const std::invalid_argument& e) {
+      // Too few or unordered truth rows of one drone: an input error, named
+      // as one (found by fuzz_import_murp).
+      throw io::LogError({fmt::format("ground truth of drone {}", id), 0, "", e.what()});
+    }
     if (info && !track.samples.empty()) {
       // vio_from_world[k] · truth_k = VIO_k, so the drift is how far the frame
       // moved since the start, seen at the last truth pose.
