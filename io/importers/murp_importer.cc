@@ -171,8 +171,15 @@ ImportResult ImportMurp(const MurpOptions& o) {
     std::vector<GroundTruthSample> gt_rows;
     std::vector<UwbRange> uwb_rows;
     // A range of this file: counted, then kept unless missing or negative.
-    auto take = [&](Time t, int from_antenna, int to_antenna, double range_m) {
+    auto take = [&](Time t, int from_antenna, int to_antenna, int col, double range_m) {
       ++uwb_stats.read;
+      // Beyond the log's limit a range is corrupt: refuse it at its line
+      // rather than write a log that fails validation (found by fuzz_import_murp).
+      if (range_m > io::kMaxAbsPositionM) {
+        throw r.Error(col, fmt::format("expected a range within {:g} m, got {:g} (beyond the "
+                                       "plausibility limits of docs/log-format.md)",
+                                       io::kMaxAbsPositionM, range_m));
+      }
       if (!keep_ranges) {
         ++reverse;
         return;
@@ -210,7 +217,7 @@ ImportResult ImportMurp(const MurpOptions& o) {
             if (!std::isnan(d_true)) {
               fit_data.push_back({file.base, file.target, i, j, A.p, B.p, Ra, Rb, d_true});
             }
-            take(t, i, j, r.OptionalDouble(c.pair[i][j], kUnknown));
+            take(t, i, j, c.pair[i][j], r.OptionalDouble(c.pair[i][j], kUnknown));
           }
         }
       } else {
@@ -221,7 +228,7 @@ ImportResult ImportMurp(const MurpOptions& o) {
           const auto [it, inserted] = r_by_direction.try_emplace(key, range);
           if (!inserted) direction_diff.push_back(range - it->second);
         }
-        take(t, 0, 0, range);
+        take(t, 0, 0, c.r, range);
       }
     }
     gt_stats.read += gt_rows.size();
