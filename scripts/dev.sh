@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # One entry point for the README commands:
 #   scripts/dev.sh test           install deps, build, run every test twice (plain, then
-#                                 AddressSanitizer + UndefinedBehaviorSanitizer), then every
-#                                 fuzz target for 30 s (what CI runs)
+#                                 AddressSanitizer + UndefinedBehaviorSanitizer, the math and
+#                                 the readers), then every fuzz target for 15 s (what CI runs)
 #   scripts/dev.sh test-sanitize  only the sanitizer pass and the fuzz smoke runs
 #   scripts/dev.sh demo           install deps, build, run the demo
 #   scripts/dev.sh bench          install deps, build, run the benchmarks
@@ -17,17 +17,29 @@ SANITIZE=${SWARMFUSE_SANITIZE_DIR:-$ROOT/build-sanitize}
 JOBS=${JOBS:-$(nproc)}
 
 # The second pass: clang at -O1 with ASan and UBSan (any report fails the
-# test), without benchmarks; the fuzz targets come with it.
+# test), on the math and on every reader of outside input, with the fuzz
+# targets. Only these targets are built, so that CI stays within its budget:
+# the whole tree instrumented takes ~17 min more on 2 cores (docs/robustness.md).
+SANITIZE_TARGETS="core_test factors_test marginalization_test graph_test io_test importers_test
+  sim_test results_io_test eval_test run_config_test fuzz_regression_test"
+FUZZ_TARGETS="log_vio log_uwb log_detections log_groundtruth log_meta scenario_yaml run_config
+  experiment_config import_miluv import_murp import_mrclam"
 sanitizer_pass() {
   CC=clang CXX=clang++ cmake -S . -B "$SANITIZE" -G Ninja -DCMAKE_BUILD_TYPE=None \
-    -DCMAKE_CXX_FLAGS="-O1 -g" -DSWARMFUSE_SANITIZE=ON -DSWARMFUSE_FUZZ=ON \
-    -DSWARMFUSE_BUILD_BENCHMARKS=OFF >/dev/null
-  cmake --build "$SANITIZE" -j "$JOBS"
+    -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" -DSWARMFUSE_SANITIZE=ON -DSWARMFUSE_FUZZ=ON \
+    -DSWARMFUSE_BUILD_BENCHMARKS=OFF -DSWARMFUSE_FUZZ_SMOKE_S="${SWARMFUSE_FUZZ_SMOKE_S:-15}" \
+    >/dev/null
+  local targets=$SANITIZE_TARGETS t
+  for t in $FUZZ_TARGETS; do targets+=" fuzz_$t"; done
+  # shellcheck disable=SC2086
+  cmake --build "$SANITIZE" -j "$JOBS" --target $targets
   export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1:check_initialization_order=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizer/lsan.supp:print_suppressions=0"
-  # Tests labelled no_sanitizer cannot run instrumented (docs/robustness.md).
-  ctest --test-dir "$SANITIZE" --output-on-failure -j "$JOBS" -LE 'no_sanitizer|fuzz_smoke'
+  # Tests labelled no_sanitizer cannot run instrumented (docs/robustness.md);
+  # *_NOT_BUILT are the test programs outside the list above.
+  ctest --test-dir "$SANITIZE" --output-on-failure -j "$JOBS" -LE 'no_sanitizer|fuzz_smoke|cli' \
+    -E '_NOT_BUILT$'
   ctest --test-dir "$SANITIZE" --output-on-failure -j "$JOBS" -L fuzz_smoke
 }
 
