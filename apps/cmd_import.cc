@@ -151,6 +151,114 @@ void AddRosbagImport(CLI::App* cmd, int& exit_code) {
   });
 }
 
+void AddMiluvImport(CLI::App* cmd, int& exit_code) {
+  struct Args {
+    CommonArgs common;
+    importers::MiluvOptions options;
+    std::string tags;
+    double drift_pct = 1.0;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub = cmd->add_subcommand("miluv", "MiLUV: 3 quadrotors, DW1000 UWB, Vicon truth");
+  AddCommonOptions(sub, a->common, "miluv");
+  sub->add_option("--sequence", a->options.sequence, "Sequence, when --src is the MiLUV root")
+      ->capture_default_str();
+  sub->add_option("--tags", a->tags, "Tag lever arms (default: config/uwb/tags.yaml)");
+  sub->add_flag("--range-raw", a->options.raw_range,
+                "Use the uncalibrated range_raw instead of the calibrated range");
+  AddVioOptions(sub, a->options.vio, a->drift_pct);
+  sub->callback([a, &exit_code]() {
+    Run(a->common, "import miluv", exit_code, [&](const importers::ProgressFn& progress) {
+      importers::MiluvOptions o = a->options;
+      o.src = importers::ResolveSource(Src(a->common), "miluv");
+      o.tags_file = a->tags;
+      o.vio.drift_fraction = a->drift_pct / 100.0;
+      o.max_duration_s = a->common.duration;
+      o.progress = progress;
+      return importers::ImportMiluv(o);
+    });
+  });
+}
+
+void AddMurpImport(CLI::App* cmd, int& exit_code) {
+  struct Args {
+    CommonArgs common;
+    importers::MurpOptions options;
+    double drift_pct = 1.0;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub = cmd->add_subcommand("murp", "MURP: 3 agents, 6 LinkTrack UWB antennas each, mocap");
+  AddCommonOptions(sub, a->common, "murp");
+  sub->add_option("--trial", a->options.trial, "Trial number (folder parsed/NN)")
+      ->capture_default_str();
+  sub->add_flag("--per-antenna", a->options.per_antenna,
+                "One range per antenna pair with fitted lever arms, instead of the mean range");
+  sub->add_flag("--both-directions", a->options.both_directions,
+                "Keep B→A ranges too (near copies of A→B)");
+  sub->add_option("--uwb-std", a->options.uwb_std_m,
+                  fmt::format("σ of each range in m (default {} mean, {} per antenna)",
+                              importers::kMurpMeanRangeStdM, importers::kMurpPairRangeStdM))
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--calibration-trial", a->options.calibration_trial,
+                  "Estimate per-pair range biases on this trial's ground truth and write them "
+                  "to meta.yaml range_calibration (mean range only)")
+      ->check(CLI::PositiveNumber);
+  AddVioOptions(sub, a->options.vio, a->drift_pct);
+  sub->callback([a, &exit_code]() {
+    Run(a->common, "import murp", exit_code, [&](const importers::ProgressFn& progress) {
+      importers::MurpOptions o = a->options;
+      o.src = importers::ResolveSource(Src(a->common), "murp");
+      o.vio.drift_fraction = a->drift_pct / 100.0;
+      o.max_duration_s = a->common.duration;
+      o.progress = progress;
+      return importers::ImportMurp(o);
+    });
+  });
+}
+
+void AddMrclamImport(CLI::App* cmd, int& exit_code) {
+  struct Args {
+    CommonArgs common;
+    importers::MrclamOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub =
+      cmd->add_subcommand("mrclam", "UTIAS MRCLAM: 5 ground robots, odometry, camera, Vicon");
+  AddCommonOptions(sub, a->common, "mrclam");
+  importers::MrclamOptions& o = a->options;
+  sub->add_option("--sequence", o.sequence, "Dataset, when --src is the MRCLAM root")
+      ->capture_default_str();
+  sub->add_flag("--range-as-uwb", o.range_as_uwb,
+                "Also write each robot-to-robot camera range as a UWB range");
+  sub->add_option("--range-sigma", o.noise.range_sigma_m,
+                  "Camera range σ at zero range, m (σ_r = this + per-m · r)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--range-sigma-per-m", o.noise.range_sigma_per_m,
+                  "Growth of the range σ with range, m per m")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--bearing-sigma", o.noise.bearing_sigma_rad, "Camera bearing σ, rad")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--z-sigma", o.noise.z_sigma_m, "σ of a detection's z (planar robots), m")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--vio-rate", o.vio_rate_hz,
+                  "Odometry output rate limit in Hz (0: every odometry row)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->callback([a, &exit_code]() {
+    Run(a->common, "import mrclam", exit_code, [&](const importers::ProgressFn& progress) {
+      importers::MrclamOptions o = a->options;
+      o.src = importers::ResolveSource(Src(a->common), "mrclam");
+      o.max_duration_s = a->common.duration;
+      o.progress = progress;
+      return importers::ImportMrclam(o);
+    });
+  });
+}
+
 }  // namespace
 
 void AddImportCommand(CLI::App& app, int& exit_code) {
@@ -158,112 +266,9 @@ void AddImportCommand(CLI::App& app, int& exit_code) {
                                  "Convert a public multi-robot dataset into a swarm log "
                                  "(see docs/datasets.md)");
   cmd->require_subcommand(1);
-
-  {
-    struct Args {
-      CommonArgs common;
-      importers::MiluvOptions options;
-      std::string tags;
-      double drift_pct = 1.0;
-    };
-    auto a = std::make_shared<Args>();
-    auto* sub = cmd->add_subcommand("miluv", "MiLUV: 3 quadrotors, DW1000 UWB, Vicon truth");
-    AddCommonOptions(sub, a->common, "miluv");
-    sub->add_option("--sequence", a->options.sequence, "Sequence, when --src is the MiLUV root")
-        ->capture_default_str();
-    sub->add_option("--tags", a->tags, "Tag lever arms (default: config/uwb/tags.yaml)");
-    sub->add_flag("--range-raw", a->options.raw_range,
-                  "Use the uncalibrated range_raw instead of the calibrated range");
-    AddVioOptions(sub, a->options.vio, a->drift_pct);
-    sub->callback([a, &exit_code]() {
-      Run(a->common, "import miluv", exit_code, [&](const importers::ProgressFn& progress) {
-        importers::MiluvOptions o = a->options;
-        o.src = importers::ResolveSource(Src(a->common), "miluv");
-        o.tags_file = a->tags;
-        o.vio.drift_fraction = a->drift_pct / 100.0;
-        o.max_duration_s = a->common.duration;
-        o.progress = progress;
-        return importers::ImportMiluv(o);
-      });
-    });
-  }
-  {
-    struct Args {
-      CommonArgs common;
-      importers::MurpOptions options;
-      double drift_pct = 1.0;
-    };
-    auto a = std::make_shared<Args>();
-    auto* sub = cmd->add_subcommand("murp", "MURP: 3 agents, 6 LinkTrack UWB antennas each, mocap");
-    AddCommonOptions(sub, a->common, "murp");
-    sub->add_option("--trial", a->options.trial, "Trial number (folder parsed/NN)")
-        ->capture_default_str();
-    sub->add_flag("--per-antenna", a->options.per_antenna,
-                  "One range per antenna pair with fitted lever arms, instead of the mean range");
-    sub->add_flag("--both-directions", a->options.both_directions,
-                  "Keep B→A ranges too (near copies of A→B)");
-    sub->add_option("--uwb-std", a->options.uwb_std_m,
-                    fmt::format("σ of each range in m (default {} mean, {} per antenna)",
-                                importers::kMurpMeanRangeStdM, importers::kMurpPairRangeStdM))
-        ->check(CLI::PositiveNumber);
-    sub->add_option("--calibration-trial", a->options.calibration_trial,
-                    "Estimate per-pair range biases on this trial's ground truth and write them "
-                    "to meta.yaml range_calibration (mean range only)")
-        ->check(CLI::PositiveNumber);
-    AddVioOptions(sub, a->options.vio, a->drift_pct);
-    sub->callback([a, &exit_code]() {
-      Run(a->common, "import murp", exit_code, [&](const importers::ProgressFn& progress) {
-        importers::MurpOptions o = a->options;
-        o.src = importers::ResolveSource(Src(a->common), "murp");
-        o.vio.drift_fraction = a->drift_pct / 100.0;
-        o.max_duration_s = a->common.duration;
-        o.progress = progress;
-        return importers::ImportMurp(o);
-      });
-    });
-  }
-  {
-    struct Args {
-      CommonArgs common;
-      importers::MrclamOptions options;
-    };
-    auto a = std::make_shared<Args>();
-    auto* sub =
-        cmd->add_subcommand("mrclam", "UTIAS MRCLAM: 5 ground robots, odometry, camera, Vicon");
-    AddCommonOptions(sub, a->common, "mrclam");
-    importers::MrclamOptions& o = a->options;
-    sub->add_option("--sequence", o.sequence, "Dataset, when --src is the MRCLAM root")
-        ->capture_default_str();
-    sub->add_flag("--range-as-uwb", o.range_as_uwb,
-                  "Also write each robot-to-robot camera range as a UWB range");
-    sub->add_option("--range-sigma", o.noise.range_sigma_m,
-                    "Camera range σ at zero range, m (σ_r = this + per-m · r)")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    sub->add_option("--range-sigma-per-m", o.noise.range_sigma_per_m,
-                    "Growth of the range σ with range, m per m")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    sub->add_option("--bearing-sigma", o.noise.bearing_sigma_rad, "Camera bearing σ, rad")
-        ->check(CLI::PositiveNumber)
-        ->capture_default_str();
-    sub->add_option("--z-sigma", o.noise.z_sigma_m, "σ of a detection's z (planar robots), m")
-        ->check(CLI::PositiveNumber)
-        ->capture_default_str();
-    sub->add_option("--vio-rate", o.vio_rate_hz,
-                    "Odometry output rate limit in Hz (0: every odometry row)")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    sub->callback([a, &exit_code]() {
-      Run(a->common, "import mrclam", exit_code, [&](const importers::ProgressFn& progress) {
-        importers::MrclamOptions o = a->options;
-        o.src = importers::ResolveSource(Src(a->common), "mrclam");
-        o.max_duration_s = a->common.duration;
-        o.progress = progress;
-        return importers::ImportMrclam(o);
-      });
-    });
-  }
+  AddMiluvImport(cmd, exit_code);
+  AddMurpImport(cmd, exit_code);
+  AddMrclamImport(cmd, exit_code);
   AddRosbagImport(cmd, exit_code);
 }
 

@@ -99,6 +99,88 @@ void ReadLoss(MapReader& parent, const std::string& key, LossOptions* loss) {
   r.Get("scale", &loss->scale);
 }
 
+void ReadKeyframesSection(MapReader& r, const std::string& file, EstimatorOptions* o) {
+  MapReader k(r.Child("keyframes"), "estimator.keyframes", file);
+  k.Get("td0_m", &o->keyframes.td0_m);
+  k.Get("td1_m", &o->keyframes.td1_m);
+  k.Get("max_interval_s", &o->keyframes.max_interval_s);
+  k.Get("window_size", &o->keyframes.window_size);
+  k.Get("any_drone_motion", &o->keyframes.any_drone_motion);
+  k.Get("use_intermediate_measurements", &o->keyframes.use_intermediate_measurements);
+  k.Get("max_ranges_per_pair", &o->keyframes.max_ranges_per_pair);
+  k.Get("max_detections_per_pair", &o->keyframes.max_detections_per_pair);
+  k.Get("max_measurement_age_s", &o->keyframes.max_measurement_age_s);
+}
+
+void ReadPruningSection(MapReader& r, const std::string& file, EstimatorOptions* o) {
+  MapReader p(r.Child("pruning"), "estimator.pruning", file);
+  p.Get("enabled", &o->pruning.enabled);
+  p.Get("max_displacement_m", &o->pruning.max_displacement_m);
+  p.Get("max_yaw_change_rad", &o->pruning.max_yaw_change_rad);
+  p.Get("max_span_s", &o->pruning.max_span_s);
+  p.Get("max_self_motion_m", &o->pruning.max_self_motion_m);
+  p.GetEnum("range_policy", [&](const std::string& s) {
+    if (s == "drop") {
+      o->pruning.range_policy = HoverPruningOptions::RangePolicy::kDrop;
+    } else if (s == "merge") {
+      o->pruning.range_policy = HoverPruningOptions::RangePolicy::kMerge;
+    } else {
+      throw std::invalid_argument("expected 'drop' or 'merge', got '" + s + "'");
+    }
+  });
+}
+
+void ReadInitSection(MapReader& r, const std::string& file, EstimatorOptions* o) {
+  MapReader i(r.Child("init"), "estimator.init", file);
+  i.Get("min_motion_m", &o->init.min_motion_m);
+  i.Get("min_ranges", &o->init.min_ranges);
+  i.Get("min_detections", &o->init.min_detections);
+  i.Get("yaw_hypotheses", &o->init.yaw_hypotheses);
+  i.Get("translation_trials", &o->init.translation_trials);
+  i.Get("small_yaw_assumption", &o->init.small_yaw_assumption);
+  i.Get("max_normalized_cost", &o->init.max_normalized_cost);
+  i.Get("ambiguity_ratio", &o->init.ambiguity_ratio);
+  i.Get("reinit_normalized_cost", &o->init.reinit_normalized_cost);
+  i.Get("reinit_solves", &o->init.reinit_solves);
+  i.Get("retry_interval_s", &o->init.retry_interval_s);
+  i.Get("distinct_position_m", &o->init.distinct_position_m);
+  i.Get("distinct_yaw_rad", &o->init.distinct_yaw_rad);
+  i.Get("yaw_free_below_m", &o->init.yaw_free_below_m);
+  i.Get("height_sigma_m", &o->init.height_sigma_m);
+  i.Get("lost_gated_fraction", &o->init.lost_gated_fraction);
+  i.Get("lost_min_gated", &o->init.lost_min_gated);
+  i.Get("seed", &o->init.seed);
+}
+
+void ReadSolverSection(MapReader& r, const std::string& file, EstimatorOptions* o) {
+  MapReader s(r.Child("solver"), "estimator.solver", file);
+  s.GetEnum("trust_region",
+            [&](const std::string& v) { o->solver.trust_region = ParseTrustRegion(v); });
+  s.Get("num_threads", &o->solver.num_threads);
+  s.Get("max_iterations", &o->solver.max_iterations);
+  s.Get("max_time_s", &o->solver.max_time_s);
+  s.Get("function_tolerance", &o->solver.function_tolerance);
+  s.Get("gradient_tolerance", &o->solver.gradient_tolerance);
+  s.Get("parameter_tolerance", &o->solver.parameter_tolerance);
+  s.Get("reuse_problem", &o->solver.reuse_problem);
+}
+
+void ReadMarginalizationSection(MapReader& r, const std::string& file, EstimatorOptions* o) {
+  MapReader m(r.Child("marginalization"), "estimator.marginalization", file);
+  m.GetEnum("strategy", [&](const std::string& v) {
+    o->marginalization.strategy = marginalization::ParseMarginalizationStrategy(v);
+  });
+  m.Get("eigenvalue_threshold", &o->marginalization.eigenvalue_threshold);
+}
+
+void ReadVioNoiseSection(MapReader& r, const std::string& file, EstimatorOptions* o) {
+  MapReader v(r.Child("vio_noise"), "estimator.vio_noise", file);
+  v.Get("c_p", &o->vio_noise.c_p);
+  v.Get("c_psi", &o->vio_noise.c_psi);
+  v.Get("min_pos_sigma_m", &o->vio_noise.min_pos_sigma_m);
+  v.Get("min_yaw_sigma_rad", &o->vio_noise.min_yaw_sigma_rad);
+}
+
 void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOptions* o) {
   MapReader r(node, "estimator", file);
   r.Get("frame_rate_hz", &o->frame_rate_hz);
@@ -107,75 +189,11 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
   r.Get("max_vio_extrapolation_s", &o->max_vio_extrapolation_s);
   r.Get("max_prediction_extrapolation_s", &o->max_prediction_extrapolation_s);
   r.Get("prediction_rate_hz", &o->prediction_rate_hz);
-  {
-    MapReader k(r.Child("keyframes"), "estimator.keyframes", file);
-    k.Get("td0_m", &o->keyframes.td0_m);
-    k.Get("td1_m", &o->keyframes.td1_m);
-    k.Get("max_interval_s", &o->keyframes.max_interval_s);
-    k.Get("window_size", &o->keyframes.window_size);
-    k.Get("any_drone_motion", &o->keyframes.any_drone_motion);
-    k.Get("use_intermediate_measurements", &o->keyframes.use_intermediate_measurements);
-    k.Get("max_ranges_per_pair", &o->keyframes.max_ranges_per_pair);
-    k.Get("max_detections_per_pair", &o->keyframes.max_detections_per_pair);
-    k.Get("max_measurement_age_s", &o->keyframes.max_measurement_age_s);
-  }
-  {
-    MapReader p(r.Child("pruning"), "estimator.pruning", file);
-    p.Get("enabled", &o->pruning.enabled);
-    p.Get("max_displacement_m", &o->pruning.max_displacement_m);
-    p.Get("max_yaw_change_rad", &o->pruning.max_yaw_change_rad);
-    p.Get("max_span_s", &o->pruning.max_span_s);
-    p.Get("max_self_motion_m", &o->pruning.max_self_motion_m);
-    p.GetEnum("range_policy", [&](const std::string& s) {
-      if (s == "drop") {
-        o->pruning.range_policy = HoverPruningOptions::RangePolicy::kDrop;
-      } else if (s == "merge") {
-        o->pruning.range_policy = HoverPruningOptions::RangePolicy::kMerge;
-      } else {
-        throw std::invalid_argument("expected 'drop' or 'merge', got '" + s + "'");
-      }
-    });
-  }
-  {
-    MapReader i(r.Child("init"), "estimator.init", file);
-    i.Get("min_motion_m", &o->init.min_motion_m);
-    i.Get("min_ranges", &o->init.min_ranges);
-    i.Get("min_detections", &o->init.min_detections);
-    i.Get("yaw_hypotheses", &o->init.yaw_hypotheses);
-    i.Get("translation_trials", &o->init.translation_trials);
-    i.Get("small_yaw_assumption", &o->init.small_yaw_assumption);
-    i.Get("max_normalized_cost", &o->init.max_normalized_cost);
-    i.Get("ambiguity_ratio", &o->init.ambiguity_ratio);
-    i.Get("reinit_normalized_cost", &o->init.reinit_normalized_cost);
-    i.Get("reinit_solves", &o->init.reinit_solves);
-    i.Get("retry_interval_s", &o->init.retry_interval_s);
-    i.Get("distinct_position_m", &o->init.distinct_position_m);
-    i.Get("distinct_yaw_rad", &o->init.distinct_yaw_rad);
-    i.Get("yaw_free_below_m", &o->init.yaw_free_below_m);
-    i.Get("height_sigma_m", &o->init.height_sigma_m);
-    i.Get("lost_gated_fraction", &o->init.lost_gated_fraction);
-    i.Get("lost_min_gated", &o->init.lost_min_gated);
-    i.Get("seed", &o->init.seed);
-  }
-  {
-    MapReader s(r.Child("solver"), "estimator.solver", file);
-    s.GetEnum("trust_region",
-              [&](const std::string& v) { o->solver.trust_region = ParseTrustRegion(v); });
-    s.Get("num_threads", &o->solver.num_threads);
-    s.Get("max_iterations", &o->solver.max_iterations);
-    s.Get("max_time_s", &o->solver.max_time_s);
-    s.Get("function_tolerance", &o->solver.function_tolerance);
-    s.Get("gradient_tolerance", &o->solver.gradient_tolerance);
-    s.Get("parameter_tolerance", &o->solver.parameter_tolerance);
-    s.Get("reuse_problem", &o->solver.reuse_problem);
-  }
-  {
-    MapReader m(r.Child("marginalization"), "estimator.marginalization", file);
-    m.GetEnum("strategy", [&](const std::string& v) {
-      o->marginalization.strategy = marginalization::ParseMarginalizationStrategy(v);
-    });
-    m.Get("eigenvalue_threshold", &o->marginalization.eigenvalue_threshold);
-  }
+  ReadKeyframesSection(r, file, o);
+  ReadPruningSection(r, file, o);
+  ReadInitSection(r, file, o);
+  ReadSolverSection(r, file, o);
+  ReadMarginalizationSection(r, file, o);
   r.GetEnum("jacobians", [&](const std::string& v) { o->jacobians = ParseJacobianMode(v); });
   r.Get("stack_measurements", &o->stack_measurements);
   r.Get("use_uwb", &o->use_uwb);
@@ -188,13 +206,7 @@ void ReadEstimator(const YAML::Node& node, const std::string& file, EstimatorOpt
   r.Get("detection_gate_chi2", &o->detection_gate_chi2);
   r.Get("detection_gate_prediction_sigma_m", &o->detection_gate_prediction_sigma_m);
   r.Get("anonymous_match_gate_m", &o->anonymous_match_gate_m);
-  {
-    MapReader v(r.Child("vio_noise"), "estimator.vio_noise", file);
-    v.Get("c_p", &o->vio_noise.c_p);
-    v.Get("c_psi", &o->vio_noise.c_psi);
-    v.Get("min_pos_sigma_m", &o->vio_noise.min_pos_sigma_m);
-    v.Get("min_yaw_sigma_rad", &o->vio_noise.min_yaw_sigma_rad);
-  }
+  ReadVioNoiseSection(r, file, o);
 }
 
 // The baselines get ground-truth start alignments (VIO only) or heights
