@@ -11,18 +11,16 @@
 #include <sstream>
 #include <string>
 
+#include "apps/experiment_test_util.h"
+
 namespace swarmfuse::apps {
-namespace {
+namespace test {
 
-namespace fs = std::filesystem;
-using marginalization::MarginalizationStrategy;
-
-fs::path SourceDir() {
+std::filesystem::path SourceDir() {
   const char* dir = std::getenv("SWARMFUSE_SOURCE_DIR");
-  return dir ? fs::path(dir) : fs::current_path();
+  return dir ? std::filesystem::path(dir) : std::filesystem::current_path();
 }
 
-// The ConfigError message of parsing `yaml`, or "" when it parses.
 std::string ParseError(const std::string& yaml) {
   try {
     ParseExperimentConfig(yaml, "exp.yaml");
@@ -30,6 +28,25 @@ std::string ParseError(const std::string& yaml) {
     return e.what();
   }
   return "";
+}
+
+}  // namespace test
+
+namespace {
+
+using test::ParseError;
+using test::SourceDir;
+
+namespace fs = std::filesystem;
+using marginalization::MarginalizationStrategy;
+
+// Found by fuzz_experiment_config: a name too long for the file system threw
+// std::filesystem_error from the existence check.
+TEST(ExperimentConfigTest, AScenarioNameTooLongForAPathIsAnError) {
+  const std::string e = ParseError("scenarios: [" + std::string(300, 'x') + ".yaml]\n");
+  EXPECT_EQ(e.rfind("exp.yaml:1:", 0), 0u) << e;
+  EXPECT_NE(e.find("is neither a built-in scenario"), std::string::npos) << e;
+  EXPECT_NE(e.find("File name too long"), std::string::npos) << e;
 }
 
 TEST(ExperimentConfigTest, DefaultsForOmittedAxes) {
@@ -45,8 +62,8 @@ TEST(ExperimentConfigTest, DefaultsForOmittedAxes) {
 TEST(ExperimentConfigTest, DocumentedConfigsLoad) {
   // The experiment files in docs/ are what users copy: they must parse, and
   // expand to the run counts their comments promise.
-  const std::map<std::string, size_t> runs = {{"experiment.example.yaml", 54},
-                                              {"experiment.pruning.yaml", 108}};
+  const std::map<std::string, size_t> runs = {
+      {"experiment.example.yaml", 54}, {"experiment.pruning.yaml", 108}, {"robustness.yaml", 54}};
   for (const auto& [file, n] : runs) {
     SCOPED_TRACE(file);
     const ExperimentConfig c = LoadExperimentConfig(SourceDir() / "docs" / file);

@@ -75,5 +75,19 @@ TEST(OracleTest, GroundTruthReachesEstimatorsOnlyAsNamedInputs) {
   EXPECT_EQ(OracleLabel(read.oracle), "start heights");
 }
 
+// Found by inspection, then by fuzz_run_config's regressions: a list or
+// mapping as a key escaped as yaml-cpp's "bad conversion".
+TEST(RunConfigTest, ANonScalarKeyIsAnUnknownFieldWithFileAndLine) {
+  try {
+    ParseRunConfig("estimator:\n  keyframes:\n    ? {a: 1}\n    : 2\n", "cfg.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("cfg.yaml:3:", 0), 0u) << what;
+    EXPECT_NE(what.find("field 'estimator.keyframes.<a mapping>'"), std::string::npos) << what;
+    EXPECT_NE(what.find("unknown field"), std::string::npos) << what;
+  }
+}
+
 }  // namespace
 }  // namespace swarmfuse::apps

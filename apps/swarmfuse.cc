@@ -4,10 +4,13 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 
+#include "apps/build_info.h"
 #include "apps/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"swarmfuse: decentralized relative state estimation for aerial swarms"};
+  app.set_version_flag("--version", swarmfuse::apps::VersionLine(),
+                       "Print the version and the git commit of this build, then exit");
   app.require_subcommand(1);
   int exit_code = 0;
   swarmfuse::apps::AddVersionCommand(app, exit_code);
@@ -20,6 +23,9 @@ int main(int argc, char** argv) {
   swarmfuse::apps::AddResultsCommand(app, exit_code);
   swarmfuse::apps::AddImportCommand(app, exit_code);
   swarmfuse::apps::AddExperimentCommand(app, exit_code);
+  swarmfuse::apps::AddNodeCommand(app, exit_code);
+  swarmfuse::apps::AddSwarmCommand(app, exit_code);
+  swarmfuse::apps::AddExportCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -12,6 +12,14 @@
 namespace swarmfuse {
 namespace {
 
+// Each random-start trial is a 4-unknown fit from a guess that may be far off.
+// A Cauchy scale of one whitened unit keeps a range or detection that the
+// guess does not yet explain from dominating, so trials converge to their
+// basin; 40 iterations let a distant start settle (trials that need more
+// are losers anyway: the lowest cost wins).
+constexpr double kTrialCauchyScale = 1.0;
+constexpr int kTrialMaxIterations = 40;
+
 // (x[2] − z)/σ on the alignment [x, y, z, yaw]: a known height difference of
 // two VIO frames.
 struct AlignmentHeightPrior {
@@ -171,12 +179,12 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
       po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
       ceres::Problem problem(po);
       for (auto& cost : c.costs) {
-        problem.AddResidualBlock(cost.get(), new ceres::CauchyLoss(1.0), x);
+        problem.AddResidualBlock(cost.get(), new ceres::CauchyLoss(kTrialCauchyScale), x);
       }
       if (height_prior) problem.AddResidualBlock(height_prior.get(), nullptr, x);
       ceres::Solver::Options so;
-      so.linear_solver_type = ceres::DENSE_QR;
-      so.max_num_iterations = 40;
+      so.linear_solver_type = ceres::DENSE_QR;  // 4 unknowns: dense is exact and fastest
+      so.max_num_iterations = kTrialMaxIterations;
       so.logging_type = ceres::SILENT;
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);

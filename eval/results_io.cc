@@ -1,50 +1,99 @@
 #include "eval/results_io.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/os.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "io/atomic_file.h"
 #include "io/csv_reader.h"
 #include "io/log_error.h"
 
 namespace swarmfuse::eval {
 namespace fs = std::filesystem;
 
+namespace {
+
+constexpr const char* kEstimatesHeader = "t,observer,target,x,y,z,yaw,kind\n";
+constexpr const char* kSolvesHeader =
+    "t,observer,solve_ms,iterations,residuals_before_pruning,residuals,"
+    "variables_before_pruning,variables,keyframes\n";
+constexpr const char* kInitEventsHeader = "t,observer,target,reinit,normalized_cost\n";
+
+std::string EstimateRow(const RelativeEstimate& e) {
+  return fmt::format("{},{},{},{},{},{},{},{}\n", e.t, e.observer, e.target, e.pose.p().x(),
+                     e.pose.p().y(), e.pose.p().z(), e.pose.yaw(),
+                     e.kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction");
+}
+std::string SolveRow(const SolveStats& s) {
+  return fmt::format("{},{},{},{},{},{},{},{},{}\n", s.t, s.observer, s.solve_ms, s.iterations,
+                     s.residuals_before_pruning, s.residuals, s.variables_before_pruning,
+                     s.variables, s.keyframes);
+}
+std::string InitEventRow(const InitEvent& e) {
+  return fmt::format("{},{},{},{},{}\n", e.t, e.observer, e.target, e.reinit ? 1 : 0,
+                     e.normalized_cost);
+}
+fs::path EstimatesFile(const fs::path& dir, DroneId observer) {
+  return dir / fmt::format("estimates_{}.csv", observer);
+}
+
+// Writes all of `text` with write(2): whole lines reach the file at once, so a
+// killed writer leaves no partial line behind.
+void WriteAll(int fd, const std::string& text, const fs::path& path) {
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw std::runtime_error(path.string() + ": write failed: " + std::strerror(errno));
+    done += static_cast<size_t>(n);
+  }
+}
+
+}  // namespace
+
 void WriteResults(const ReplayResult& result, const std::string& method, const fs::path& dir) {
+  // run.json goes first and comes back last: ReadResults requires it, so an
+  // interrupted write never passes for complete results (io/atomic_file.h).
   fs::create_directories(dir);
+  io::RemoveStaleTemporaries(dir);
+  fs::remove(dir / "run.json");
   std::map<DroneId, std::vector<const RelativeEstimate*>> by_observer;
   for (const auto& e : result.estimates) by_observer[e.observer].push_back(&e);
+  // Estimates of observers this run does not have are a previous run's.
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    int id = 0;
+    if (name.rfind("estimates_", 0) == 0 && entry.path().extension() == ".csv" &&
+        io::ParseInt(name.substr(10, name.size() - 14), id) && !by_observer.count(id)) {
+      fs::remove(entry.path());
+    }
+  }
   for (auto& [obs, list] : by_observer) {
     std::stable_sort(list.begin(), list.end(),
                      [](const auto* a, const auto* b) { return a->t < b->t; });
-    auto out = fmt::output_file((dir / fmt::format("estimates_{}.csv", obs)).string());
-    out.print("t,observer,target,x,y,z,yaw,kind\n");
-    for (const auto* e : list) {
-      out.print("{},{},{},{},{},{},{},{}\n", e->t, e->observer, e->target, e->pose.p().x(),
-                e->pose.p().y(), e->pose.p().z(), e->pose.yaw(),
-                e->kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction");
-    }
+    io::AtomicFile f(EstimatesFile(dir, obs));
+    f.out().print("{}", kEstimatesHeader);
+    for (const auto* e : list) f.out().print("{}", EstimateRow(*e));
+    f.Commit();
   }
   {
-    auto out = fmt::output_file((dir / "solves.csv").string());
-    out.print(
-        "t,observer,solve_ms,iterations,residuals_before_pruning,residuals,"
-        "variables_before_pruning,variables,keyframes\n");
-    for (const auto& s : result.solves) {
-      out.print("{},{},{},{},{},{},{},{},{}\n", s.t, s.observer, s.solve_ms, s.iterations,
-                s.residuals_before_pruning, s.residuals, s.variables_before_pruning, s.variables,
-                s.keyframes);
-    }
+    io::AtomicFile f(dir / "solves.csv");
+    f.out().print("{}", kSolvesHeader);
+    for (const auto& s : result.solves) f.out().print("{}", SolveRow(s));
+    f.Commit();
   }
   {
-    auto out = fmt::output_file((dir / "init_events.csv").string());
-    out.print("t,observer,target,reinit,normalized_cost\n");
-    for (const auto& e : result.init_events) {
-      out.print("{},{},{},{},{}\n", e.t, e.observer, e.target, e.reinit ? 1 : 0, e.normalized_cost);
-    }
+    io::AtomicFile f(dir / "init_events.csv");
+    f.out().print("{}", kInitEventsHeader);
+    for (const auto& e : result.init_events) f.out().print("{}", InitEventRow(e));
+    f.Commit();
   }
   nlohmann::json j;
   j["method"] = method;
@@ -52,8 +101,41 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
   j["log_duration_s"] = result.log_duration_s;
   j["messages_sent"] = result.messages_sent;
   j["messages_lost"] = result.messages_lost;
-  auto out = fmt::output_file((dir / "run.json").string());
-  out.print("{}\n", j.dump(2));
+  j["messages_duplicated"] = result.messages_duplicated;
+  io::WriteFileAtomic(dir / "run.json", j.dump(2) + "\n");
+}
+
+ResultsAppender::ResultsAppender(const fs::path& dir, DroneId observer) {
+  fs::create_directories(dir);
+  const fs::path paths[3] = {EstimatesFile(dir, observer), dir / "solves.csv",
+                             dir / "init_events.csv"};
+  const char* headers[3] = {kEstimatesHeader, kSolvesHeader, kInitEventsHeader};
+  for (int i = 0; i < 3; ++i) {
+    paths_[i] = paths[i];
+    fds_[i] = ::open(paths[i].c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+    if (fds_[i] < 0) {
+      throw std::runtime_error(paths[i].string() + ": cannot create: " + std::strerror(errno));
+    }
+    WriteAll(fds_[i], headers[i], paths[i]);
+  }
+}
+
+ResultsAppender::~ResultsAppender() {
+  for (int fd : fds_) {
+    if (fd >= 0) ::close(fd);
+  }
+}
+
+void ResultsAppender::Append(const std::vector<RelativeEstimate>& estimates,
+                             const std::vector<SolveStats>& solves,
+                             const std::vector<InitEvent>& init_events) {
+  std::string rows[3];
+  for (const auto& e : estimates) rows[0] += EstimateRow(e);
+  for (const auto& s : solves) rows[1] += SolveRow(s);
+  for (const auto& e : init_events) rows[2] += InitEventRow(e);
+  for (int i = 0; i < 3; ++i) {
+    if (!rows[i].empty()) WriteAll(fds_[i], rows[i], paths_[i]);
+  }
 }
 
 namespace {
@@ -66,7 +148,7 @@ std::string Text(const fs::path& p) {
 
 }  // namespace
 
-ReplayResult ReadResults(const fs::path& dir) {
+ReplayResult ReadResults(const fs::path& dir, ResultsCompleteness need) {
   if (!fs::is_directory(dir)) {
     throw io::LogError({dir.string(), 0, "", "results directory does not exist"});
   }
@@ -111,6 +193,11 @@ ReplayResult ReadResults(const fs::path& dir) {
   }
   if (!any) {
     throw io::LogError({dir.string(), 0, "", "no estimates_<observer>.csv files in results"});
+  }
+  if (need == ResultsCompleteness::kComplete && !fs::exists(dir / "run.json")) {
+    throw io::LogError({(dir / "run.json").string(), 0, "",
+                        "missing: the results are incomplete (a run that was interrupted? "
+                        "run.json is written last)"});
   }
   if (fs::exists(dir / "solves.csv")) {
     io::CsvReader csv((dir / "solves.csv").string(), Text(dir / "solves.csv"), sink);

@@ -1,5 +1,6 @@
 # io module: the on-disk swarm log format (docs/log-format.md).
 add_library(swarmfuse_io
+  atomic_file.cc
   csv_reader.cc
   detection_frame.cc
   log_error.cc
@@ -10,7 +11,7 @@ add_library(swarmfuse_io
   meta_yaml.cc
   yaml_field.cc
 )
-target_link_libraries(swarmfuse_io PUBLIC swarmfuse_core yaml-cpp PRIVATE fmt::fmt)
+target_link_libraries(swarmfuse_io PUBLIC swarmfuse_core yaml-cpp fmt::fmt)
 
 swarmfuse_test(io_test
   SOURCES

@@ -56,6 +56,16 @@ class MetaParser {
     return map.Has(key) || map[key].Error("required key is missing");
   }
   static bool Quaternion(const YamlField& f, Eigen::Quaterniond& out);
+  // A number within the plausibility limits of io/log_format.h.
+  static bool Number(const YamlField& f, double* out, double max_abs = kMaxAbsPositionM) {
+    return f.ReadWithin(out, max_abs, kLimitNote);
+  }
+  static bool OptionalNumber(const YamlField& map, const char* key, double* out,
+                             double max_abs = kMaxAbsPositionM) {
+    return !map.Has(key) || Number(map[key], out, max_abs);
+  }
+  static constexpr const char* kLimitNote =
+      " (beyond the plausibility limits of docs/log-format.md: a corrupt value?)";
 
   void ParseDrones(const YamlField& drones, LogMeta& meta, std::set<DroneId>& ids);
   void ParseProvenance(const YamlField& f, LogMeta& meta);
@@ -71,7 +81,7 @@ bool MetaParser::Quaternion(const YamlField& f, Eigen::Quaterniond& out) {
   }
   double c[4];
   for (int i = 0; i < 4; ++i) {
-    if (!f[i].Read(&c[i])) return false;
+    if (!Number(f[i], &c[i])) return false;
   }
   out = Eigen::Quaterniond(c[3], c[0], c[1], c[2]);
   const double norm = out.norm();
@@ -171,7 +181,9 @@ void MetaParser::ParseAntennas(const YamlField& f, LogMeta& meta, const std::set
     }
     std::vector<Eigen::Vector3d> arms(list.size());
     bool ok = true;
-    for (size_t i = 0; i < list.size() && ok; ++i) ok = list[i].Read(&arms[i]);
+    for (size_t i = 0; i < list.size() && ok; ++i) {
+      ok = list[i].ReadWithin(&arms[i], kMaxLeverArmM, kLimitNote);
+    }
     if (ok) meta.antennas[id] = std::move(arms);
   }
 }
@@ -195,9 +207,11 @@ void MetaParser::ParseCalibration(const YamlField& f, LogMeta& meta, const std::
       }
     }
     RangeCalibration cal;
-    ok = ok && e.Get("bias_m", &cal.bias_m) && e.Get("scale", &cal.scale);
-    if (ok && cal.scale <= 0)
-      ok = e["scale"].Error(fmt::format("scale must be > 0, got {}", cal.scale));
+    ok = ok && OptionalNumber(e, "bias_m", &cal.bias_m) && OptionalNumber(e, "scale", &cal.scale);
+    if (ok && !(cal.scale >= kMinRangeScale && cal.scale <= kMaxRangeScale)) {
+      ok = e["scale"].Error(fmt::format("scale must be in [{:g}, {:g}], got {}", kMinRangeScale,
+                                        kMaxRangeScale, cal.scale));
+    }
     if (!ok) continue;
     if (!meta.range_calibration.emplace(std::make_pair(ends[0], ends[1]), cal).second) {
       e.Error(fmt::format("pair ({}, {}) is calibrated twice", ends[0], ends[1]));
@@ -214,14 +228,14 @@ void MetaParser::ParseCamera(const YamlField& f, LogMeta& meta) {
                                  {"fy", &cam.fy},
                                  {"cx", &cam.cx},
                                  {"cy", &cam.cy}}) {
-    ok = ok && Required(f, key) && f[key].Read(out);
+    ok = ok && Required(f, key) && Number(f[key], out, kMaxPixels);
   }
   for (const auto& [key, out] :
        {std::pair<const char*, int*>{"width", &cam.width}, {"height", &cam.height}}) {
     if (!Required(f, key) || !f[key].Read(out)) {
       ok = false;
-    } else if (*out <= 0) {
-      ok = f[key].Error(fmt::format("must be > 0, got {}", *out));
+    } else if (*out <= 0 || *out > kMaxPixels) {
+      ok = f[key].Error(fmt::format("must be in [1, {:g}], got {}", kMaxPixels, *out));
     }
   }
   if (ok && (cam.fx <= 0 || cam.fy <= 0))
@@ -237,7 +251,7 @@ void MetaParser::ParseCamera(const YamlField& f, LogMeta& meta) {
       continue;
     }
     if (std::string_view(key) == "p_body_camera") {
-      ok = f[key].Read(&cam.p_body_camera) && ok;
+      ok = f[key].ReadWithin(&cam.p_body_camera, kMaxLeverArmM, kLimitNote) && ok;
     } else {
       ok = Quaternion(f[key], cam.q_body_camera) && ok;
     }
@@ -261,9 +275,15 @@ void MetaParser::ParseNoise(const YamlField& f, LogMeta& meta) {
   };
   for (const auto& [key, out] : fields) {
     double value = kUnknown;
-    if (!f.Get(key, &value) || std::isnan(value)) continue;
+    const double max = out == &n.uwb_outlier_rate ? 1.0 : kMaxSigmaM;
+    if (!OptionalNumber(f, key, &value, max) || std::isnan(value)) continue;
     if (value < 0) {
       f[key].Error(fmt::format("must be >= 0, got {}", value));
+      continue;
+    }
+    // Estimators use it as their range σ: 1e-300 would square to 0.
+    if (out == &n.uwb_std_m && value > 0 && value < kMinSigmaM) {
+      f[key].Error(fmt::format("must be 0 (unknown) or >= {:g} m, got {}", kMinSigmaM, value));
       continue;
     }
     *out = value;
@@ -340,7 +360,7 @@ std::string FormatMetaYaml(const LogMeta& meta) {
   return std::string(out.c_str()) + "\n";
 }
 
-std::optional<LogMeta> ParseMetaYaml(const std::string& text, IssueSink& sink) {
+std::optional<LogMeta> ParseMetaYaml(const std::string& text, IssueSink& sink, MetaYamlInfo* info) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -355,6 +375,7 @@ std::optional<LogMeta> ParseMetaYaml(const std::string& text, IssueSink& sink) {
     return std::nullopt;
   }
   try {
+    if (info) info->has_detection_frame = root.IsMap() && root["detection_frame"].IsDefined();
     return MetaParser().Parse(YamlField(root, "", YamlReport::ToSink(kFile, sink)));
   } catch (const YAML::Exception& e) {
     sink.Error({kFile, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});

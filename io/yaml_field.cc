@@ -9,10 +9,45 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "io/csv_reader.h"
 
 namespace swarmfuse::io {
+namespace {
+
+// A key as text; a list or mapping used as a key (`? [a]`) is named rather
+// than read as "" (found by fuzzing).
+std::string KeyText(const YAML::Node& key) {
+  if (key.IsScalar()) return key.Scalar();
+  return key.IsNull() ? "~" : key.IsMap() ? "<a mapping>" : "<a list>";
+}
+
+// Within two edits (insert, delete, substitute, swap) of `known`: a typo
+// rather than a key from a newer writer.
+bool IsNearMiss(std::string_view key, std::string_view known) {
+  if (key.size() < 4 || key.size() + 2 < known.size() || known.size() + 2 < key.size()) {
+    return false;
+  }
+  // Optimal string alignment distance, on rows of the (short) keys.
+  const size_t n = key.size(), m = known.size();
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1));
+  for (size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
+  for (size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
+  for (size_t i = 1; i <= n; ++i) {
+    for (size_t j = 1; j <= m; ++j) {
+      const int cost = key[i - 1] == known[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && key[i - 1] == known[j - 2] && key[i - 2] == known[j - 1]) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[n][m] <= 2;
+}
+
+}  // namespace
 
 std::string FormatYamlProblem(const YamlProblem& p) {
   std::string out = p.file;
@@ -137,7 +172,7 @@ std::vector<std::pair<YamlField, YamlField>> YamlField::Entries() const {
   std::vector<std::pair<YamlField, YamlField>> out;
   if (!node_.IsMap()) return out;
   for (const auto& kv : node_) {
-    const std::string key = kv.first.Scalar();
+    const std::string key = KeyText(kv.first);
     out.emplace_back(YamlField(kv.first, Join(key), report_, node_.Mark()),
                      YamlField(kv.second, Join(key), report_, node_.Mark()));
   }
@@ -148,7 +183,7 @@ bool YamlField::ExpectUniqueKeys() const {
   std::set<std::string> seen;
   bool ok = true;
   for (const auto& [key, value] : Entries()) {
-    if (!seen.insert(key.node_.Scalar()).second) ok = key.Error("key given twice");
+    if (!seen.insert(KeyText(key.node_)).second) ok = key.Error("key given twice");
   }
   return ok;
 }
@@ -161,10 +196,15 @@ bool YamlField::ExpectMap(const std::vector<std::string>& known, bool unknown_is
   for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
   std::set<std::string> reported;
   for (const auto& [key, value] : Entries()) {
-    const std::string name = key.node_.Scalar();
+    const std::string name = KeyText(key.node_);
     if (std::find(known.begin(), known.end(), name) != known.end()) continue;
     if (!reported.insert(name).second) continue;
-    if (unknown_is_error) {
+    const auto near = std::find_if(known.begin(), known.end(),
+                                   [&](const std::string& k) { return IsNearMiss(name, k); });
+    if (near != known.end()) {
+      // A misspelt known key is an error: its value would be dropped.
+      ok = key.Error(fmt::format("unknown field; did you mean '{}'?", Join(*near)));
+    } else if (unknown_is_error) {
       ok = key.Error("unknown field (known: " + list + ")");
     } else {
       key.Warning("unknown key, ignored");
@@ -179,6 +219,28 @@ bool YamlField::Read(double* out) const {
   double v = 0;
   if (!node_.IsScalar() || !ParseDouble(node_.Scalar(), v) || !std::isfinite(v)) {
     return Error(fmt::format("expected a finite number, got '{}'", Text()));
+  }
+  *out = v;
+  return true;
+}
+
+bool YamlField::ReadWithin(double* out, double max_abs, const std::string& note) const {
+  double v = 0;
+  if (!Read(&v)) return false;
+  if (!(std::abs(v) <= max_abs)) {
+    return Error(fmt::format("expected a number within ±{:g}, got '{}'{}", max_abs, Text(), note));
+  }
+  *out = v;
+  return true;
+}
+
+bool YamlField::ReadWithin(Eigen::Vector3d* out, double max_abs, const std::string& note) const {
+  if (!node_.IsSequence() || node_.size() != 3) {
+    return Error("expected a list of 3 numbers [x, y, z]");
+  }
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) {
+    if (!(*this)[static_cast<size_t>(i)].ReadWithin(&v[i], max_abs, note)) return false;
   }
   *out = v;
   return true;

@@ -101,8 +101,9 @@ class YamlField {
 
   // A mapping whose keys must all be in `known`, each given once. An absent
   // or null field is an empty mapping. Unknown keys are errors, or warnings when
-  // `unknown_is_error` is false (a newer writer may add some). False when
-  // this is not a mapping or has errors.
+  // `unknown_is_error` is false (a newer writer may add some); a key within two
+  // edits of a known one is a typo, and an error either way ("did you mean").
+  // False when this is not a mapping or has errors.
   bool ExpectMap(const std::vector<std::string>& known, bool unknown_is_error = true) const;
   // Only that no key is given twice (yaml-cpp would silently use the first).
   bool ExpectUniqueKeys() const;
@@ -118,6 +119,10 @@ class YamlField {
   bool Read(std::string* out) const;
   bool Read(Eigen::Vector3d* out) const;  // [x, y, z]
   bool Read(Eigen::Vector2d* out) const;  // [x, y]
+  // A finite number with |*out| <= max_abs; `note` follows the error (why the
+  // limit, e.g. the plausibility limits of docs/log-format.md).
+  bool ReadWithin(double* out, double max_abs, const std::string& note = "") const;
+  bool ReadWithin(Eigen::Vector3d* out, double max_abs, const std::string& note = "") const;
   // An optional key: absent leaves *out unchanged and is fine.
   template <typename T>
   bool Get(const std::string& key, T* out) const {

@@ -12,6 +12,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # configuration, CLI, output
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+  # SHA-256 of the inputs recorded in provenance.json
+  libssl-dev
   # notebooks and plots (run with /usr/bin/python3)
   python3 python3-numpy python3-pandas python3-matplotlib python3-yaml
   jupyter-nbconvert python3-nbformat python3-ipykernel
@@ -25,6 +27,12 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools nftables iproute2
   # fuzzing and sanitizers
   clang libclang-rt-14-dev
+  # ROS 1 bags (io/rosbag, docs/rosbag.md): Noetic's bag storage and message
+  # headers, linked by name (and Boost.Filesystem, which rosbag's headers use);
+  # Python's rosbag and messages for the bag tests
+  librosbag-storage-dev libroscpp-core-dev libstd-msgs-dev libgeometry-msgs-dev
+  libnav-msgs-dev libsensor-msgs-dev libboost-filesystem-dev
+  python3-rosbag python3-std-msgs python3-geometry-msgs python3-nav-msgs python3-sensor-msgs
 )
 
 missing=()

@@ -1,11 +1,14 @@
 #include "sim/scenario.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <optional>
 #include <string>
+#include <system_error>
 
 #include "core/pose4.h"
 
@@ -330,7 +333,8 @@ Scenario LoadScenario(const std::string& name_or_yaml_path) {
     return BuiltinScenario(name_or_yaml_path);
   }
   const std::filesystem::path path(name_or_yaml_path);
-  if (std::filesystem::exists(path)) return LoadScenarioFile(path);
+  std::error_code ec;  // a name too long for a path is not an existing file
+  if (std::filesystem::exists(path, ec)) return LoadScenarioFile(path);
   std::string known;
   for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
   throw ScenarioError("'" + name_or_yaml_path +
@@ -347,6 +351,10 @@ Flight PlanFlight(const Scenario& s) {
   double end = 0.0;
   for (const DroneFlight& d : drones) end = std::max(end, d.position.duration());
   end = std::max(end + s.final_hover_s, s.min_duration_s);
+  if (!(end <= kMaxFlightDurationS)) {
+    PlanError(s, fmt::format("the flight would last {:.4g} s; the simulator flies at most {:g} s",
+                             end, kMaxFlightDurationS));
+  }
   for (DroneFlight& d : drones) d.position.AppendHover(end - d.position.duration());
   try {
     Flight flight(std::move(drones), s.yaw_dynamics);

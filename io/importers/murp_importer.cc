@@ -18,6 +18,7 @@
 #include "io/importers/stream_cleaning.h"
 #include "io/importers/table_reader.h"
 #include "io/importers/truth_check.h"
+#include "io/log_format.h"
 
 namespace swarmfuse::importers {
 namespace {
@@ -102,7 +103,9 @@ GroundTruthSample Pose(const TableReader& r, const int cols[6], DroneId id, Time
   GroundTruthSample s;
   s.t = t;
   s.drone = id;
-  s.p = Eigen::Vector3d(r.Double(cols[0]), r.Double(cols[1]), r.Double(cols[2]));
+  s.p = Eigen::Vector3d(r.Double(cols[0], io::kMaxAbsPositionM),
+                        r.Double(cols[1], io::kMaxAbsPositionM),
+                        r.Double(cols[2], io::kMaxAbsPositionM));
   s.q = Eigen::Quaterniond(MurpRotation(r.Double(cols[3]), r.Double(cols[4]), r.Double(cols[5])));
   s.q.normalize();
   return s;
@@ -168,8 +171,15 @@ ImportResult ImportMurp(const MurpOptions& o) {
     std::vector<GroundTruthSample> gt_rows;
     std::vector<UwbRange> uwb_rows;
     // A range of this file: counted, then kept unless missing or negative.
-    auto take = [&](Time t, int from_antenna, int to_antenna, double range_m) {
+    auto take = [&](Time t, int from_antenna, int to_antenna, int col, double range_m) {
       ++uwb_stats.read;
+      // Beyond the log's limit a range is corrupt: refuse it at its line
+      // rather than write a log that fails validation (found by fuzz_import_murp).
+      if (range_m > io::kMaxAbsPositionM) {
+        throw r.Error(col, fmt::format("expected a range within {:g} m, got {:g} (beyond the "
+                                       "plausibility limits of docs/log-format.md)",
+                                       io::kMaxAbsPositionM, range_m));
+      }
       if (!keep_ranges) {
         ++reverse;
         return;
@@ -192,7 +202,7 @@ ImportResult ImportMurp(const MurpOptions& o) {
       uwb_rows.push_back(u);
     };
     while (r.Next()) {
-      const Time t = r.Double(c.t);
+      const Time t = r.Stamp(c.t);
       gt_rows.push_back(Pose(r, c.a, file.base, t));
       gt_rows.push_back(Pose(r, c.b, file.target, t));
       const GroundTruthSample& A = gt_rows[gt_rows.size() - 2];
@@ -207,7 +217,7 @@ ImportResult ImportMurp(const MurpOptions& o) {
             if (!std::isnan(d_true)) {
               fit_data.push_back({file.base, file.target, i, j, A.p, B.p, Ra, Rb, d_true});
             }
-            take(t, i, j, r.OptionalDouble(c.pair[i][j], kUnknown));
+            take(t, i, j, c.pair[i][j], r.OptionalDouble(c.pair[i][j], kUnknown));
           }
         }
       } else {
@@ -218,7 +228,7 @@ ImportResult ImportMurp(const MurpOptions& o) {
           const auto [it, inserted] = r_by_direction.try_emplace(key, range);
           if (!inserted) direction_diff.push_back(range - it->second);
         }
-        take(t, 0, 0, range);
+        take(t, 0, 0, c.r, range);
       }
     }
     gt_stats.read += gt_rows.size();

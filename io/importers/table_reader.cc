@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "io/csv_reader.h"
+#include "io/log_format.h"
 
 namespace swarmfuse::importers {
 namespace {
@@ -32,7 +33,6 @@ TableReader::TableReader(const std::filesystem::path& path, TableFormat format)
          std::filesystem::exists(path) ? "cannot read the file" : "file does not exist"});
   }
   text_ = std::move(*text);
-  if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;  // UTF-8 byte order mark
   if (!format_.columns.empty()) {
     columns_ = format_.columns;
     return;
@@ -42,13 +42,10 @@ TableReader::TableReader(const std::filesystem::path& path, TableFormat format)
 }
 
 bool TableReader::NextLine() {
-  while (pos_ < text_.size()) {
-    const char* begin = text_.data() + pos_;
-    const char* nl = static_cast<const char*>(std::memchr(begin, '\n', text_.size() - pos_));
-    const size_t len = nl ? static_cast<size_t>(nl - begin) : text_.size() - pos_;
-    pos_ += len + 1;
-    ++line_;
-    const std::string_view line = Trim(std::string_view(begin, len));
+  std::string_view raw;
+  while (scanner_.Next(text_, raw)) {
+    line_ = scanner_.line_number();
+    const std::string_view line = Trim(raw);
     if (line.empty() || (format_.comment != '\0' && line.front() == format_.comment)) continue;
     fields_.clear();
     unquoted_.clear();
@@ -146,6 +143,29 @@ double TableReader::Double(int col) const {
     throw Error(col, fmt::format("expected a finite number, got '{}'", Shorten(fields_[col])));
   }
   return v;
+}
+
+double TableReader::Double(int col, double max_abs) const {
+  const double v = Double(col);
+  if (!(std::abs(v) <= max_abs)) {
+    throw Error(col, fmt::format("expected a number within ±{:g}, got '{}' (a corrupt value?)",
+                                 max_abs, Shorten(fields_[col])));
+  }
+  return v;
+}
+
+double TableReader::Stamp(int col) {
+  const double t = Double(col, io::kMaxAbsTimeS);
+  if (!first_stamp_) {
+    first_stamp_ = t;
+    first_stamp_line_ = line_;
+  } else if (!(std::abs(t - *first_stamp_) <= io::kMaxLogSpanS)) {
+    throw Error(col, fmt::format("time {} is {:.3g} s from the file's first stamp {} (line {}); a "
+                                 "log spans at most {:g} s (a corrupt stamp?)",
+                                 t, std::abs(t - *first_stamp_), *first_stamp_, first_stamp_line_,
+                                 io::kMaxLogSpanS));
+  }
+  return t;
 }
 
 double TableReader::OptionalDouble(int col, double fallback) const {
