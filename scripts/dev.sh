@@ -20,8 +20,9 @@ JOBS=${JOBS:-$(nproc)}
 # test), on the math and on every reader of outside input, with the fuzz
 # targets. Only these targets are built, so that CI stays within its budget:
 # the whole tree instrumented takes ~17 min more on 2 cores (docs/robustness.md).
-SANITIZE_TARGETS="core_test factors_test marginalization_test graph_test io_test importers_test
-  sim_test results_io_test eval_test run_config_test fuzz_regression_test"
+SANITIZE_TARGETS="core_test factors_test marginalization_test graph_test estimator_test
+  end_to_end_test io_test importers_test sim_test results_io_test eval_test run_config_test
+  fuzz_regression_test"
 FUZZ_TARGETS="log_vio log_uwb log_detections log_groundtruth log_meta scenario_yaml run_config
   experiment_config import_miluv import_murp import_mrclam"
 sanitizer_pass() {

@@ -1,7 +1,11 @@
-# Shared test helpers. The tests themselves live next to the code they test.
+# Shared test helpers. Unit tests live next to the code they test; tests
+# that join modules (simulator + estimator + eval) live here.
 add_library(swarmfuse_testing INTERFACE)
 target_include_directories(swarmfuse_testing INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmfuse_testing INTERFACE Ceres::ceres Eigen3::Eigen GTest::gtest)
+
+swarmfuse_test(end_to_end_test SOURCES end_to_end/estimator_end_to_end_test.cc
+  LIBS swarmfuse_estimator swarmfuse_sim swarmfuse_eval)
 
 # Executes notebooks/strategies.ipynb on a tiny experiment (skips without Debian's jupyter stack).
 add_test(NAME notebook_strategies

@@ -1,0 +1,252 @@
+// End to end: the simulator, SwarmEstimator through the decentralized
+// runner (eval::Replay) and eval::Evaluate. The first 30 s of the built-in
+// three_drone and two_drone_aggressive scenarios: accuracy with the defaults,
+// a drone whose data stops, logs without detections or UWB, and anonymous
+// detections against identified ones.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "estimator/swarm_estimator.h"
+#include "eval/metrics.h"
+#include "eval/replay.h"
+#include "sim/comm_model.h"
+#include "sim/simulator.h"
+
+namespace swarmfuse {
+namespace {
+// ---------------------------------------------------------------------------
+// Simulated flights through the decentralized runner: the first 30 s of the
+// built-in three_drone and two_drone_aggressive scenarios (seed 3).
+
+SwarmLog Slice(SwarmLog log, Time t_end) {
+  auto keep = [t_end](auto& v) {
+    v.erase(std::remove_if(v.begin(), v.end(), [t_end](const auto& m) { return m.t > t_end; }),
+            v.end());
+  };
+  keep(log.groundtruth);
+  keep(log.vio);
+  keep(log.uwb);
+  keep(log.detections);
+  return log;
+}
+
+constexpr double kSliceS = 30.0;
+constexpr uint64_t kSeed = 3;
+
+SwarmLog Simulated(const std::string& scenario, bool anonymous = false) {
+  sim::Scenario s = sim::BuiltinScenario(scenario);
+  s.sensors.detection.anonymous = anonymous;
+  return Slice(sim::Simulate(s, kSeed), kSliceS);
+}
+
+struct SimRun {
+  eval::ReplayResult result;
+  eval::EvalReport report;
+};
+
+// What `swarmfuse run` does with the "proposed" preset: default options plus
+// the log's calibration, one estimator per drone, the default lossy, jittery
+// link (apps::RunMethod, without depending on apps/).
+SimRun RunProposed(const SwarmLog& log) {
+  EstimatorOptions base;
+  ApplyLogMeta(log.meta, &base);
+  auto comm = std::make_shared<sim::CommModel>(sim::CommOptions{}, 1);
+  eval::ReplayOptions ro;
+  ro.threads = 2;
+  ro.link = [comm](DroneId from, DroneId to, Time t) { return comm->Arrival(from, to, t); };
+  SimRun r;
+  r.result = eval::Replay(
+      log,
+      [base](DroneId self) {
+        EstimatorOptions o = base;
+        o.self = self;
+        return std::make_unique<SwarmEstimator>(o);
+      },
+      ro);
+  r.report = eval::Evaluate(log, r.result);
+  return r;
+}
+
+const SwarmLog& ThreeDroneLog() {
+  static const SwarmLog log = Simulated("three_drone");
+  return log;
+}
+const SimRun& ThreeDroneProposed() {
+  static const SimRun run = RunProposed(ThreeDroneLog());
+  return run;
+}
+const SwarmLog& TwoDroneLog() {
+  static const SwarmLog log = Simulated("two_drone_aggressive");
+  return log;
+}
+const SimRun& TwoDroneProposed() {
+  static const SimRun run = RunProposed(TwoDroneLog());
+  return run;
+}
+
+const eval::PairReport* FindPair(const eval::EvalReport& r, DroneId k, DroneId i) {
+  for (const auto& p : r.pairs) {
+    if (p.observer == k && p.target == i) return &p;
+  }
+  return nullptr;
+}
+
+// Real-time position RMSE of every pair over [from, to].
+double RealtimeRmse(const SwarmLog& log, const eval::ReplayResult& r, Time from, Time to) {
+  const eval::GroundTruth gt(log);
+  eval::ErrorAccumulator acc;
+  for (const auto& e : r.estimates) {
+    if (e.kind != RelativeEstimate::Kind::kPrediction || e.t < from || e.t > to) continue;
+    if (auto truth = gt.Relative(e.observer, e.target, e.t)) acc.Add(e.pose, *truth);
+  }
+  return acc.Finish().rmse_pos_m;
+}
+
+void PrintReport(const char* what, const eval::EvalReport& r) {
+  std::printf(
+      "[%s] realtime RMSE pos %.4f m yaw %.3f deg (n=%zu), solve RMSE pos %.4f m, "
+      "init %.2f s, uninitialized pairs %d\n",
+      what, r.realtime.rmse_pos_m, r.realtime.rmse_yaw_deg, r.realtime.n, r.solve.rmse_pos_m,
+      r.init_time_s, r.uninitialized_pairs);
+  for (const auto& p : r.pairs) {
+    std::printf("    %d→%d: RMSE %.4f m %.3f°, n=%zu, init %.2f s\n", p.observer, p.target,
+                p.realtime.rmse_pos_m, p.realtime.rmse_yaw_deg, p.realtime.n, p.init_time_s);
+  }
+}
+
+// Each pair has real-time output for (nearly) all of the time after its
+// initialization: a pair that is lost (e.g. re-initialized over and over)
+// fails this even if its few estimates are accurate.
+void ExpectFullCoverage(const eval::EvalReport& r, double duration_s) {
+  for (const auto& p : r.pairs) {
+    SCOPED_TRACE(std::to_string(p.observer) + "→" + std::to_string(p.target));
+    ASSERT_GE(p.init_time_s, 0.0);
+    EXPECT_GE(double(p.realtime.n), 0.9 * (duration_s - p.init_time_s) * 100.0);
+  }
+}
+
+// Measured with this seed and slice: three_drone 0.036 m / 0.42° (solves
+// 0.035 m), every pair ≤ 0.041 m, all initialized at 1.0 s;
+// two_drone_aggressive 0.030 m / 0.54°, initialized at 1.0 s. Bounds ≈ 2×.
+TEST(EndToEndTest, ThreeDroneAccuracyWithDefaults) {
+  const SimRun& run = ThreeDroneProposed();
+  PrintReport("three_drone proposed", run.report);
+  EXPECT_EQ(run.report.uninitialized_pairs, 0);
+  EXPECT_LT(run.report.init_time_s, 3.0);
+  EXPECT_LT(run.report.realtime.rmse_pos_m, 0.07);
+  EXPECT_LT(run.report.solve.rmse_pos_m, 0.07);
+  EXPECT_LT(run.report.realtime.rmse_yaw_deg, 1.0);
+  for (const auto& p : run.report.pairs) {
+    EXPECT_LT(p.realtime.rmse_pos_m, 0.08) << p.observer << "→" << p.target;
+  }
+  ExpectFullCoverage(run.report, kSliceS);
+}
+
+TEST(EndToEndTest, TwoDroneAggressiveAccuracyWithDefaults) {
+  const SimRun& run = TwoDroneProposed();
+  PrintReport("two_drone_aggressive proposed", run.report);
+  EXPECT_EQ(run.report.uninitialized_pairs, 0);
+  EXPECT_LT(run.report.init_time_s, 3.0);
+  EXPECT_LT(run.report.realtime.rmse_pos_m, 0.06);
+  EXPECT_LT(run.report.realtime.rmse_yaw_deg, 1.2);
+  ExpectFullCoverage(run.report, kSliceS);
+}
+
+TEST(EndToEndTest, DroneWhoseDataStopsMidFlight) {
+  const double cut = 18.0;
+  SwarmLog log = ThreeDroneLog();
+  auto drop = [&](auto& v, auto involves) {
+    v.erase(
+        std::remove_if(v.begin(), v.end(), [&](const auto& m) { return m.t > cut && involves(m); }),
+        v.end());
+  };
+  drop(log.vio, [](const VioSample& s) { return s.drone == 2; });
+  drop(log.uwb, [](const UwbRange& r) { return r.from == 2 || r.to == 2; });
+  drop(log.detections, [](const Detection& d) { return d.observer == 2 || d.target == 2; });
+  const SimRun run = RunProposed(log);
+  PrintReport("three_drone, drone 2 silent after 18 s", run.report);
+  // Drones 0 and 1 keep estimating each other to the end, as well as with
+  // drone 2 present.
+  for (auto [k, i] : {std::pair<DroneId, DroneId>{0, 1}, {1, 0}}) {
+    SCOPED_TRACE(std::to_string(k) + "→" + std::to_string(i));
+    const auto* p = FindPair(run.report, k, i);
+    ASSERT_NE(p, nullptr);
+    ASSERT_GE(p->init_time_s, 0.0);
+    EXPECT_GE(double(p->realtime.n), 0.9 * (kSliceS - p->init_time_s) * 100.0);
+    EXPECT_LT(p->realtime.rmse_pos_m, 0.08);  // measured 0.036 / 0.041 m
+    const auto* full = FindPair(ThreeDroneProposed().report, k, i);
+    ASSERT_NE(full, nullptr);
+    EXPECT_LT(p->realtime.rmse_pos_m, 1.5 * full->realtime.rmse_pos_m + 0.02);
+    Time last = -1;
+    for (const auto& e : run.result.estimates) {
+      if (e.observer == k && e.target == i) last = std::max(last, e.t);
+    }
+    EXPECT_GT(last, kSliceS - 0.5);
+  }
+  // Nobody keeps predicting drone 2 long after its VIO stopped, and what was
+  // said about it before is still sane.
+  for (const auto& e : run.result.estimates) {
+    if (e.target == 2 && e.kind == RelativeEstimate::Kind::kPrediction) {
+      EXPECT_LT(e.t, cut + 0.5);
+    }
+  }
+  EXPECT_LT(RealtimeRmse(log, run.result, 0.0, kSliceS), 0.08);  // measured 0.036 m
+}
+
+TEST(EndToEndTest, LogWithoutDetections) {
+  // UWB alone needs rich motion to initialize: two_drone_aggressive's loops
+  // give it (measured: at 13.4 / 16.4 s, RMSE 0.17 m). three_drone's slow
+  // vertex-to-vertex moves leave the yaw ambiguous for its first 30 s.
+  SwarmLog log = TwoDroneLog();
+  log.detections.clear();
+  const SimRun run = RunProposed(log);
+  PrintReport("two_drone_aggressive, no detections", run.report);
+  EXPECT_EQ(run.report.uninitialized_pairs, 0);
+  EXPECT_LT(run.report.init_time_s, 25.0);
+  EXPECT_TRUE(std::isfinite(run.report.realtime.rmse_pos_m));
+  EXPECT_GT(run.report.realtime.n, 1000u);
+  EXPECT_LT(run.report.realtime.rmse_pos_m, 0.35);
+}
+
+TEST(EndToEndTest, LogWithoutUwb) {
+  SwarmLog log = ThreeDroneLog();
+  log.uwb.clear();
+  log.meta.range_calibration.clear();
+  const SimRun run = RunProposed(log);
+  PrintReport("three_drone, no UWB", run.report);
+  // Detections alone initialize every pair (measured: at 1.0 s, 0.035 m).
+  EXPECT_EQ(run.report.uninitialized_pairs, 0);
+  EXPECT_LT(run.report.init_time_s, 3.0);
+  EXPECT_TRUE(std::isfinite(run.report.realtime.rmse_pos_m));
+  EXPECT_LT(run.report.realtime.rmse_pos_m, 0.07);
+  ExpectFullCoverage(run.report, kSliceS);
+}
+
+TEST(EndToEndTest, AnonymousDetectionsStayCloseToIdentified) {
+  const SwarmLog log = Simulated("two_drone_aggressive", /*anonymous=*/true);
+  size_t anonymous = 0;
+  for (const auto& d : log.detections) anonymous += d.target == kAnonymousDrone;
+  ASSERT_EQ(anonymous, log.detections.size());
+  ASSERT_GT(anonymous, 100u);
+  const SimRun run = RunProposed(log);
+  PrintReport("two_drone_aggressive, anonymous detections", run.report);
+  // Anonymous detections wait for a UWB initialization; once matched they
+  // bring the accuracy back to that of identified ones. Compare the last 8 s.
+  EXPECT_EQ(run.report.uninitialized_pairs, 0);
+  const double anon = RealtimeRmse(log, run.result, kSliceS - 8.0, kSliceS);
+  const double id = RealtimeRmse(TwoDroneLog(), TwoDroneProposed().result, kSliceS - 8.0, kSliceS);
+  // Measured: 0.029 m both.
+  std::printf("last 8 s: anonymous %.4f m, identified %.4f m\n", anon, id);
+  EXPECT_LT(anon, 1.5 * id + 0.02);
+  EXPECT_LT(anon, 0.06);
+}
+
+
+}  // namespace
+}  // namespace swarmfuse
