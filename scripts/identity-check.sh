@@ -16,7 +16,8 @@
 #       DATA defaults to $SWARMFUSE_DATA, then ../shared/datasets.
 #   scripts/identity-check.sh compare BEFORE AFTER
 #       Compares two OUT trees file by file, byte for byte, except the timing
-#       fields: the solve_ms column of solves.csv and wall_s of run.json.
+#       fields (the solve_ms column of solves.csv and wall_s of run.json) and
+#       provenance.json (binary, paths and commit).
 #       A differing estimates file is reported with its largest absolute
 #       difference in x, y, z (m) and yaw (rad). Exits 1 on any difference.
 #   scripts/identity-check.sh all BEFORE_BINARY AFTER_BINARY WORKDIR
@@ -119,6 +120,9 @@ import csv, json, os, sys
 
 a_root, b_root = sys.argv[1], sys.argv[2]
 TIMING = {"solves.csv": ["solve_ms"], "run.json": ["wall_s"]}
+# provenance.json records the binary, the command line (paths) and the git
+# commit: it differs between any two builds by design.
+SKIP = {"provenance.json"}
 
 def files(root):
     out = set()
@@ -161,8 +165,11 @@ bad = 0
 for f in sorted(fa ^ fb):
     print("only in %s: %s" % (a_root if f in fa else b_root, f))
     bad += 1
-same = 0
+same = skipped = 0
 for f in sorted(fa & fb):
+    if os.path.basename(f) in SKIP:
+        skipped += 1
+        continue
     with open(os.path.join(a_root, f), "rb") as x, open(os.path.join(b_root, f), "rb") as y:
         da, db = x.read(), y.read()
     if strip(f, da) == strip(f, db):
@@ -171,7 +178,8 @@ for f in sorted(fa & fb):
     bad += 1
     note = max_diff(da, db) if os.path.basename(f).startswith("estimates_") else ""
     print("DIFFERS: %s %s" % (f, note))
-print("identity-check: %d files identical (timing fields excluded), %d differ" % (same, bad))
+print("identity-check: %d files identical (timing fields excluded), %d differ, %d provenance.json "
+      "not compared" % (same, bad, skipped))
 sys.exit(1 if bad else 0)
 EOF
 }
