@@ -1,6 +1,7 @@
 // `swarmfuse demo`: the paper's simulated experiments end to end. Simulates
 // the three built-in scenarios, runs the decentralized estimators in three
-// configurations, prints Tables I and II and a consistency summary, and
+// configurations, prints Tables I and II, the NEES of the proposed run's
+// covariances and a consistency summary, and
 // writes logs, results, metrics, per-sample errors and plots under --out.
 #include <fmt/core.h>
 #include <fmt/os.h>
@@ -11,6 +12,7 @@
 #include <map>
 
 #include "apps/commands.h"
+#include "apps/options_table.h"
 #include "apps/progress_bar.h"
 #include "apps/provenance.h"
 #include "apps/run_config.h"
@@ -83,6 +85,44 @@ eval::EvalReport WriteScored(const SwarmLog& log, const eval::ReplayResult& r,
   return rep;
 }
 
+using Reports = std::map<std::pair<std::string, std::string>, eval::EvalReport>;
+
+void PrintTables(const std::vector<std::string>& scenarios, const Reports& reports, uint64_t seed) {
+  fmt::print("\nTABLE I: trajectory length [m] (simulated, seed {})\n", seed);
+  for (const auto& sc : scenarios) {
+    const auto& rep = reports.at({sc, "proposed"});
+    std::string row = fmt::format("{:<22}", sc);
+    for (const auto& [d, len] : rep.traj_length_m)
+      row += fmt::format("  drone {}: {:5.1f}", d, len);
+    fmt::print("{}   total {:.1f}\n", row, rep.total_traj_length_m);
+  }
+  fmt::print("\nTABLE II: RMSE of the real-time relative estimates ^{{b_k}}P_i, all pairs\n");
+  fmt::print("{:<22} {:<18} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10}\n", "scenario", "config", "x [m]",
+             "y [m]", "z [m]", "yaw [°]", "pos [m]", "solve ms");
+  for (const auto& sc : scenarios) {
+    for (const auto& col : Columns()) {
+      const auto& r = reports.at({sc, col.preset});
+      fmt::print("{:<22} {:<18} {:8.3f} {:8.3f} {:8.3f} {:9.2f} {:9.3f} {:10.2f}\n", sc, col.title,
+                 r.realtime.rmse_x_m, r.realtime.rmse_y_m, r.realtime.rmse_z_m,
+                 r.realtime.rmse_yaw_deg, r.realtime.rmse_pos_m, r.solve_ms_median);
+    }
+  }
+  fmt::print(
+      "Paper (real flights): 2 drones 0.029/0.058/0.022 m, 2.1°; 3 drones "
+      "0.046/0.052/0.013 m, 1.0°.\n");
+}
+
+// The proposed runs carry covariances (estimator.output_covariance): their
+// NEES against the truth (docs/eval.md "Consistency").
+void PrintNees(const std::vector<std::string>& scenarios, const Reports& reports) {
+  fmt::print("\nNEES of the proposed solve outputs (4 dof; 4 and 95% inside when consistent):\n");
+  fmt::print("{:<22} {:>8} {:>10} {:>12}\n", "scenario", "samples", "NEES mean", "inside 95%");
+  for (const auto& sc : scenarios) {
+    const eval::NeesStats& n = reports.at({sc, "proposed"}).nees;
+    fmt::print("{:<22} {:>8} {:10.2f} {:11.1f}%\n", sc, n.n, n.mean, 100 * n.inside_95);
+  }
+}
+
 }  // namespace
 
 void AddDemoCommand(CLI::App& app, int& exit_code) {
@@ -100,7 +140,7 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
     const std::vector<std::string> scenarios = {"two_drone_aggressive", "three_drone",
                                                 "five_drone_formation"};
     std::map<std::string, SwarmLog> logs;
-    std::map<std::pair<std::string, std::string>, eval::EvalReport> reports;
+    Reports reports;
     eval::ReplayResult five_proposed;
     nlohmann::json all = nlohmann::json::object();
     for (const auto& sc : scenarios) {
@@ -112,11 +152,13 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
       for (const auto& col : Columns()) {
         RunConfig config = PresetConfig(col.preset);
         config.comm_seed = *seed;
+        config.estimator.output_covariance = col.preset == "proposed";
         ProgressBar bar(fmt::format("{} / {}", sc, col.preset));
         eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
         bar.Finish();
         const fs::path res_dir = fs::path(*out) / sc / col.preset;
-        WriteProvenance(res_dir, {"demo", log_dir, &log.meta, config.method, col.preset, ""});
+        WriteProvenance(res_dir, {"demo", log_dir, &log.meta, config.method, col.preset, "",
+                                  OptionsYaml(config)});
         reports[{sc, col.preset}] =
             WriteScored(log, r, config.method, res_dir, &all[sc][col.preset]);
         if (sc == "five_drone_formation" && col.preset == "proposed") five_proposed = std::move(r);
@@ -124,28 +166,8 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
       logs[sc] = std::move(log);
     }
 
-    fmt::print("\nTABLE I: trajectory length [m] (simulated, seed {})\n", *seed);
-    for (const auto& sc : scenarios) {
-      const auto& rep = reports[{sc, "proposed"}];
-      std::string row = fmt::format("{:<22}", sc);
-      for (const auto& [d, len] : rep.traj_length_m)
-        row += fmt::format("  drone {}: {:5.1f}", d, len);
-      fmt::print("{}   total {:.1f}\n", row, rep.total_traj_length_m);
-    }
-    fmt::print("\nTABLE II: RMSE of the real-time relative estimates ^{{b_k}}P_i, all pairs\n");
-    fmt::print("{:<22} {:<18} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10}\n", "scenario", "config",
-               "x [m]", "y [m]", "z [m]", "yaw [°]", "pos [m]", "solve ms");
-    for (const auto& sc : scenarios) {
-      for (const auto& col : Columns()) {
-        const auto& r = reports[{sc, col.preset}];
-        fmt::print("{:<22} {:<18} {:8.3f} {:8.3f} {:8.3f} {:9.2f} {:9.3f} {:10.2f}\n", sc,
-                   col.title, r.realtime.rmse_x_m, r.realtime.rmse_y_m, r.realtime.rmse_z_m,
-                   r.realtime.rmse_yaw_deg, r.realtime.rmse_pos_m, r.solve_ms_median);
-      }
-    }
-    fmt::print(
-        "Paper (real flights): 2 drones 0.029/0.058/0.022 m, 2.1°; 3 drones "
-        "0.046/0.052/0.013 m, 1.0°.\n");
+    PrintTables(scenarios, reports, *seed);
+    PrintNees(scenarios, reports);
     PrintConsistency(logs["five_drone_formation"], five_proposed);
     io::WriteFileAtomic(fs::path(*out) / "metrics.json", all.dump(2) + "\n");
 

@@ -51,8 +51,7 @@ void WriteBag(const std::vector<eval::ScoredSample>& samples, RelativeEstimate::
           TopicOf(s.observer, std::string(eval::StreamName(stream)), s.target), frame, child, {}};
       gt = {TopicOf(s.observer, "truth", s.target), frame, child, {}};
     }
-    // The estimate's covariance goes here once RelativeEstimate has one (#19 §4).
-    est.poses.push_back({s.t, s.estimate, std::nullopt});
+    est.poses.push_back({s.t, s.estimate, s.covariance});
     if (s.truth) gt.poses.push_back({s.t, *s.truth, std::nullopt});
   }
   std::vector<rosbag_io::OdometryTrack> all;

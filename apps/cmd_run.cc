@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "apps/commands.h"
+#include "apps/options_table.h"
 #include "apps/progress_bar.h"
 #include "apps/provenance.h"
 #include "apps/run_config.h"
@@ -40,7 +41,8 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
     const eval::ReplayResult result = RunMethod(log, config, [&bar](double f) { bar.Update(f); });
     bar.Finish();
     eval::WriteResults(result, config.method, *out_dir);
-    WriteProvenance(*out_dir, {"run", *log_dir, &log.meta, config.method, *preset, *config_path});
+    WriteProvenance(*out_dir, {"run", *log_dir, &log.meta, config.method, *preset, *config_path,
+                               OptionsYaml(config)});
     size_t solves = result.solves.size();
     fmt::print("{}: {} drones, {:.1f} s of log replayed in {:.1f} s ({:.1f}x real time)\n",
                config.method, log.meta.drones.size(), result.log_duration_s, result.wall_s,

@@ -3,6 +3,7 @@
 #include <csignal>
 
 #include "apps/commands.h"
+#include "apps/options_table.h"
 #include "apps/provenance.h"
 #include "apps/run_config.h"
 #include "apps/swarm.h"
@@ -54,7 +55,9 @@ void AddSwarmCommand(CLI::App& app, int& exit_code) {
     std::signal(SIGTERM, OnSignal);
     exit_code = RunSwarm(o, g_stop);
     if (exit_code == 0) {
-      WriteProvenance(o.out_dir, {"swarm", o.log_dir, nullptr, "", o.preset, o.config_path});
+      const RunConfig config = SwarmRunConfig(o);
+      WriteProvenance(o.out_dir, {"swarm", o.log_dir, nullptr, config.method, o.preset,
+                                  o.config_path, OptionsYaml(config)});
     }
     if (exit_code == 0 && !o.quiet) fmt::print("  results written to {}\n", o.out_dir.string());
   });

@@ -170,7 +170,7 @@ class NodeLoop {
         bus_(bus),
         clock_(clock),
         packetizer_(o.drone, s.own),
-        writer_(o.out_dir, o.drone) {}
+        writer_(o.out_dir, o.drone, o.config.estimator.output_covariance) {}
 
   const NodeCounters& counters() const { return c_; }
 

@@ -331,6 +331,9 @@ void AddSolverOptions(std::vector<Option>* t) {
   t->push_back(Scalar(m + "eigenvalue_threshold",
                       SF_MEMBER(estimator.marginalization.eigenvalue_threshold), HalfOpen(0, 1),
                       "eigenvalues below this fraction of the largest count as zero"));
+  t->push_back(Scalar("estimator.output_covariance", SF_MEMBER(estimator.output_covariance), Any(),
+                      "each solve output carries the marginal covariance of the relative pose "
+                      "(one more factorization per solve); `eval` reports NEES from it"));
 }
 
 void AddFactorOptions(std::vector<Option>* t) {

@@ -116,6 +116,7 @@ nlohmann::json ProvenanceJson(const ProvenanceInputs& in) {
                    {"sha256", Sha256Hex(text)},
                    {"text", text}};
   }
+  if (!in.effective_options.empty()) j["effective_options"] = in.effective_options;
   if (!in.log_dir.empty()) {
     nlohmann::json log = {{"path", fs::absolute(in.log_dir).lexically_normal().string()}};
     if (in.log_meta) log["provenance"] = LogProvenanceJson(in.log_meta->provenance);

@@ -24,6 +24,9 @@ struct ProvenanceInputs {
   std::string method;                 // RunConfig::method
   std::string preset;                 // the starting preset, e.g. "proposed"
   std::filesystem::path config_path;  // --config (empty: the preset alone)
+  // Every option's value as run, as a YAML run config (apps/options_table.h
+  // OptionsYaml): what the preset and the config file came to. Empty: none.
+  std::string effective_options;
 };
 
 // Lowercase hex SHA-256 of `data`, and of a file's bytes (throws
@@ -38,8 +41,9 @@ nlohmann::json DirectoryHashes(const std::filesystem::path& dir);
 std::vector<std::string> CommandLine();
 
 // version, git commit and dirty flag, build type, command line, working
-// directory, method, preset, the config file (path, SHA-256, text), the log
-// (path, meta.yaml provenance, SHA-256 of each file).
+// directory, method, preset, the config file (path, SHA-256, text), the
+// effective options (YAML text), the log (path, meta.yaml provenance,
+// SHA-256 of each file).
 nlohmann::json ProvenanceJson(const ProvenanceInputs& in);
 
 // Writes ProvenanceJson(in) to dir/provenance.json (atomically).

@@ -61,8 +61,8 @@ TEST_F(ProvenanceTest, RecordsTheBuildTheConfigAndEveryLogFile) {
   meta.provenance.kind = "simulated";
   meta.provenance.scenario = "three_drone";
   meta.provenance.seed = 7;
-  const nlohmann::json j =
-      ProvenanceJson({"run", dir_ / "log", &meta, "swarmfuse", "proposed", dir_ / "my.yaml"});
+  const nlohmann::json j = ProvenanceJson({"run", dir_ / "log", &meta, "swarmfuse", "proposed",
+                                           dir_ / "my.yaml", "estimator:\n  use_uwb: true\n"});
   EXPECT_EQ(j["swarmfuse_version"], GetBuildInfo().version);
   EXPECT_EQ(j["git_commit"], GetBuildInfo().git_commit);
   EXPECT_FALSE(j["git_commit"].get<std::string>().empty());
@@ -72,6 +72,7 @@ TEST_F(ProvenanceTest, RecordsTheBuildTheConfigAndEveryLogFile) {
   EXPECT_EQ(j["preset"], "proposed");
   EXPECT_EQ(j["config"]["sha256"], Sha256Hex("estimator:\n  window: 20\n"));
   EXPECT_EQ(j["config"]["text"], "estimator:\n  window: 20\n");
+  EXPECT_EQ(j["effective_options"], "estimator:\n  use_uwb: true\n");
   EXPECT_EQ(j["log"]["provenance"]["kind"], "simulated");
   EXPECT_EQ(j["log"]["provenance"]["scenario"], "three_drone");
   EXPECT_EQ(j["log"]["provenance"]["seed"], 7);

@@ -373,14 +373,19 @@ int Supervisor::Finish(bool interrupted, bool timed_out) {
 
 }  // namespace
 
+RunConfig SwarmRunConfig(const SwarmOptions& o) {
+  RunConfig config = PresetConfig(o.preset);
+  if (!o.config_path.empty()) config = LoadRunConfig(o.config_path, config);
+  ApplyLinkFlags(o.link, &config);
+  return config;
+}
+
 int RunSwarm(const SwarmOptions& o, const std::atomic<bool>& stop) {
   if (!(std::isfinite(o.rate) && o.rate > 0)) throw ConfigError("--rate must be > 0");
   if (o.restart_after_s && !(*o.restart_after_s > 0)) {
     throw ConfigError("--restart-after must be > 0");
   }
-  RunConfig config = PresetConfig(o.preset);
-  if (!o.config_path.empty()) config = LoadRunConfig(o.config_path, config);
-  ApplyLinkFlags(o.link, &config);
+  const RunConfig config = SwarmRunConfig(o);
   const SwarmLog log = io::ReadLog(o.log_dir);
   Supervisor sup(o, log, config);
   return sup.Run(stop);

@@ -55,6 +55,10 @@ struct SwarmOptions {
   bool quiet = false;
 };
 
+// The run configuration every node runs with: the preset, the config file
+// and the link flags.
+RunConfig SwarmRunConfig(const SwarmOptions& options);
+
 // Returns 0 when every node (but the killed ones) exited 0.
 int RunSwarm(const SwarmOptions& options, const std::atomic<bool>& stop);
 

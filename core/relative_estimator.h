@@ -4,6 +4,7 @@
 #ifndef SWARMFUSE_CORE_RELATIVE_ESTIMATOR_H_
 #define SWARMFUSE_CORE_RELATIVE_ESTIMATOR_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ struct RelativeEstimate {
   DroneId target = 0;
   Pose4 pose;
   Kind kind = Kind::kPrediction;
+  // The marginal covariance of `pose` in its ⊞ tangent [x, y, z, ψ] (m², rad²),
+  // when the estimator computes one (solve outputs, on request).
+  std::optional<Matrix4> covariance;
 };
 
 // A drone's initialization (or re-initialization) of another drone.

@@ -26,6 +26,10 @@ struct EstimatorOptions {
   SolverOptions solver;
   // Strategy (drop, schur, schur_fej) and its numerical settings.
   marginalization::MarginalizationOptions marginalization;
+  // Each solve output carries the marginal covariance of the relative pose,
+  // from the window's information (SlidingWindowGraph::MarginalCovariances):
+  // one more factorization per solve.
+  bool output_covariance = false;
 };
 
 // Copies antennas, range calibration and the range σ from a log's meta.

@@ -168,8 +168,9 @@ void SwarmEstimator::RefreshAlignments() {
   }
 }
 
-void SwarmEstimator::EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) const {
+void SwarmEstimator::EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) {
   if (!out) return;
+  const size_t first = out->size();
   const Pose4 P_self = ToPose4(kf.vio.at(options_.self));
   for (const auto& [d, s] : kf.vio) {
     if (d == options_.self || !IsInitialized(d)) continue;
@@ -180,6 +181,38 @@ void SwarmEstimator::EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>
     e.pose = Between(P_self, *drones_.Alignment(d) * ToPose4(s));
     e.kind = RelativeEstimate::Kind::kSolve;
     out->push_back(e);
+  }
+  if (options_.output_covariance) AddCovariances(kf, out, first);
+}
+
+// e = between(P_self, X·Δ), with X drone d's newest variable and Δ =
+// V(anchor)⁻¹·V(now) (non-zero while X spans a hover): P_self is constant
+// (the gauge), so Σ_e = H J Σ_X Jᵀ Hᵀ, with H = ∂between/∂b and J = ∂(X·Δ)/∂X
+// = [I, R'(ψ_X)Δp; 0, 1].
+void SwarmEstimator::AddCovariances(const Keyframe& kf, std::vector<RelativeEstimate>* out,
+                                    size_t first) {
+  std::vector<VariableKey> keys;
+  for (size_t i = first; i < out->size(); ++i) {
+    const auto v = kf.var.find((*out)[i].target);
+    if (v == kf.var.end() || !graph_.HasVariable(v->second)) return;
+    keys.push_back(v->second);
+  }
+  const std::map<VariableKey, Matrix4> cov = graph_.MarginalCovariances(keys);
+  if (cov.empty()) return;
+  const Pose4 P_self = ToPose4(kf.vio.at(options_.self));
+  for (size_t i = first; i < out->size(); ++i) {
+    RelativeEstimate& e = (*out)[i];
+    const VariableKey& key = keys[i - first];
+    const Pose4 X = graph_.Value(key);
+    const Pose4 delta = ToPose4(window_.anchor(key).vio).Inverse() * ToPose4(kf.vio.at(e.target));
+    Matrix4 J = Matrix4::Identity();
+    const double c = std::cos(X.yaw()), s = std::sin(X.yaw());
+    J(0, 3) = -s * delta.p().x() - c * delta.p().y();
+    J(1, 3) = c * delta.p().x() - s * delta.p().y();
+    Matrix4 H;
+    Between(P_self, X * delta, nullptr, &H);
+    const Matrix4 A = H * J;
+    e.covariance = A * cov.at(key) * A.transpose();
   }
 }
 

@@ -88,7 +88,9 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   void Marginalize();
   void CheckHealth();
   void RefreshAlignments();
-  void EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) const;
+  void EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out);
+  // Sets the covariance of each of `out`'s estimates of keyframe kf.
+  void AddCovariances(const Keyframe& kf, std::vector<RelativeEstimate>* out, size_t first);
 
   EstimatorOptions options_;
   SlidingWindowGraph graph_;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
 #include <stdexcept>
 
@@ -115,6 +116,10 @@ std::pair<double, double> SpanOf(const std::vector<double>& t) {
   return {*std::min_element(t.begin(), t.end()), *std::max_element(t.begin(), t.end())};
 }
 
+nlohmann::json NeesJson(const NeesStats& s) {
+  return {{"n", s.n}, {"mean", s.mean}, {"inside_95", s.inside_95}};
+}
+
 nlohmann::json StatsJson(const ErrorStats& s) {
   return {{"n", s.n},
           {"rmse_x_m", s.rmse_x_m},
@@ -125,6 +130,38 @@ nlohmann::json StatsJson(const ErrorStats& s) {
 }
 
 }  // namespace
+
+double NeesBound95() {
+  static const double bound =
+      boost::math::quantile(boost::math::chi_squared_distribution<double>(4.0), 0.95);
+  return bound;
+}
+
+bool NeesAccumulator::Add(const Pose4& estimate, const Matrix4& covariance, const Pose4& truth) {
+  const Eigen::LLT<Matrix4> llt(covariance);
+  if (llt.info() != Eigen::Success) return false;
+  const Vector4 e = estimate.Boxminus(truth);
+  const double nees = e.dot(llt.solve(e));
+  ++n_;
+  sum_ += nees;
+  inside_ += nees <= NeesBound95();
+  return true;
+}
+
+void NeesAccumulator::Merge(const NeesAccumulator& o) {
+  n_ += o.n_;
+  inside_ += o.inside_;
+  sum_ += o.sum_;
+}
+
+NeesStats NeesAccumulator::Finish() const {
+  NeesStats s;
+  s.n = n_;
+  if (n_ == 0) return s;
+  s.mean = sum_ / n_;
+  s.inside_95 = static_cast<double>(inside_) / n_;
+  return s;
+}
 
 EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalOptions& options) {
   if (log.groundtruth.empty()) {
@@ -148,6 +185,7 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
     if (!init_at.count(key)) init_at[key] = e.t;
   }
   std::map<std::pair<DroneId, DroneId>, std::pair<ErrorAccumulator, ErrorAccumulator>> acc;
+  std::map<std::pair<DroneId, DroneId>, NeesAccumulator> nees;
   std::map<std::pair<DroneId, DroneId>, Coverage> coverage;
   std::vector<double> est_t, gt_t;
   for (const auto& g : log.groundtruth) gt_t.push_back(g.t);
@@ -160,6 +198,7 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
     if (!truth) continue;
     auto& a = acc[key];
     (e.kind == RelativeEstimate::Kind::kSolve ? a.second : a.first).Add(e.pose, *truth);
+    if (e.covariance) nees[key].Add(e.pose, *e.covariance, *truth);
     if (e.kind == RelativeEstimate::Kind::kPrediction) {
       coverage.try_emplace(key, t0, std::max(t0, t1)).first->second.Add(e.t);
     }
@@ -167,6 +206,7 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
   std::tie(report.estimates_t_begin, report.estimates_t_end) = SpanOf(est_t);
   std::tie(report.groundtruth_t_begin, report.groundtruth_t_end) = SpanOf(gt_t);
   ErrorAccumulator all_rt, all_solve;
+  NeesAccumulator all_nees;
   for (DroneId k : log.meta.drones) {
     for (DroneId i : log.meta.drones) {
       if (i == k) continue;
@@ -179,6 +219,10 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
         p.solve = a->second.second.Finish();
         all_rt.Merge(a->second.first);
         all_solve.Merge(a->second.second);
+      }
+      if (auto n = nees.find({k, i}); n != nees.end()) {
+        p.nees = n->second.Finish();
+        all_nees.Merge(n->second);
       }
       if (auto c = coverage.find({k, i}); c != coverage.end()) {
         p.scored_fraction = c->second.Fraction();
@@ -198,6 +242,7 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
   if (!report.pairs.empty()) report.scored_fraction /= report.pairs.size();
   report.realtime = all_rt.Finish();
   report.solve = all_solve.Finish();
+  report.nees = all_nees.Finish();
   std::vector<double> ms;
   for (const auto& s : result.solves) ms.push_back(s.solve_ms);
   report.solves = ms.size();
@@ -228,6 +273,8 @@ nlohmann::json ToJson(const EvalReport& r) {
   j["init_time_s"] = r.init_time_s;
   j["uninitialized_pairs"] = r.uninitialized_pairs;
   j["scored_fraction"] = r.scored_fraction;
+  j["nees"] = NeesJson(r.nees);
+  j["nees_bound_95"] = NeesBound95();
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& p : r.pairs) {
     nlohmann::json pj = StatsJson(p.realtime);
@@ -237,6 +284,7 @@ nlohmann::json ToJson(const EvalReport& r) {
     pj["init_time_s"] = p.init_time_s;
     pj["scored_fraction"] = p.scored_fraction;
     pj["longest_unscored_gap_s"] = p.longest_unscored_gap_s;
+    pj["nees"] = NeesJson(p.nees);
     pairs.push_back(pj);
   }
   j["pairs"] = pairs;
@@ -251,6 +299,23 @@ std::string NothingScoredMessage(const EvalReport& r) {
       "drones around its time)",
       r.estimates_t_begin, r.estimates_t_end, r.groundtruth_t_begin, r.groundtruth_t_end);
 }
+
+namespace {
+
+// The pooled NEES against its 95% interval for n samples (χ²_{4n}/n): above
+// it the estimator is overconfident, below it too cautious.
+std::string FormatNees(const NeesStats& n) {
+  const boost::math::chi_squared_distribution<double> mean_dist(4.0 * n.n);
+  const double lo = boost::math::quantile(mean_dist, 0.025) / n.n;
+  const double hi = boost::math::quantile(mean_dist, 0.975) / n.n;
+  const char* verdict = n.mean > hi ? "overconfident" : n.mean < lo ? "too cautious" : "consistent";
+  return fmt::format(
+      "consistency: {} solve outputs with covariance, NEES mean {:.2f} (95% interval for a "
+      "consistent estimator [{:.2f}, {:.2f}]: {}), {:.1f}% inside the 95% bound {:.2f}\n",
+      n.n, n.mean, lo, hi, verdict, 100 * n.inside_95, NeesBound95());
+}
+
+}  // namespace
 
 std::string FormatReport(const EvalReport& r) {
   std::string s;
@@ -283,6 +348,7 @@ std::string FormatReport(const EvalReport& r) {
   row("all", "", r.realtime, r.solve, r.init_time_s, r.scored_fraction);
   s += fmt::format("solves: {}  solve time median {:.2f} ms, p95 {:.2f} ms, max {:.2f} ms\n",
                    r.solves, r.solve_ms_median, r.solve_ms_p95, r.solve_ms_max);
+  if (r.nees.n > 0) s += FormatNees(r.nees);
   if (r.uninitialized_pairs > 0) {
     s += fmt::format("warning: {} pair(s) never initialized\n", r.uninitialized_pairs);
   }

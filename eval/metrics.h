@@ -31,6 +31,30 @@ class ErrorAccumulator {
   double sx_ = 0, sy_ = 0, sz_ = 0, syaw_ = 0;
 };
 
+// Consistency of the estimates that carry a covariance (solve outputs with
+// estimator.output_covariance): NEES = eᵀΣ⁻¹e, e = estimate ⊟ truth, 4 dof.
+struct NeesStats {
+  size_t n = 0;
+  double mean = 0;       // ≈ 4 when consistent; above: overconfident; below: too cautious
+  double inside_95 = 0;  // share of samples with NEES ≤ NeesBound95()
+};
+
+// χ²₄(0.95) ≈ 9.49 (Boost.Math): a consistent estimate's NEES stays below it
+// 95% of the time.
+double NeesBound95();
+
+class NeesAccumulator {
+ public:
+  // Skipped (false) when `covariance` is not positive definite.
+  bool Add(const Pose4& estimate, const Matrix4& covariance, const Pose4& truth);
+  void Merge(const NeesAccumulator& other);
+  NeesStats Finish() const;
+
+ private:
+  size_t n_ = 0, inside_ = 0;
+  double sum_ = 0;
+};
+
 struct PairReport {
   DroneId observer = 0, target = 0;
   ErrorStats realtime;      // the 100 Hz stream: predictions between solves
@@ -41,6 +65,7 @@ struct PairReport {
   // one, in s (a pair that stops being tracked).
   double scored_fraction = 0;
   double longest_unscored_gap_s = 0;
+  NeesStats nees;  // n = 0: no estimate carried a covariance
 };
 
 struct EvalOptions {
@@ -61,6 +86,7 @@ struct EvalReport {
   double init_time_s = -1;  // latest first-initialization over all pairs
   int uninitialized_pairs = 0;
   double scored_fraction = 0;  // mean over pairs
+  NeesStats nees;              // pooled over all pairs
   // Time spans of the estimates and of the ground truth, for the message
   // when nothing could be scored (NaN when empty).
   double estimates_t_begin = 0, estimates_t_end = 0, groundtruth_t_begin = 0, groundtruth_t_end = 0;

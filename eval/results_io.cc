@@ -10,6 +10,7 @@
 #include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "io/atomic_file.h"
 #include "io/csv_reader.h"
@@ -26,10 +27,31 @@ constexpr const char* kSolvesHeader =
     "variables_before_pruning,variables,keyframes\n";
 constexpr const char* kInitEventsHeader = "t,observer,target,reinit,normalized_cost\n";
 
-std::string EstimateRow(const RelativeEstimate& e) {
-  return fmt::format("{},{},{},{},{},{},{},{}\n", e.t, e.observer, e.target, e.pose.p().x(),
-                     e.pose.p().y(), e.pose.p().z(), e.pose.yaw(),
-                     e.kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction");
+// The upper triangle of an estimate's covariance, row by row, as columns of
+// estimates_<observer>.csv when the run has covariances.
+constexpr const char* kCovColumns[10] = {"cov_xx", "cov_xy",   "cov_xz", "cov_xyaw", "cov_yy",
+                                         "cov_yz", "cov_yyaw", "cov_zz", "cov_zyaw", "cov_yawyaw"};
+constexpr int kCovRow[10] = {0, 0, 0, 0, 1, 1, 1, 2, 2, 3};
+constexpr int kCovCol[10] = {0, 1, 2, 3, 1, 2, 3, 2, 3, 3};
+
+std::string EstimatesHeader(bool with_covariance) {
+  std::string h = kEstimatesHeader;
+  if (!with_covariance) return h;
+  h.pop_back();
+  for (const char* c : kCovColumns) h += std::string(",") + c;
+  return h + "\n";
+}
+
+std::string EstimateRow(const RelativeEstimate& e, bool with_covariance = false) {
+  std::string row = fmt::format("{},{},{},{},{},{},{},{}", e.t, e.observer, e.target,
+                                e.pose.p().x(), e.pose.p().y(), e.pose.p().z(), e.pose.yaw(),
+                                e.kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction");
+  if (with_covariance) {
+    for (int i = 0; i < 10; ++i) {
+      row += e.covariance ? fmt::format(",{}", (*e.covariance)(kCovRow[i], kCovCol[i])) : ",";
+    }
+  }
+  return row + "\n";
 }
 std::string SolveRow(const SolveStats& s) {
   return fmt::format("{},{},{},{},{},{},{},{},{}\n", s.t, s.observer, s.solve_ms, s.iterations,
@@ -78,9 +100,12 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
   for (auto& [obs, list] : by_observer) {
     std::stable_sort(list.begin(), list.end(),
                      [](const auto* a, const auto* b) { return a->t < b->t; });
+    const bool cov = std::any_of(list.begin(), list.end(), [](const RelativeEstimate* e) {
+      return e->covariance.has_value();
+    });
     io::AtomicFile f(EstimatesFile(dir, obs));
-    f.out().print("{}", kEstimatesHeader);
-    for (const auto* e : list) f.out().print("{}", EstimateRow(*e));
+    f.out().print("{}", EstimatesHeader(cov));
+    for (const auto* e : list) f.out().print("{}", EstimateRow(*e, cov));
     f.Commit();
   }
   {
@@ -105,11 +130,13 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
   io::WriteFileAtomic(dir / "run.json", j.dump(2) + "\n");
 }
 
-ResultsAppender::ResultsAppender(const fs::path& dir, DroneId observer) {
+ResultsAppender::ResultsAppender(const fs::path& dir, DroneId observer, bool with_covariance)
+    : with_covariance_(with_covariance) {
   fs::create_directories(dir);
   const fs::path paths[3] = {EstimatesFile(dir, observer), dir / "solves.csv",
                              dir / "init_events.csv"};
-  const char* headers[3] = {kEstimatesHeader, kSolvesHeader, kInitEventsHeader};
+  const std::string estimates_header = EstimatesHeader(with_covariance);
+  const char* headers[3] = {estimates_header.c_str(), kSolvesHeader, kInitEventsHeader};
   for (int i = 0; i < 3; ++i) {
     paths_[i] = paths[i];
     fds_[i] = ::open(paths[i].c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
@@ -130,7 +157,7 @@ void ResultsAppender::Append(const std::vector<RelativeEstimate>& estimates,
                              const std::vector<SolveStats>& solves,
                              const std::vector<InitEvent>& init_events) {
   std::string rows[3];
-  for (const auto& e : estimates) rows[0] += EstimateRow(e);
+  for (const auto& e : estimates) rows[0] += EstimateRow(e, with_covariance_);
   for (const auto& s : solves) rows[1] += SolveRow(s);
   for (const auto& e : init_events) rows[2] += InitEventRow(e);
   for (int i = 0; i < 3; ++i) {
@@ -148,13 +175,106 @@ std::string Text(const fs::path& p) {
 
 }  // namespace
 
+namespace {
+
+// The covariance columns of a row: all ten empty is none; some empty is an
+// error.
+bool ReadCovariance(io::CsvReader& csv, const int (&cols)[10], std::optional<Matrix4>* out) {
+  int empty = 0;
+  for (int c : cols) empty += csv.Field(c).empty();
+  if (empty == 10) return true;
+  Matrix4 m;
+  for (int i = 0; i < 10; ++i) {
+    double v = 0;
+    if (csv.Field(cols[i]).empty()) {
+      csv.Error(cols[i], "a covariance entry is missing while others are given");
+      return false;
+    }
+    if (!csv.GetDouble(cols[i], v)) return false;
+    m(kCovRow[i], kCovCol[i]) = m(kCovCol[i], kCovRow[i]) = v;
+  }
+  *out = m;
+  return true;
+}
+
+void ReadEstimatesFile(const fs::path& path, io::IssueSink& sink, ReplayResult* r) {
+  io::CsvReader csv(path.string(), Text(path), sink);
+  if (!csv.ReadHeader()) return;
+  const int ct = csv.Require("t"), co = csv.Require("observer"), cg = csv.Require("target"),
+            cx = csv.Require("x"), cy = csv.Require("y"), cz = csv.Require("z"),
+            cw = csv.Require("yaw"), ck = csv.Require("kind");
+  int cov[10];
+  bool has_cov = true;
+  for (int i = 0; i < 10; ++i) has_cov = (cov[i] = csv.Find(kCovColumns[i])) >= 0 && has_cov;
+  while (csv.Next()) {
+    RelativeEstimate e;
+    double x, y, z, yaw;
+    if (!csv.GetDouble(ct, e.t) || !csv.GetInt(co, e.observer) || !csv.GetInt(cg, e.target) ||
+        !csv.GetDouble(cx, x) || !csv.GetDouble(cy, y) || !csv.GetDouble(cz, z) ||
+        !csv.GetDouble(cw, yaw)) {
+      continue;
+    }
+    const std::string_view kind = csv.Field(ck);
+    if (kind == "solve") {
+      e.kind = RelativeEstimate::Kind::kSolve;
+    } else if (kind == "prediction") {
+      e.kind = RelativeEstimate::Kind::kPrediction;
+    } else {
+      csv.Error(ck, "expected 'solve' or 'prediction', got '" + std::string(kind) + "'");
+      continue;
+    }
+    if (has_cov && !ReadCovariance(csv, cov, &e.covariance)) continue;
+    e.pose = Pose4(x, y, z, yaw);
+    r->estimates.push_back(e);
+  }
+}
+
+void ReadSolves(const fs::path& path, io::IssueSink& sink, ReplayResult* r) {
+  io::CsvReader csv(path.string(), Text(path), sink);
+  if (!csv.ReadHeader()) return;
+  const int ct = csv.Require("t"), co = csv.Require("observer"), cm = csv.Require("solve_ms"),
+            ci = csv.Find("iterations"), crb = csv.Find("residuals_before_pruning"),
+            cr = csv.Find("residuals"), cvb = csv.Find("variables_before_pruning"),
+            cv = csv.Find("variables"), ck = csv.Find("keyframes");
+  while (csv.Next()) {
+    SolveStats s;
+    if (!csv.GetDouble(ct, s.t) || !csv.GetInt(co, s.observer) || !csv.GetDouble(cm, s.solve_ms) ||
+        !csv.GetOptionalInt(ci, s.iterations) ||
+        !csv.GetOptionalInt(crb, s.residuals_before_pruning) ||
+        !csv.GetOptionalInt(cr, s.residuals) ||
+        !csv.GetOptionalInt(cvb, s.variables_before_pruning) ||
+        !csv.GetOptionalInt(cv, s.variables) || !csv.GetOptionalInt(ck, s.keyframes)) {
+      continue;
+    }
+    r->solves.push_back(s);
+  }
+}
+
+void ReadInitEvents(const fs::path& path, io::IssueSink& sink, ReplayResult* r) {
+  io::CsvReader csv(path.string(), Text(path), sink);
+  if (!csv.ReadHeader()) return;
+  const int ct = csv.Require("t"), co = csv.Require("observer"), cg = csv.Require("target"),
+            cr = csv.Find("reinit"), cc = csv.Find("normalized_cost");
+  while (csv.Next()) {
+    InitEvent e;
+    int reinit = 0;
+    if (!csv.GetDouble(ct, e.t) || !csv.GetInt(co, e.observer) || !csv.GetInt(cg, e.target) ||
+        !csv.GetOptionalInt(cr, reinit) || !csv.GetOptionalDouble(cc, e.normalized_cost)) {
+      continue;
+    }
+    e.reinit = reinit != 0;
+    r->init_events.push_back(e);
+  }
+}
+
+}  // namespace
+
 ReplayResult ReadResults(const fs::path& dir, ResultsCompleteness need) {
   if (!fs::is_directory(dir)) {
     throw io::LogError({dir.string(), 0, "", "results directory does not exist"});
   }
   ReplayResult r;
   io::IssueSink sink = io::IssueSink::Throwing();
-  bool any = false;
   std::vector<fs::path> files;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
@@ -162,81 +282,18 @@ ReplayResult ReadResults(const fs::path& dir, ResultsCompleteness need) {
       files.push_back(entry.path());
     }
   }
-  std::sort(files.begin(), files.end());
-  for (const auto& path : files) {
-    any = true;
-    io::CsvReader csv(path.string(), Text(path), sink);
-    if (!csv.ReadHeader()) continue;
-    const int ct = csv.Require("t"), co = csv.Require("observer"), cg = csv.Require("target"),
-              cx = csv.Require("x"), cy = csv.Require("y"), cz = csv.Require("z"),
-              cw = csv.Require("yaw"), ck = csv.Require("kind");
-    while (csv.Next()) {
-      RelativeEstimate e;
-      double x, y, z, yaw;
-      if (!csv.GetDouble(ct, e.t) || !csv.GetInt(co, e.observer) || !csv.GetInt(cg, e.target) ||
-          !csv.GetDouble(cx, x) || !csv.GetDouble(cy, y) || !csv.GetDouble(cz, z) ||
-          !csv.GetDouble(cw, yaw)) {
-        continue;
-      }
-      const std::string_view kind = csv.Field(ck);
-      if (kind == "solve") {
-        e.kind = RelativeEstimate::Kind::kSolve;
-      } else if (kind == "prediction") {
-        e.kind = RelativeEstimate::Kind::kPrediction;
-      } else {
-        csv.Error(ck, "expected 'solve' or 'prediction', got '" + std::string(kind) + "'");
-        continue;
-      }
-      e.pose = Pose4(x, y, z, yaw);
-      r.estimates.push_back(e);
-    }
-  }
-  if (!any) {
+  if (files.empty()) {
     throw io::LogError({dir.string(), 0, "", "no estimates_<observer>.csv files in results"});
   }
+  std::sort(files.begin(), files.end());
+  for (const auto& path : files) ReadEstimatesFile(path, sink, &r);
   if (need == ResultsCompleteness::kComplete && !fs::exists(dir / "run.json")) {
     throw io::LogError({(dir / "run.json").string(), 0, "",
                         "missing: the results are incomplete (a run that was interrupted? "
                         "run.json is written last)"});
   }
-  if (fs::exists(dir / "solves.csv")) {
-    io::CsvReader csv((dir / "solves.csv").string(), Text(dir / "solves.csv"), sink);
-    if (csv.ReadHeader()) {
-      const int ct = csv.Require("t"), co = csv.Require("observer"), cm = csv.Require("solve_ms"),
-                ci = csv.Find("iterations"), crb = csv.Find("residuals_before_pruning"),
-                cr = csv.Find("residuals"), cvb = csv.Find("variables_before_pruning"),
-                cv = csv.Find("variables"), ck = csv.Find("keyframes");
-      while (csv.Next()) {
-        SolveStats s;
-        if (!csv.GetDouble(ct, s.t) || !csv.GetInt(co, s.observer) ||
-            !csv.GetDouble(cm, s.solve_ms) || !csv.GetOptionalInt(ci, s.iterations) ||
-            !csv.GetOptionalInt(crb, s.residuals_before_pruning) ||
-            !csv.GetOptionalInt(cr, s.residuals) ||
-            !csv.GetOptionalInt(cvb, s.variables_before_pruning) ||
-            !csv.GetOptionalInt(cv, s.variables) || !csv.GetOptionalInt(ck, s.keyframes)) {
-          continue;
-        }
-        r.solves.push_back(s);
-      }
-    }
-  }
-  if (fs::exists(dir / "init_events.csv")) {
-    io::CsvReader csv((dir / "init_events.csv").string(), Text(dir / "init_events.csv"), sink);
-    if (csv.ReadHeader()) {
-      const int ct = csv.Require("t"), co = csv.Require("observer"), cg = csv.Require("target"),
-                cr = csv.Find("reinit"), cc = csv.Find("normalized_cost");
-      while (csv.Next()) {
-        InitEvent e;
-        int reinit = 0;
-        if (!csv.GetDouble(ct, e.t) || !csv.GetInt(co, e.observer) || !csv.GetInt(cg, e.target) ||
-            !csv.GetOptionalInt(cr, reinit) || !csv.GetOptionalDouble(cc, e.normalized_cost)) {
-          continue;
-        }
-        e.reinit = reinit != 0;
-        r.init_events.push_back(e);
-      }
-    }
-  }
+  if (fs::exists(dir / "solves.csv")) ReadSolves(dir / "solves.csv", sink, &r);
+  if (fs::exists(dir / "init_events.csv")) ReadInitEvents(dir / "init_events.csv", sink, &r);
   return r;
 }
 

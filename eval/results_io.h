@@ -1,5 +1,8 @@
 // The on-disk form of a run's results (written by `swarmfuse run`):
 //   estimates_<observer>.csv  t,observer,target,x,y,z,yaw,kind   (kind: solve|prediction)
+//                             [,cov_xx,cov_xy,cov_xz,cov_xyaw,cov_yy,cov_yz,cov_yyaw,
+//                              cov_zz,cov_zyaw,cov_yawyaw: when the run has covariances;
+//                              empty on rows without one]
 //   solves.csv                t,observer,solve_ms,iterations,residuals_before_pruning,
 //                             residuals,variables_before_pruning,variables,keyframes
 //   init_events.csv           t,observer,target,reinit,normalized_cost
@@ -25,8 +28,9 @@ void WriteResults(const ReplayResult& result, const std::string& method,
 class ResultsAppender {
  public:
   // Creates `dir` and the three CSV files with their headers (truncating
-  // any there). Throws std::runtime_error naming the file.
-  ResultsAppender(const std::filesystem::path& dir, DroneId observer);
+  // any there); `with_covariance` adds the covariance columns. Throws
+  // std::runtime_error naming the file.
+  ResultsAppender(const std::filesystem::path& dir, DroneId observer, bool with_covariance = false);
   ~ResultsAppender();
   ResultsAppender(const ResultsAppender&) = delete;
   ResultsAppender& operator=(const ResultsAppender&) = delete;
@@ -36,6 +40,7 @@ class ResultsAppender {
  private:
   std::filesystem::path paths_[3];
   int fds_[3] = {-1, -1, -1};
+  bool with_covariance_ = false;
 };
 
 // kComplete requires run.json, which WriteResults writes last, so that an

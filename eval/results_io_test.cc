@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <string>
 
 #include "io/log_error.h"
 
@@ -48,6 +49,47 @@ TEST(ResultsAppenderTest, AppendedResultsReadBackAfterEveryAppend) {
   ASSERT_EQ(r.init_events.size(), 1u);
   // Without run.json they are not a complete run.
   EXPECT_THROW(ReadResults(dir), io::LogError);
+  fs::remove_all(dir);
+}
+
+// Covariances go out as ten columns (the upper triangle) and come back
+// exactly; rows without one (predictions) leave them empty; a row with only
+// some of them is an error naming the file and line.
+TEST(ResultsIoTest, CovariancesRoundTrip) {
+  const fs::path dir = fs::temp_directory_path() / ("swarmfuse_cov_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  ReplayResult r;
+  r.estimates = {Estimate(1.0, RelativeEstimate::Kind::kPrediction),
+                 Estimate(1.5, RelativeEstimate::Kind::kSolve)};
+  Matrix4 c;
+  c << 4, 1, 0.5, 0.1, 1, 3, 0.2, 0.3, 0.5, 0.2, 2, 0.4, 0.1, 0.3, 0.4, 1e-3;
+  r.estimates[1].covariance = c * (1.0 / 3.0);
+  WriteResults(r, "swarmfuse", dir);
+  const ReplayResult back = ReadResults(dir);
+  ASSERT_EQ(back.estimates.size(), 2u);
+  EXPECT_FALSE(back.estimates[0].covariance.has_value());
+  ASSERT_TRUE(back.estimates[1].covariance.has_value());
+  EXPECT_EQ(*back.estimates[1].covariance, *r.estimates[1].covariance);
+  // Without covariances the file keeps its eight columns.
+  r.estimates[1].covariance.reset();
+  WriteResults(r, "swarmfuse", dir);
+  std::ifstream plain(dir / "estimates_2.csv");
+  std::string header;
+  std::getline(plain, header);
+  EXPECT_EQ(header, "t,observer,target,x,y,z,yaw,kind");
+  // Half a covariance.
+  std::ofstream(dir / "estimates_2.csv")
+      << "t,observer,target,x,y,z,yaw,kind,cov_xx,cov_xy,cov_xz,cov_xyaw,cov_yy,cov_yz,cov_yyaw,"
+         "cov_zz,cov_zyaw,cov_yawyaw\n"
+      << "1.5,2,0,1,2,3,0,solve,1,0,0,0,1,,0,1,0,1\n";
+  try {
+    ReadResults(dir);
+    FAIL() << "half a covariance was read";
+  } catch (const io::LogError& e) {
+    EXPECT_EQ(e.issue().line, 2) << e.what();
+    EXPECT_NE(std::string(e.what()).find("covariance entry is missing"), std::string::npos)
+        << e.what();
+  }
   fs::remove_all(dir);
 }
 

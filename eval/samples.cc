@@ -33,7 +33,7 @@ std::vector<ScoredSample> Select(const ReplayResult& result, const EvalOptions& 
   for (const auto& e : result.estimates) {
     auto it = init_at.find({e.observer, e.target});
     if (it != init_at.end() && e.t < it->second + options.settle_s) continue;
-    ScoredSample s{e.observer, e.target, e.kind, e.t, e.pose, std::nullopt};
+    ScoredSample s{e.observer, e.target, e.kind, e.t, e.pose, std::nullopt, e.covariance};
     if (gt) {
       s.truth = gt->Relative(e.observer, e.target, e.t);
       if (!s.truth) continue;

@@ -21,7 +21,8 @@ struct ScoredSample {
   RelativeEstimate::Kind kind = RelativeEstimate::Kind::kPrediction;
   Time t = 0.0;
   Pose4 estimate;
-  std::optional<Pose4> truth;  // always set by ScoredSamples
+  std::optional<Pose4> truth;         // always set by ScoredSamples
+  std::optional<Matrix4> covariance;  // the estimate's, when it has one
 };
 
 // "realtime" or "solve", as in the JSON and the CSV files.

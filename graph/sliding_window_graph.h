@@ -180,6 +180,13 @@ class SlidingWindowGraph {
   // With any Ceres options (tests, studies); `reuse_problem` as in
   // SolverOptions.
   SolveReport Solve(const ceres::Solver::Options& options, bool reuse_problem = true);
+  // The marginal covariance of each of `keys` ([x, y, z, ψ], the ⊞ tangent)
+  // at the current values: the 4×4 blocks of (JᵀJ)⁻¹ over every free
+  // variable, robust losses applied, as ceres::Covariance computes them
+  // (sparse QR). Constant variables get a zero block. Empty when the window
+  // is rank deficient (an unobservable direction) or a key is absent. Costs
+  // about one factorization of the whole window.
+  std::map<VariableKey, Matrix4> MarginalCovariances(const std::vector<VariableKey>& keys);
   // Total cost ½Σρ(‖r‖²) at the current values, optionally restricted to factors.
   double TotalCost(const std::vector<FactorId>* subset = nullptr) const;
   // Residuals and Jacobian of the whole graph as Ceres evaluates them (loss-

@@ -101,6 +101,30 @@ SolveReport SlidingWindowGraph::Solve(const ceres::Solver::Options& options, boo
   return report;
 }
 
+std::map<VariableKey, Matrix4> SlidingWindowGraph::MarginalCovariances(
+    const std::vector<VariableKey>& keys) {
+  std::map<VariableKey, Matrix4> out;
+  std::vector<std::pair<const double*, const double*>> blocks;
+  for (const VariableKey& k : keys) {
+    if (!HasVariable(k)) return {};
+    const Variable& v = Get(k);
+    if (!v.constant && !problem_->HasParameterBlock(v.value.data())) return {};
+    if (!v.constant) blocks.emplace_back(v.value.data(), v.value.data());
+  }
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::SPARSE_QR;
+  ceres::Covariance covariance(co);
+  if (!blocks.empty() && !covariance.Compute(blocks, problem_.get())) return {};
+  for (const VariableKey& k : keys) {
+    const Variable& v = Get(k);
+    Eigen::Matrix<double, 4, 4, Eigen::RowMajor> c =
+        Eigen::Matrix<double, 4, 4, Eigen::RowMajor>::Zero();
+    if (!v.constant) covariance.GetCovarianceBlock(v.value.data(), v.value.data(), c.data());
+    out[k] = c;
+  }
+  return out;
+}
+
 Eigen::MatrixXd SlidingWindowGraph::EvaluateJacobian(Eigen::VectorXd* residuals) {
   ceres::Problem::EvaluateOptions eo;
   for (auto& [k, v] : variables_) {

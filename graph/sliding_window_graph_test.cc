@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <memory>
 #include <stdexcept>
 
@@ -290,6 +291,28 @@ TEST(SlidingWindowGraphTest, ConstantVariablesStayPut) {
   g.Solve(o);
   EXPECT_TRUE(g.Value(kC).IsApprox(c1, 0.0));
   EXPECT_TRUE(g.Value(kA).IsApprox(a0, 0.0));
+}
+
+// A free variable tied to a constant one by a motion of σ1 and held by a
+// prior of σ2: each axis has information 1/σ1² + 1/σ2².
+TEST(SlidingWindowGraphTest, MarginalCovarianceIsTheInverseInformation) {
+  SlidingWindowGraph g;
+  g.AddVariable(kA, Pose4(0, 0, 0, 0), /*constant=*/true);
+  g.AddVariable(kC, Pose4(1, 0, 0, 0));
+  g.AddFactor(FactorKind::kVioMotion, Motion(Pose4(1, 0, 0, 0), 0.01), nullptr, {kA, kC});
+  g.AddFactor(FactorKind::kPosePrior, Prior(Pose4(1, 0, 0, 0), 0.02), nullptr, {kC});
+  const std::map<VariableKey, Matrix4> cov = g.MarginalCovariances({kC, kA});
+  ASSERT_EQ(cov.size(), 2u);
+  const double var = 1.0 / (1.0 / (0.01 * 0.01) + 1.0 / (0.02 * 0.02));
+  EXPECT_TRUE(cov.at(kC).isApprox(var * Matrix4::Identity(), 1e-9)) << cov.at(kC);
+  EXPECT_TRUE(cov.at(kA).isZero(0.0));  // constant: no uncertainty
+  // Only a range to a constant variable: three directions unobservable.
+  SlidingWindowGraph h;
+  h.AddVariable(kA, Pose4(0, 0, 0, 0), /*constant=*/true);
+  h.AddVariable(kC, Pose4(1, 0, 0, 0));
+  h.AddFactor(FactorKind::kUwb, Range(1.0), nullptr, {kA, kC});
+  EXPECT_TRUE(h.MarginalCovariances({kC}).empty());
+  EXPECT_TRUE(g.MarginalCovariances({kD}).empty());  // not a variable
 }
 
 TEST(SlidingWindowGraphTest, OrphansAndEmptyGraphsAreHarmless) {

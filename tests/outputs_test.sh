@@ -37,7 +37,8 @@ simulate_and_run() {
 }
 
 # run wrote provenance.json (checked against hashes computed here), eval's
-# metrics.json points to it, and a second run into the same directory is
+# metrics.json points to it, its effective options given back as --config
+# reproduce the estimates, and a second run into the same directory is
 # refused without --force.
 check_provenance() {
   "$py" - "$tmp/results/provenance.json" "$tmp/log" "$tmp/metrics.json" "$swarmfuse" <<'EOF'
@@ -56,8 +57,18 @@ for root, _, names in os.walk(log):
         files[os.path.relpath(f, log)] = hashlib.sha256(open(f, "rb").read()).hexdigest()
 assert p["log"]["files_sha256"] == files, (sorted(p["log"]["files_sha256"]), sorted(files))
 assert json.load(open(metrics))["provenance"] == prov_path, "metrics.json does not point to it"
+assert "estimator:" in p["effective_options"], p.get("effective_options")
+open(os.path.join(os.path.dirname(metrics), "effective.yaml"), "w").write(p["effective_options"])
 print(f"provenance ok: {len(files)} log files hashed, commit {p['git_commit'][:12]}")
 EOF
+  # The effective options, given back as a config, reproduce the run byte for byte.
+  "$swarmfuse" run --log "$tmp/log" --config "$tmp/effective.yaml" --out "$tmp/results_again" \
+    >/dev/null
+  for f in "$tmp"/results/estimates_*.csv; do
+    cmp "$f" "$tmp/results_again/$(basename "$f")" ||
+      { echo "FAIL: the effective options did not reproduce $(basename "$f")" >&2; exit 1; }
+  done
+  echo "effective options reproduce the run"
   if "$swarmfuse" run --log "$tmp/log" --out "$tmp/results" >"$tmp/rerun.txt" 2>&1; then
     echo "FAIL: run wrote into a non-empty directory without --force" >&2; exit 1
   fi

@@ -18,8 +18,8 @@ namespace swarmfuse::rosbag_io {
 struct OdometryPose {
   Time t = 0.0;
   Pose4 pose;
-  // Covariance of (x, y, z, yaw), when the estimator gives one (issue #19
-  // §4 will). nullopt: unknown, written as zeros.
+  // Covariance of (x, y, z, yaw), when the estimator gives one
+  // (estimator.output_covariance). nullopt: unknown, written as zeros.
   std::optional<Matrix4> covariance;
 };
 

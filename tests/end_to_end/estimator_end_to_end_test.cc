@@ -5,6 +5,7 @@
 // detections against identified ones.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -53,9 +54,10 @@ struct SimRun {
 // What `swarmfuse run` does with the "proposed" preset: default options plus
 // the log's calibration, one estimator per drone, the default lossy, jittery
 // link (apps::RunMethod, without depending on apps/).
-SimRun RunProposed(const SwarmLog& log) {
+SimRun RunProposed(const SwarmLog& log, bool covariance = false) {
   EstimatorOptions base;
   ApplyLogMeta(log.meta, &base);
+  base.output_covariance = covariance;
   auto comm = std::make_shared<sim::CommModel>(sim::CommOptions{}, 1);
   eval::ReplayOptions ro;
   ro.threads = 2;
@@ -247,6 +249,35 @@ TEST(EndToEndTest, AnonymousDetectionsStayCloseToIdentified) {
   EXPECT_LT(anon, 0.06);
 }
 
+// With estimator.output_covariance every solve output of an initialized
+// pair carries a symmetric positive-definite covariance, and the estimates
+// themselves do not change (the covariance only reads the solved window).
+TEST(EndToEndTest, CovariancesOnRequestLeaveTheEstimatesAlone) {
+  const SwarmLog log = ThreeDroneLog();
+  const SimRun run = RunProposed(log, /*covariance=*/true);
+  const SimRun& plain = ThreeDroneProposed();
+  ASSERT_EQ(run.result.estimates.size(), plain.result.estimates.size());
+  size_t solves = 0, with = 0;
+  for (size_t i = 0; i < run.result.estimates.size(); ++i) {
+    const RelativeEstimate& e = run.result.estimates[i];
+    ASSERT_TRUE(e.pose.IsApprox(plain.result.estimates[i].pose, 0.0)) << "estimate " << i;
+    if (e.kind != RelativeEstimate::Kind::kSolve) {
+      EXPECT_FALSE(e.covariance.has_value());
+      continue;
+    }
+    ++solves;
+    if (!e.covariance) continue;
+    ++with;
+    const Matrix4& c = *e.covariance;
+    EXPECT_TRUE(c.isApprox(c.transpose(), 1e-9));
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix4>(c).eigenvalues().minCoeff(), 0.0);
+  }
+  ASSERT_GT(solves, 0u);
+  EXPECT_EQ(with, solves);
+  EXPECT_GT(run.report.nees.n, 0u);
+  std::printf("three_drone, 30 s: %zu solve outputs, NEES mean %.2f, %.1f%% inside 95%%\n", with,
+              run.report.nees.mean, 100 * run.report.nees.inside_95);
+}
 
 }  // namespace
 }  // namespace swarmfuse
