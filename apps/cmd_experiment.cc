@@ -10,6 +10,7 @@
 
 #include "apps/commands.h"
 #include "apps/experiment.h"
+#include "apps/options_table.h"
 #include "apps/progress_bar.h"
 #include "apps/provenance.h"
 
@@ -57,7 +58,10 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
         n, std::min<size_t>(args->jobs, n));
     std::fflush(stdout);
     // Written first, so that an interrupted experiment's rows are traceable too.
-    WriteProvenance(args->out, {"experiment", "", nullptr, "", "", args->config});
+    // The effective options are the grid's base: each run sets its window,
+    // pruning and strategy from its runs.csv row (and its fault, if any).
+    WriteProvenance(args->out, {"experiment", "", nullptr, config.base.method, "", args->config,
+                                OptionsYaml(config.base)});
     ProgressBar bar("experiment");
     ExperimentOptions opts;
     opts.jobs = args->jobs;
