@@ -54,10 +54,11 @@ struct SimRun {
 // What `swarmfuse run` does with the "proposed" preset: default options plus
 // the log's calibration, one estimator per drone, the default lossy, jittery
 // link (apps::RunMethod, without depending on apps/).
-SimRun RunProposed(const SwarmLog& log, bool covariance = false) {
+SimRun RunProposed(const SwarmLog& log, bool covariance = false, bool wall_clock_limit = true) {
   EstimatorOptions base;
   ApplyLogMeta(log.meta, &base);
   base.output_covariance = covariance;
+  if (!wall_clock_limit) base.solver.max_time_s = 1e9;
   auto comm = std::make_shared<sim::CommModel>(sim::CommOptions{}, 1);
   eval::ReplayOptions ro;
   ro.threads = 2;
@@ -252,10 +253,12 @@ TEST(EndToEndTest, AnonymousDetectionsStayCloseToIdentified) {
 // With estimator.output_covariance every solve output of an initialized
 // pair carries a symmetric positive-definite covariance, and the estimates
 // themselves do not change (the covariance only reads the solved window).
+// Both runs without the solver's wall-clock limit: a solve it cuts short
+// depends on the machine's load, not on the covariance.
 TEST(EndToEndTest, CovariancesOnRequestLeaveTheEstimatesAlone) {
   const SwarmLog log = ThreeDroneLog();
-  const SimRun run = RunProposed(log, /*covariance=*/true);
-  const SimRun& plain = ThreeDroneProposed();
+  const SimRun run = RunProposed(log, /*covariance=*/true, /*wall_clock_limit=*/false);
+  const SimRun plain = RunProposed(log, /*covariance=*/false, /*wall_clock_limit=*/false);
   ASSERT_EQ(run.result.estimates.size(), plain.result.estimates.size());
   size_t solves = 0, with = 0;
   for (size_t i = 0; i < run.result.estimates.size(); ++i) {
