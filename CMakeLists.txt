@@ -35,6 +35,8 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+# Boost.Math (header-only): χ² quantiles of the estimator's innovation test.
+find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of provenance.json
 
 if(SWARMFUSE_BUILD_TESTS)

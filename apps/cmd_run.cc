@@ -11,6 +11,22 @@
 #include "io/log_reader.h"
 
 namespace swarmfuse::apps {
+namespace {
+
+// The faults the estimators noticed, as warnings (all in health_events.csv).
+void PrintHealthEvents(const std::vector<HealthEvent>& events) {
+  constexpr size_t kShown = 10;
+  for (size_t i = 0; i < std::min(events.size(), kShown); ++i) {
+    const HealthEvent& e = events[i];
+    fmt::print(stderr, "warning: t={:.2f} s, drone {}: {}\n", e.t, e.observer, e.message);
+  }
+  if (events.size() > kShown) {
+    fmt::print(stderr, "warning: {} more health events in health_events.csv\n",
+               events.size() - kShown);
+  }
+}
+
+}  // namespace
 
 void AddRunCommand(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand(
@@ -52,6 +68,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
       fmt::print("  t={:.2f} s: drone {} {}initialized drone {} (normalized cost {:.2f})\n", e.t,
                  e.observer, e.reinit ? "re-" : "", e.target, e.normalized_cost);
     }
+    PrintHealthEvents(result.health_events);
     if (config.oracle.any()) {
       fmt::print("  oracle (ground truth given to the estimators): {}\n",
                  OracleLabel(config.oracle));

@@ -132,6 +132,9 @@ struct RunRow {
   // with it stays below recovery_threshold_m for 1 s; −1 if one never does;
   // NaN when the fault has no such event.
   double recovery_s = std::numeric_limits<double>::quiet_NaN();
+  // Health events of all estimators: VIO jumps repaired, streams reported
+  // silent, clock warnings.
+  int vio_jumps = 0, silent_reports = 0, clock_warnings = 0;
   std::vector<PairRow> pairs;  // pairs.csv, for the fault table
   // A failure for the fault table: it threw, emitted a non-finite estimate,
   // or scored nothing.

@@ -104,6 +104,9 @@ const std::vector<RunColumn>& RunColumns() {
       Real("rmse_pos_m_unaffected", &RunRow::rmse_pos_m_unaffected),
       Real("recovery_s", &RunRow::recovery_s),
       Count("nonfinite_estimates", &RunRow::nonfinite_estimates),
+      Count("vio_jumps", &RunRow::vio_jumps),
+      Count("silent_reports", &RunRow::silent_reports),
+      Count("clock_warnings", &RunRow::clock_warnings),
       // The provenance.json beside runs.csv (written by the command).
       {"provenance", [](const RunRow&) { return std::string(kProvenanceFile); },
        [](std::string_view s, RunRow&) { return s == kProvenanceFile; }},

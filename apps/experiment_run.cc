@@ -134,6 +134,11 @@ RunRow SummarizeRun(const ExperimentConfig& config, const ExperimentCell& cell,
   const ExperimentFault& fault = config.faults.at(cell.fault);
   r.fault = fault.name;
   r.scored_fraction = report.scored_fraction;
+  for (const HealthEvent& e : result.health_events) {
+    r.vio_jumps += e.kind == "vio_jump";
+    r.silent_reports += e.kind == "silent";
+    r.clock_warnings += e.kind == "clock_ahead" || e.kind == "clock_offset";
+  }
   for (const eval::PairReport& p : report.pairs) {
     r.pairs.push_back({p.observer, p.target, p.realtime.n, p.realtime.rmse_pos_m,
                        p.realtime.rmse_yaw_deg, p.scored_fraction});
@@ -247,7 +252,8 @@ RunRow RunOneCell(const ExperimentConfig& config, const ExperimentCell& cell, co
   std::optional<SwarmLog> faulty;
   if (fault.Any()) faulty = sim::ApplyFaults(clean, fault, cell.seed);
   const RunConfig rc = CellRunConfig(config, cell, single_threaded);
-  const eval::ReplayResult result = RunMethod(faulty ? *faulty : clean, rc, progress);
+  const eval::ReplayResult result =
+      RunMethod(faulty ? *faulty : clean, rc, progress, sim::ClockShifts(fault, clean));
   const eval::EvalReport ev = eval::Evaluate(clean, result, config.eval);
   RunRow row = SummarizeRun(config, cell, ev, result, rc, clean);
   if (options.write_timeseries) {

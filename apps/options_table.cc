@@ -281,6 +281,39 @@ void AddInitOptions(std::vector<Option>* t) {
                       "σ of the height_offsets constraint"));
 }
 
+// The fault detectors of issue 16 (estimator/health_monitor.h, vio_jump.h).
+void AddFaultDetectorOptions(const std::string& h, std::vector<Option>* t) {
+  t->push_back(Scalar(h + "jump_false_alarm", SF_MEMBER(estimator.health.jump_false_alarm),
+                      HalfOpen(0, 1),
+                      "VIO jump innovation test: the false-alarm probability of the χ²(3) test "
+                      "of the position shift that a drone's ranges and detections after a step "
+                      "in its VIO call for; a confirmed jump is undone and the drone re-aligned "
+                      "after it; 0: off"));
+  t->push_back(Scalar(h + "jump_prediction_sigma_m",
+                      SF_MEMBER(estimator.health.jump_prediction_sigma_m), AtLeast(0),
+                      "σ of the predicted position, added to the shift's covariance in the "
+                      "innovation test (m)"));
+  t->push_back(Scalar(h + "jump_min_step_m", SF_MEMBER(estimator.health.jump_min_step_m), Above(0),
+                      "a VIO step is a jump candidate when its position is this far from the "
+                      "previous sample's velocity prediction (m)"));
+  t->push_back(Scalar(h + "jump_min_step_yaw_rad",
+                      SF_MEMBER(estimator.health.jump_min_step_yaw_rad), Above(0),
+                      "... or when its yaw turns this much in one step (rad)"));
+  t->push_back(Scalar(h + "silent_after_s", SF_MEMBER(estimator.health.silent_after_s), AtLeast(0),
+                      "report a drone silent (health event) after this long without its VIO, "
+                      "and again when it comes back (s); 0: off"));
+  t->push_back(Scalar(h + "clock_window_s", SF_MEMBER(estimator.health.clock_window_s), AtLeast(0),
+                      "clock check: the least delay (arrival − stamp) of each drone's messages "
+                      "over windows this long (s); 0: off"));
+  t->push_back(Scalar(h + "clock_ahead_s", SF_MEMBER(estimator.health.clock_ahead_s), AtLeast(0),
+                      "warn (once) of a drone whose messages arrive more than this before their "
+                      "stamps: its clock runs ahead of this drone's (s); 0: off"));
+  t->push_back(Scalar(h + "clock_offset_warn_s", SF_MEMBER(estimator.health.clock_offset_warn_s),
+                      AtLeast(0),
+                      "warn (once) of a drone whose least delay differs from the median of the "
+                      "other drones' by more than this: an inconsistent clock offset (s); 0: off"));
+}
+
 void AddHealthOptions(std::vector<Option>* t) {
   const std::string h = "estimator.health.";
   t->push_back(Scalar(h + "reinit_normalized_cost",
@@ -299,6 +332,7 @@ void AddHealthOptions(std::vector<Option>* t) {
                       "corrections: 2.64 → 0.95 m (0.93 m with the gates off altogether)"));
   t->push_back(Scalar(h + "lost_min_gated", SF_MEMBER(estimator.health.lost_min_gated), AtLeast(0),
                       "see lost_gated_fraction"));
+  AddFaultDetectorOptions(h, t);
 }
 
 void AddSolverOptions(std::vector<Option>* t) {

@@ -185,7 +185,8 @@ bool CalibrateRangesForMethod(const RunConfig& config, SwarmLog* log) {
 }
 
 eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
-                             const std::function<void(double)>& progress) {
+                             const std::function<void(double)>& progress,
+                             const std::map<DroneId, double>& clock_shift_s) {
   eval::ReplayOptions ro;
   ro.threads = config.threads;
   ro.prediction_hz = config.prediction_hz;
@@ -193,7 +194,16 @@ eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
   std::shared_ptr<sim::CommModel> comm;
   if (config.use_comm_model) {
     comm = std::make_shared<sim::CommModel>(config.comm, config.comm_seed);
-    ro.link = [comm](DroneId from, DroneId to, Time t) { return comm->Arrival(from, to, t); };
+    ro.link = [comm, clock_shift_s](DroneId from, DroneId to, Time t) {
+      auto ahead = [&](DroneId d) {
+        const auto it = clock_shift_s.find(d);
+        return it == clock_shift_s.end() ? 0.0 : it->second;
+      };
+      // Sent at its true time (stamped ahead of it by the sender's clock),
+      // received on the receiver's clock: its estimator's time.
+      const auto at = comm->Arrival(from, to, t - ahead(from));
+      return at ? std::optional<Time>(*at + ahead(to)) : std::nullopt;
+    };
     ro.duplicate_link = [comm](DroneId from, DroneId to, Time t) {
       return comm->Duplicate(from, to, t);
     };

@@ -82,8 +82,12 @@ eval::EstimatorFactory MakeEstimatorFactory(const SwarmLog& log, const RunConfig
 bool CalibrateRangesForMethod(const RunConfig& config, SwarmLog* log);
 
 // Replays `log` with the configured method, one estimator per drone.
+// `clock_shift_s`: per drone, how far its clock runs ahead of true time (a
+// clock fault): the link model sends each message at its true time and it
+// arrives on the receiver's clock.
 eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
-                             const std::function<void(double)>& progress = {});
+                             const std::function<void(double)>& progress = {},
+                             const std::map<DroneId, double>& clock_shift_s = {});
 
 }  // namespace swarmfuse::apps
 

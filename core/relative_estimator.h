@@ -24,6 +24,16 @@ struct RelativeEstimate {
 };
 
 // A drone's initialization (or re-initialization) of another drone.
+// A fault the estimator of `observer` noticed in drone `drone`'s data.
+struct HealthEvent {
+  Time t = 0.0;
+  DroneId observer = 0;
+  DroneId drone = 0;
+  std::string kind;    // vio_jump, silent, back, clock_ahead, clock_offset
+  double value = 0.0;  // the jump (m), the last VIO stamp (s), the offset (s)
+  std::string message;
+};
+
 struct InitEvent {
   Time t = 0.0;
   DroneId observer = 0;
@@ -59,6 +69,8 @@ class RelativeEstimatorInterface {
   virtual void Predict(Time now, std::vector<RelativeEstimate>* out) const = 0;
   virtual std::vector<InitEvent> TakeInitEvents() { return {}; }
   virtual std::vector<SolveStats> TakeSolveStats() { return {}; }
+  // Faults the estimator noticed (VIO jumps, silent streams, clocks).
+  virtual std::vector<HealthEvent> TakeHealthEvents() { return {}; }
   virtual std::string name() const = 0;
 };
 

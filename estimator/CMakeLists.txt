@@ -10,10 +10,11 @@ add_library(swarmfuse_estimator
   swarm_estimator.cc
   telemetry.cc
   vio_buffer.cc
+  vio_jump.cc
   window.cc
 )
 target_include_directories(swarmfuse_estimator PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(swarmfuse_estimator PUBLIC swarmfuse_graph swarmfuse_factors
+target_link_libraries(swarmfuse_estimator PUBLIC swarmfuse_graph swarmfuse_factors fmt::fmt Boost::headers
   swarmfuse_marginalization swarmfuse_core Ceres::ceres)
 
 # One unit test per component; swarm_estimator_test drives the whole

@@ -340,6 +340,49 @@ std::pair<double, int> FactorBuilder::RawErrors(DroneId d) const {
   return {sum, n};
 }
 
+std::optional<Pose4> FactorBuilder::PoseAt(DroneId d, Time t) const {
+  const std::optional<Pose4> T = drones_.Alignment(d);
+  const std::optional<VioSample> s = frames_.VioAt(d, t);
+  if (!T || !s) return std::nullopt;
+  return *T * ToPose4(*s);
+}
+
+std::vector<InnovationRow> FactorBuilder::InnovationRows(const std::deque<UwbRange>& ranges,
+                                                         const std::deque<Detection>& detections,
+                                                         DroneId d, Time after) const {
+  std::vector<InnovationRow> rows;
+  for (const auto& m : ranges) {
+    if (!options_.use_uwb || m.t <= after || (m.from != d && m.to != d)) continue;
+    const auto pf = PoseAt(m.from, m.t), pt = PoseAt(m.to, m.t);
+    const auto sf = frames_.VioAt(m.from, m.t), st = frames_.VioAt(m.to, m.t);
+    if (!pf || !pt || !sf || !st) continue;
+    InnovationRow r;
+    r.a = pf->TransformFrom(YawAlignedFromBody(sf->q) * Antenna(m.from, m.from_antenna));
+    r.b = pt->TransformFrom(YawAlignedFromBody(st->q) * Antenna(m.to, m.to_antenna));
+    if (m.from != d) std::swap(r.a, r.b);
+    double scaled = 0;
+    const double bias = RangeBias(m.from, m.to, m.range_m, &scaled);
+    r.range = scaled - bias;
+    r.sigma = std::isfinite(m.std_m) && m.std_m > 0 ? m.std_m : options_.uwb_sigma_m;
+    rows.push_back(r);
+  }
+  for (const auto& m : detections) {
+    if (!options_.use_detections || m.t <= after || (m.observer != d && m.target != d)) continue;
+    const auto po = PoseAt(m.observer, m.t), pt = PoseAt(m.target, m.t);
+    if (!po || !pt) continue;
+    InnovationRow r;
+    r.is_range = false;
+    r.e = PredictDetection(*po, *pt) - m.p;
+    // In the observer's yaw frame: a shift δ of the target moves the
+    // detection by R(ψ_o)ᵀδ, of the observer by −R(ψ_o)ᵀδ.
+    const Eigen::Matrix3d Rt = po->R().transpose();
+    r.J = m.target == d ? Rt : Eigen::Matrix3d(-Rt);
+    r.L = m.cov.llt().matrixL().solve(Eigen::Matrix3d::Identity());
+    rows.push_back(r);
+  }
+  return rows;
+}
+
 void FactorBuilder::AddFactors(Keyframe& kf, bool gate) {
   for (const auto& [d, key] : kf.var) {
     if (Ready(d)) AddVioFactor(kf, d);

@@ -12,6 +12,7 @@
 #ifndef SWARMFUSE_ESTIMATOR_FACTOR_BUILDER_H_
 #define SWARMFUSE_ESTIMATOR_FACTOR_BUILDER_H_
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -23,6 +24,7 @@
 #include "core/swarm_log.h"
 #include "estimator/drone_states.h"
 #include "estimator/frame_builder.h"
+#include "estimator/health_monitor.h"
 #include "estimator/keyframe_policy.h"
 #include "estimator/window.h"
 #include "factors/detection_factor.h"
@@ -106,6 +108,13 @@ class FactorBuilder {
   // the graph, without robust loss: (sum, count).
   std::pair<double, int> RawErrors(DroneId d) const;
 
+  // The innovation test's rows of drone d: its raw ranges and detections
+  // stamped after `after` with a drone that is placed, both drones predicted
+  // at the stamp from their alignment and VIO.
+  std::vector<InnovationRow> InnovationRows(const std::deque<UwbRange>& ranges,
+                                            const std::deque<Detection>& detections, DroneId d,
+                                            Time after) const;
+
   // Whether a measurement is in the graph.
   bool InGraph(MeasurementId id) const { return graph_.FactorOf(id).has_value(); }
   // Lets the ranges of `kf` involving drone d that the gate refused be tried
@@ -145,6 +154,8 @@ class FactorBuilder {
                              const Pose4& target) const;
   Eigen::Vector3d Antenna(DroneId d, int index) const;
   double RangeBias(DroneId a, DroneId b, double raw, double* scaled) const;
+  // Drone d at t: its alignment composed with its VIO there.
+  std::optional<Pose4> PoseAt(DroneId d, Time t) const;
   bool Ready(DroneId d) const { return drones_.IsInitialized(d); }
 
   DroneId self_;

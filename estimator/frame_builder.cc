@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "estimator/vio_jump.h"
+
 namespace swarmfuse {
 namespace {
 
@@ -36,7 +38,7 @@ FrameBuilder::FrameBuilder(DroneId self, FrameOptions options)
 
 void FrameBuilder::OnMessage(const BroadcastMessage& msg) {
   if (const auto* v = std::get_if<VioSample>(&msg.payload)) {
-    vio_[v->drone].Insert(*v);
+    vio_[v->drone].Insert(Corrected(*v));
   } else if (const auto* r = std::get_if<UwbRange>(&msg.payload)) {
     if (r->from != r->to && std::isfinite(r->range_m)) pending_ranges_.push_back(*r);
   } else if (const auto* d = std::get_if<Detection>(&msg.payload)) {
@@ -89,6 +91,31 @@ std::optional<VioSample> FrameBuilder::VioAt(DroneId d, Time t, double max_extra
 
 std::optional<VioSample> FrameBuilder::VioAt(DroneId d, Time t) const {
   return VioAt(d, t, options_.max_vio_extrapolation_s);
+}
+
+VioSample FrameBuilder::Corrected(const VioSample& s) const {
+  auto it = corrections_.find(s.drone);
+  if (it == corrections_.end()) return s;
+  auto c = it->second.upper_bound(s.t);  // the correction in force at s.t
+  if (c == it->second.begin()) return s;
+  return TransformedVio(s, std::prev(c)->second);
+}
+
+std::optional<VioJump> FrameBuilder::LocateJump(DroneId d, Time after, double min_step_m,
+                                                double min_step_yaw_rad) const {
+  auto it = vio_.find(d);
+  if (it == vio_.end()) return std::nullopt;
+  return LocateVioJump(it->second.samples(), after, min_step_m, min_step_yaw_rad,
+                       options_.max_vio_gap_s);
+}
+
+void FrameBuilder::CorrectVio(DroneId d, Time from, const Pose4& C) {
+  vio_[d].TransformFrom(from, C);
+  auto& list = corrections_[d];
+  auto c = list.upper_bound(from);
+  const Pose4 before = c == list.begin() ? Pose4() : std::prev(c)->second;
+  for (auto it = c; it != list.end(); ++it) it->second = C * it->second;
+  list[from] = C * before;
 }
 
 }  // namespace swarmfuse

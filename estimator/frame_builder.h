@@ -13,6 +13,7 @@
 
 #include "core/messages.h"
 #include "estimator/vio_buffer.h"
+#include "estimator/vio_jump.h"
 
 namespace swarmfuse {
 
@@ -71,15 +72,32 @@ class FrameBuilder {
   // The same with max_vio_extrapolation_s (frames and their measurements).
   std::optional<VioSample> VioAt(DroneId d, Time t) const;
 
+  // The newest VIO stamp of drone d, if it ever sent one.
+  std::optional<Time> LatestVio(DroneId d) const {
+    auto it = vio_.find(d);
+    if (it == vio_.end() || it->second.empty()) return std::nullopt;
+    return it->second.Latest()->t;
+  }
+  // The largest jump of drone d's buffered VIO after `after` (vio_jump.h).
+  std::optional<VioJump> LocateJump(DroneId d, Time after, double min_step_m,
+                                    double min_step_yaw_rad) const;
+  // From `from` on, drone d's VIO (buffered and still to come) is C·VIO:
+  // a repaired jump.
+  void CorrectVio(DroneId d, Time from, const Pose4& C);
+
   const FrameOptions& options() const { return options_; }
 
  private:
+  VioSample Corrected(const VioSample& s) const;
+
   DroneId self_;
   FrameOptions options_;
   std::map<DroneId, VioBuffer> vio_;
   std::vector<UwbRange> pending_ranges_;
   std::vector<Detection> pending_detections_;
   Time next_t_ = -1.0;
+  // Per drone, from each stamp on, the correction of its VIO (cumulative).
+  std::map<DroneId, std::map<Time, Pose4>> corrections_;
 };
 
 }  // namespace swarmfuse

@@ -1,9 +1,22 @@
 #include "estimator/swarm_estimator.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace swarmfuse {
+namespace {
+
+constexpr Time kMaxTime = std::numeric_limits<double>::max();
+// The innovation test of a VIO step waits for this many measurements after
+// it (at 50 Hz per pair, a few frames), or at most this long.
+constexpr int kMinJumpRows = 10;
+constexpr double kMaxJumpWaitS = 0.5;
+
+}  // namespace
 
 void ApplyLogMeta(const LogMeta& meta, EstimatorOptions* options) {
   options->factors.antennas = meta.antennas;
@@ -37,18 +50,27 @@ std::pair<Time, Time> SwarmEstimator::WindowTimes() const {
   return {window_.front().t, window_.back().t};
 }
 
-void SwarmEstimator::OnMessage(const BroadcastMessage& msg) { frames_.OnMessage(msg); }
+void SwarmEstimator::OnMessage(const BroadcastMessage& msg) {
+  frames_.OnMessage(msg);
+  if (msg.sender != options_.self) arrivals_.emplace_back(msg.sender, msg.t);
+}
 
 void SwarmEstimator::Advance(Time now, std::vector<RelativeEstimate>* solves) {
+  for (const auto& [sender, stamp] : arrivals_) health_.OnArrival(sender, stamp, now);
+  arrivals_.clear();
+  for (auto& e : health_.CheckClocks(now)) telemetry_.RecordHealth(std::move(e));
   while (const auto tf = frames_.NextDue(now)) ProcessFrame(*tf, solves);
 }
 
 void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves) {
+  CheckJumps(tf);
   std::optional<Frame> frame = frames_.Build(tf);
   if (!frame) return;
   if (!options_.factors.use_detections) frame->detections.clear();
   frame->detections = association_.Resolve(frame->detections, frame->vio, drones_);
   factors_.Collect(*frame);
+  KeepRecent(*frame);
+  CheckStreams(tf);
   if (!policy_.IsKeyframe(window_, tf, frame->vio, frame->detections)) return;
   std::map<DroneId, VioSample> vio = frame->vio;
   const auto [ranges, detections] = factors_.TakeForKeyframe(std::move(*frame));
@@ -153,6 +175,109 @@ void SwarmEstimator::CheckHealth() {
     if (!st.initialized) continue;
     // Raw errors, not robustified: a wrong alignment shows in all of them.
     if (health_.Diverged(d, factors_.RawErrors(d))) UninstallDrone(d);
+  }
+}
+
+void SwarmEstimator::CheckStreams(Time now) {
+  for (DroneId d : seen_) {
+    if (d == options_.self) continue;
+    const std::optional<Time> latest = frames_.LatestVio(d);
+    if (!latest) continue;
+    if (auto e = health_.CheckStream(d, *latest, now)) telemetry_.RecordHealth(std::move(*e));
+  }
+}
+
+void SwarmEstimator::KeepRecent(const Frame& frame) {
+  if (health_.options().jump_false_alarm <= 0) return;
+  recent_ranges_.insert(recent_ranges_.end(), frame.ranges.begin(), frame.ranges.end());
+  recent_detections_.insert(recent_detections_.end(), frame.detections.begin(),
+                            frame.detections.end());
+  const Time oldest = frame.t - options_.frames.vio_history_s;
+  while (!recent_ranges_.empty() && recent_ranges_.front().t < oldest) recent_ranges_.pop_front();
+  while (!recent_detections_.empty() && recent_detections_.front().t < oldest) {
+    recent_detections_.pop_front();
+  }
+}
+
+void SwarmEstimator::CheckJumps(Time now) {
+  const HealthOptions& h = health_.options();
+  if (h.jump_false_alarm <= 0) return;
+  std::vector<DroneId> drones{options_.self};
+  for (const auto& [d, st] : drones_.all()) {
+    if (st.initialized) drones.push_back(d);
+  }
+  for (DroneId d : drones) {
+    // A step in the VIO stream is a candidate; the innovation test of the
+    // measurements after it says whether the VIO or the motion is wrong.
+    auto it = examined_until_.find(d);
+    const Time after = it == examined_until_.end() ? -kMaxTime : it->second;
+    const auto j = frames_.LocateJump(d, after, h.jump_min_step_m, h.jump_min_step_yaw_rad);
+    if (!j) continue;
+    const Innovation in = health_.TestInnovation(
+        factors_.InnovationRows(recent_ranges_, recent_detections_, d, j->t));
+    if (in.rows < kMinJumpRows && now - j->t < kMaxJumpWaitS) continue;  // wait for more
+    examined_until_[d] = j->t;
+    if (!in.significant) continue;
+    RepairJump(d, *j);
+    telemetry_.RecordHealth(HealthEvent{
+        now, options_.self, d, "vio_jump", in.shift.norm(),
+        fmt::format("VIO jump of drone {} at t = {:.2f} s ({:.2f} m, {:.1f}°; the measurements "
+                    "after it called for a {:.2f} m shift, χ² {:.0f}): re-aligned after it",
+                    d, j->t, j->step_m, j->step_yaw_rad * 180.0 / M_PI, in.shift.norm(), in.chi2)});
+  }
+}
+
+void SwarmEstimator::RepairJump(DroneId d, const VioJump& jump) {
+  const Pose4 C = jump.J.Inverse();  // undoes the jump
+  const bool self = d == options_.self;
+  frames_.CorrectVio(d, jump.t, C);
+  // d's alignment before the jump, from its newest variable anchored there.
+  Pose4 T = *drones_.Alignment(d);
+  Keyframe* cut = nullptr;  // the first keyframe after the jump
+  for (auto& kf : window_.keyframes()) {
+    auto it = kf.vio.find(d);
+    if (it == kf.vio.end()) continue;
+    if (it->second.t < jump.t) {
+      const VariableKey key = kf.var.at(d);
+      if (!self && graph_.HasVariable(key)) {
+        T = graph_.Value(key) * ToPose4(window_.anchor(key).vio).Inverse();
+      }
+      continue;
+    }
+    it->second = TransformedVio(it->second, C);
+    if (!cut) cut = &kf;
+  }
+  for (auto& [key, anchor] : window_.anchors()) {
+    if (key.drone == d && anchor.vio.t >= jump.t) anchor.vio = TransformedVio(anchor.vio, C);
+    if (self && anchor.self_p && anchor.vio.t >= jump.t)
+      *anchor.self_p = C.TransformFrom(*anchor.self_p);
+  }
+  if (!cut) return;
+  // The cut keyframe's measurements of d straddle the jump (moved onto it
+  // through the jumped VIO): dropped, with its variable's factors.
+  const VariableKey cut_key = cut->var.at(d);
+  auto& rs = cut->ranges;
+  rs.erase(std::remove_if(rs.begin(), rs.end(),
+                          [d](const RangeObservation& m) { return m.i == d || m.j == d; }),
+           rs.end());
+  auto& ds = cut->detections;
+  ds.erase(std::remove_if(
+               ds.begin(), ds.end(),
+               [d](const DetectionObservation& m) { return m.observer == d || m.target == d; }),
+           ds.end());
+  if (graph_.HasVariable(cut_key)) graph_.RemoveVariable(cut_key);
+  graph_.AddVariable(cut_key, T * ToPose4(window_.anchor(cut_key).vio), /*constant=*/self);
+  for (auto& kf : window_.keyframes()) {
+    const auto v = kf.var.find(d);
+    if (v != kf.var.end() && kf.id > cut->id && graph_.HasVariable(v->second)) {
+      graph_.SetValue(v->second, T * ToPose4(window_.anchor(v->second).vio));
+    }
+  }
+  if (!self) drones_[d].alignment = T;
+  health_.Reset(d);
+  for (auto& kf : window_.keyframes()) {
+    FactorBuilder::ClearRefusals(kf, d);
+    factors_.AddFactors(kf, /*gate=*/true);
   }
 }
 

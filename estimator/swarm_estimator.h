@@ -11,17 +11,20 @@
 //   KeyframePolicy       which frames are keyframes; which drones hover
 //   FactorBuilder        measurements → calibrated, gated, stacked factors
 //   AlignmentInitializer a new drone's VIO frame in k's
-//   HealthMonitor        lost and diverged drones
+//   HealthMonitor        lost and diverged drones; VIO jumps (repaired
+//                        with vio_jump.h), silent streams, clocks
 //   SlidingWindowGraph   variables, factors, solve (graph/)
 //   Marginalize          the oldest keyframe → a prior (marginalization/)
 //   Telemetry            solve statistics and initialization events
 // Per frame: build it, associate, and if it is a keyframe add its variables
 // and factors, initialize the drones that can be, marginalize the oldest
-// keyframe when the window is full, solve, check health, and refresh the
+// keyframe when the window is full, test for VIO jumps, solve, check
+// health, and refresh the
 // alignments that the 100 Hz prediction composes with each drone's VIO.
 #ifndef SWARMFUSE_ESTIMATOR_SWARM_ESTIMATOR_H_
 #define SWARMFUSE_ESTIMATOR_SWARM_ESTIMATOR_H_
 
+#include <deque>
 #include <optional>
 #include <set>
 #include <string>
@@ -55,6 +58,7 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   void Predict(Time now, std::vector<RelativeEstimate>* out) const override;
   std::vector<InitEvent> TakeInitEvents() override { return telemetry_.TakeInitEvents(); }
   std::vector<SolveStats> TakeSolveStats() override { return telemetry_.TakeSolveStats(); }
+  std::vector<HealthEvent> TakeHealthEvents() override { return telemetry_.TakeHealthEvents(); }
 
   // Introspection for tests and benchmarks.
   bool IsInitialized(DroneId drone) const { return drones_.IsInitialized(drone); }
@@ -87,6 +91,14 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   // Marginalizes the oldest keyframe out of the window (or drops it).
   void Marginalize();
   void CheckHealth();
+  // For every placed drone (k too) with a step in its VIO: the innovation
+  // test of its measurements since, and the repair of a confirmed jump.
+  void CheckJumps(Time now);
+  // The raw measurements of the last vio_history_s, for the innovation test.
+  void KeepRecent(const Frame& frame);
+  void RepairJump(DroneId d, const VioJump& jump);
+  // Silent and returning streams, and clocks.
+  void CheckStreams(Time now);
   void RefreshAlignments();
   void EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) const;
 
@@ -103,6 +115,10 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   Telemetry telemetry_;
   std::set<DroneId> seen_;  // drones ever in the window
   KeyframeId next_keyframe_id_ = 0;
+  std::map<DroneId, Time> examined_until_;  // the last VIO step tested, per drone
+  std::deque<UwbRange> recent_ranges_;
+  std::deque<Detection> recent_detections_;
+  std::vector<std::pair<DroneId, Time>> arrivals_;  // since the last Advance
 };
 
 }  // namespace swarmfuse

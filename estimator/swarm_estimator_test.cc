@@ -620,7 +620,8 @@ TEST(ReadmissionTest, GatedMeasurementsComeBackAfterAVioJump) {
   // At t = 8 s drone 1's VIO jumps 3 m (a relocalization), the drone does
   // not. Its estimate jumps with it, and the gates then refuse every new
   // range and detection: nothing left in the graph disagrees, so the health
-  // check sees nothing wrong. Re-admission lets the refused ones in.
+  // check sees nothing wrong. Re-admission lets the refused ones in. (The
+  // VIO jump detector, which repairs such a jump at once, is off here.)
   const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(60 * kDeg);
   SwarmLog log = MakeLog({d0, d1}, WithSensors(Sensors::kBoth, 20.0));
   for (auto& v : log.vio) {
@@ -630,6 +631,7 @@ TEST(ReadmissionTest, GatedMeasurementsComeBackAfterAVioJump) {
   for (bool readmit : {false, true}) {
     EstimatorOptions o;
     o.self = 0;
+    o.health.jump_false_alarm = 0;
     o.health.lost_gated_fraction = readmit ? EstimatorOptions().health.lost_gated_fraction : 0.0;
     SwarmEstimator est(o);
     Driver drv(&est, log);
@@ -642,6 +644,40 @@ TEST(ReadmissionTest, GatedMeasurementsComeBackAfterAVioJump) {
   }
   EXPECT_GT(err[false], 0.5);
   EXPECT_LT(err[true], 0.05);
+}
+
+TEST(VioJumpRepairTest, AJumpIsFoundAndUndoneAtOnce) {
+  // The same 3 m jump, with the jump detector on and re-admission off: the
+  // innovation test confirms the step, drone 1's VIO is stitched back and
+  // its estimate is right a second later; one health event says so. A jump
+  // of drone 0 itself (the observer) is repaired the same way.
+  const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(60 * kDeg);
+  for (DroneId jumped : {1, 0}) {
+    SCOPED_TRACE(jumped);
+    SwarmLog log = MakeLog({d0, d1}, WithSensors(Sensors::kBoth, 20.0));
+    for (auto& v : log.vio) {
+      if (v.drone == jumped && v.t >= 8.0) v.p += Eigen::Vector3d(3.0, 0.0, 0.0);
+    }
+    EstimatorOptions o;
+    o.self = 0;
+    o.health.lost_gated_fraction = 0.0;
+    SwarmEstimator est(o);
+    Driver drv(&est, log);
+    drv.RunUntil(9.0);
+    const auto events = est.TakeHealthEvents();
+    ASSERT_EQ(events.size(), 1u);
+    EXPECT_EQ(events[0].kind, "vio_jump");
+    EXPECT_EQ(events[0].drone, jumped);
+    EXPECT_NEAR(events[0].t, 8.0, 0.3);
+    for (Time t : {9.0, 20.0}) {
+      drv.RunUntil(t);
+      std::vector<RelativeEstimate> pred;
+      est.Predict(t, &pred);
+      ASSERT_EQ(pred.size(), 1u);
+      EXPECT_LT(PosError(pred[0].pose, TrueRelative(d0, d1, t)), 0.05) << t;
+    }
+    EXPECT_TRUE(est.TakeHealthEvents().empty());
+  }
 }
 
 // ---------------------------------------------------------------------------

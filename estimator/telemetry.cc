@@ -26,6 +26,11 @@ void Telemetry::RecordInit(Time t, DroneId target, bool reinit, double normalize
   init_events_.push_back(InitEvent{t, self_, target, reinit, normalized_cost});
 }
 
+void Telemetry::RecordHealth(HealthEvent event) {
+  event.observer = self_;
+  health_events_.push_back(std::move(event));
+}
+
 std::vector<InitEvent> Telemetry::TakeInitEvents() {
   std::vector<InitEvent> out;
   out.swap(init_events_);

@@ -1,12 +1,13 @@
 // Telemetry: the one way experiment counters leave an estimator.
 //
 // Solve statistics (timing, iterations, the window's size with and without
-// hover pruning) and (re-)initialization events are recorded here by the
+// hover pruning), (re-)initialization events and health events are recorded here by the
 // orchestrator and drained through RelativeEstimatorInterface's
-// TakeSolveStats / TakeInitEvents.
+// TakeSolveStats / TakeInitEvents / TakeHealthEvents.
 #ifndef SWARMFUSE_ESTIMATOR_TELEMETRY_H_
 #define SWARMFUSE_ESTIMATOR_TELEMETRY_H_
 
+#include <utility>
 #include <vector>
 
 #include "core/relative_estimator.h"
@@ -22,15 +23,19 @@ class Telemetry {
 
   void RecordSolve(const SolveReport& report, const Window& window);
   void RecordInit(Time t, DroneId target, bool reinit, double normalized_cost);
+  // A fault noticed (its observer is set to drone k).
+  void RecordHealth(HealthEvent event);
 
   std::vector<InitEvent> TakeInitEvents();
   std::vector<SolveStats> TakeSolveStats();
+  std::vector<HealthEvent> TakeHealthEvents() { return std::exchange(health_events_, {}); }
 
  private:
   DroneId self_;
   bool pruning_;
   std::vector<InitEvent> init_events_;
   std::vector<SolveStats> solve_stats_;
+  std::vector<HealthEvent> health_events_;
 };
 
 }  // namespace swarmfuse

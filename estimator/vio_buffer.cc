@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "estimator/vio_jump.h"
+
 namespace swarmfuse {
 
 void VioBuffer::Insert(const VioSample& s) {
@@ -48,6 +50,12 @@ std::optional<VioSample> VioBuffer::At(Time t, double max_gap, double max_extrap
 
 void VioBuffer::PruneBefore(Time t) {
   while (samples_.size() > 2 && samples_[1].t <= t) samples_.pop_front();
+}
+
+void VioBuffer::TransformFrom(Time t, const Pose4& C) {
+  for (auto& s : samples_) {
+    if (s.t >= t) s = TransformedVio(s, C);
+  }
 }
 
 }  // namespace swarmfuse

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "core/measurements.h"
+#include "core/pose4.h"
 
 namespace swarmfuse {
 
@@ -23,6 +24,9 @@ class VioBuffer {
   const VioSample* Latest() const { return samples_.empty() ? nullptr : &samples_.back(); }
   bool empty() const { return samples_.empty(); }
   size_t size() const { return samples_.size(); }
+  const std::deque<VioSample>& samples() const { return samples_; }
+  // Replaces every sample at or after t by C·sample (a repaired VIO jump).
+  void TransformFrom(Time t, const Pose4& C);
   // Drops samples older than t, keeping one at or before t for interpolation.
   void PruneBefore(Time t);
 

@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "core/pose4.h"
+#include "estimator/vio_jump.h"
 
 namespace swarmfuse {
 namespace {
@@ -168,6 +170,57 @@ TEST(VioBufferTest, PruneKeepsOneSampleAtOrBefore) {
   b.PruneBefore(100.0);
   EXPECT_EQ(b.size(), 2u);
   EXPECT_DOUBLE_EQ(b.Latest()->t, 1.0);
+}
+
+// 100 Hz VIO flying at 1 m/s along y while turning at 0.2 rad/s; from
+// sample `jump_at` on, the VIO frame is moved by J (a jump).
+std::deque<VioSample> Flight(int jump_at, const Pose4& J) {
+  std::deque<VioSample> out;
+  for (int i = 0; i < 200; ++i) {
+    VioSample s;
+    s.t = 0.01 * i;
+    s.p = Eigen::Vector3d(0.3, 1.0 * s.t, 1.0);
+    s.v = Eigen::Vector3d(0, 1.0, 0);
+    s.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.2 * s.t, Eigen::Vector3d::UnitZ()));
+    out.push_back(i >= jump_at ? TransformedVio(s, J) : s);
+  }
+  return out;
+}
+
+TEST(VioJumpTest, LocatesAJumpAndItsTransform) {
+  const Pose4 J(Eigen::Vector3d(3, 0, 0), 0.0);
+  const auto jump = LocateVioJump(Flight(120, J), -1.0, 0.3, 0.2, 0.2);
+  ASSERT_TRUE(jump);
+  EXPECT_DOUBLE_EQ(jump->t, 1.2);
+  EXPECT_NEAR(jump->step_m, 3.0, 1e-9);
+  EXPECT_TRUE(jump->J.IsApprox(J, 0.01));
+  // A reset: to the origin with zero yaw.
+  const auto flight = Flight(1000, Pose4());
+  const Pose4 at = ToPose4(flight[150]);
+  const auto reset = LocateVioJump(Flight(150, at.Inverse()), -1.0, 0.3, 0.2, 0.2);
+  ASSERT_TRUE(reset);
+  EXPECT_DOUBLE_EQ(reset->t, 1.5);
+  EXPECT_TRUE(reset->J.IsApprox(at.Inverse(), 0.02));
+  // Undoing it stitches the stream back.
+  const VioSample fixed = TransformedVio(Flight(150, at.Inverse())[160], reset->J.Inverse());
+  EXPECT_LT((fixed.p - flight[160].p).norm(), 0.02);
+}
+
+TEST(VioJumpTest, SmoothFlightHasNoJump) {
+  EXPECT_FALSE(LocateVioJump(Flight(1000, Pose4()), -1.0, 0.3, 0.2, 0.2));
+  EXPECT_FALSE(
+      LocateVioJump(Flight(120, Pose4(Eigen::Vector3d(0.1, 0, 0), 0.05)), -1.0, 0.3, 0.2, 0.2))
+      << "below both thresholds";
+  EXPECT_FALSE(LocateVioJump(Flight(120, Pose4(Eigen::Vector3d(3, 0, 0), 0)), 1.2, 0.3, 0.2, 0.2))
+      << "not after `after`";
+}
+
+TEST(VioBufferTest, TransformFromMovesOnlyLaterSamples) {
+  VioBuffer b;
+  for (const auto& s : Flight(1000, Pose4())) b.Insert(s);
+  b.TransformFrom(1.0, Pose4(Eigen::Vector3d(0, 0, 2), 0));
+  EXPECT_DOUBLE_EQ(b.At(0.5, 0.2, 0.1)->p.z(), 1.0);
+  EXPECT_DOUBLE_EQ(b.At(1.5, 0.2, 0.1)->p.z(), 3.0);
 }
 
 }  // namespace

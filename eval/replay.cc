@@ -88,6 +88,8 @@ void Append(std::vector<ReplayResult>& per, ReplayResult& result) {
     result.estimates.insert(result.estimates.end(), r.estimates.begin(), r.estimates.end());
     result.init_events.insert(result.init_events.end(), r.init_events.begin(), r.init_events.end());
     result.solves.insert(result.solves.end(), r.solves.begin(), r.solves.end());
+    result.health_events.insert(result.health_events.end(), r.health_events.begin(),
+                                r.health_events.end());
   }
 }
 
@@ -157,6 +159,7 @@ ReplayResult Replay(const SwarmLog& log, const EstimatorFactory& make,
       }
       for (auto& e : est->TakeInitEvents()) r.init_events.push_back(e);
       for (auto& s : est->TakeSolveStats()) r.solves.push_back(s);
+      for (auto& e : est->TakeHealthEvents()) r.health_events.push_back(std::move(e));
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(mu);
       if (!error) error.emplace(observers[o], t, e.what());

@@ -43,6 +43,7 @@ struct ReplayOptions {
 struct ReplayResult {
   std::vector<RelativeEstimate> estimates;  // solves and predictions, all observers
   std::vector<InitEvent> init_events;
+  std::vector<HealthEvent> health_events;  // faults the estimators noticed
   std::vector<SolveStats> solves;
   double wall_s = 0.0;
   double log_duration_s = 0.0;

@@ -40,6 +40,11 @@ std::string InitEventRow(const InitEvent& e) {
   return fmt::format("{},{},{},{},{}\n", e.t, e.observer, e.target, e.reinit ? 1 : 0,
                      e.normalized_cost);
 }
+std::string HealthEventRow(const HealthEvent& e) {
+  std::string message = e.message;
+  std::replace(message.begin(), message.end(), '"', '\'');
+  return fmt::format("{},{},{},{},{},\"{}\"\n", e.t, e.observer, e.drone, e.kind, e.value, message);
+}
 fs::path EstimatesFile(const fs::path& dir, DroneId observer) {
   return dir / fmt::format("estimates_{}.csv", observer);
 }
@@ -93,6 +98,12 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
     io::AtomicFile f(dir / "init_events.csv");
     f.out().print("{}", kInitEventsHeader);
     for (const auto& e : result.init_events) f.out().print("{}", InitEventRow(e));
+    f.Commit();
+  }
+  {
+    io::AtomicFile f(dir / "health_events.csv");
+    f.out().print("t,observer,drone,kind,value,message\n");
+    for (const auto& e : result.health_events) f.out().print("{}", HealthEventRow(e));
     f.Commit();
   }
   nlohmann::json j;

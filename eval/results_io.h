@@ -3,6 +3,8 @@
 //   solves.csv                t,observer,solve_ms,iterations,residuals_before_pruning,
 //                             residuals,variables_before_pruning,variables,keyframes
 //   init_events.csv           t,observer,target,reinit,normalized_cost
+//   health_events.csv         t,observer,drone,kind,value,message  (faults noticed:
+//                             vio_jump, silent, back, clock_ahead, clock_offset)
 //   run.json                  method, wall time, log duration, message counts
 #ifndef SWARMFUSE_EVAL_RESULTS_IO_H_
 #define SWARMFUSE_EVAL_RESULTS_IO_H_

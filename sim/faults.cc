@@ -85,13 +85,17 @@ void AddFalsePositives(SwarmLog& log, double rate, Rng& rng) {
   log.detections = std::move(out);
 }
 
-void ShiftClocks(SwarmLog& log, double offset_ms) {
-  const std::vector<DroneId>& ids = log.meta.drones;
+std::map<DroneId, double> Shifts(const std::vector<DroneId>& ids, double offset_ms) {
   std::map<DroneId, double> shift;
   for (size_t i = 0; i < ids.size(); ++i) {
     const double f = ids.size() > 1 ? static_cast<double>(i) / (ids.size() - 1) - 0.5 : 0.0;
     shift[ids[i]] = 1e-3 * offset_ms * f;
   }
+  return shift;
+}
+
+void ShiftClocks(SwarmLog& log, double offset_ms) {
+  std::map<DroneId, double> shift = Shifts(log.meta.drones, offset_ms);
   for (VioSample& s : log.vio) s.t += shift[s.drone];
   for (UwbRange& r : log.uwb) r.t += shift[r.from];
   for (Detection& d : log.detections) d.t += shift[d.observer];
@@ -200,6 +204,11 @@ void CheckFaultOptions(const FaultOptions& f, const SwarmLog& log) {
       !std::isfinite(f.vio_jump_m) || std::abs(f.vio_jump_m) > 1e4) {
     throw std::invalid_argument("clock_offset_ms and vio_jump_m must be finite and plausible");
   }
+}
+
+std::map<DroneId, double> ClockShifts(const FaultOptions& f, const SwarmLog& log) {
+  if (f.clock_offset_ms == 0) return {};
+  return Shifts(log.meta.drones, f.clock_offset_ms);
 }
 
 double FaultTime(const FaultOptions& f, const SwarmLog& log) {

@@ -7,6 +7,7 @@
 #define SWARMFUSE_SIM_FAULTS_H_
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -61,6 +62,10 @@ struct FaultOptions {
 // Throws std::invalid_argument for rates outside [0, 1], negative times, or
 // a drone the log does not have.
 void CheckFaultOptions(const FaultOptions& f, const SwarmLog& log);
+
+// How far each drone's stamps run ahead of true time under clock_offset_ms
+// (empty without a clock fault): a transport sends at true time.
+std::map<DroneId, double> ClockShifts(const FaultOptions& f, const SwarmLog& log);
 
 // When the faults start in log time (NaN when there is no timed fault):
 // the lost drone's loss, else the VIO fault.

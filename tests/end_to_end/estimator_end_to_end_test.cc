@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "eval/metrics.h"
 #include "eval/replay.h"
 #include "sim/comm_model.h"
+#include "sim/faults.h"
 #include "sim/simulator.h"
 
 namespace swarmfuse {
@@ -197,7 +199,55 @@ TEST(EndToEndTest, DroneWhoseDataStopsMidFlight) {
     }
   }
   EXPECT_LT(RealtimeRmse(log, run.result, 0.0, kSliceS), 0.08);  // measured 0.036 m
+  // And drones 0 and 1 say so, once each, a second after drone 2's last VIO.
+  for (DroneId k : {0, 1}) {
+    int silent = 0;
+    for (const auto& e : run.result.health_events) {
+      if (e.observer != k || e.kind != "silent") continue;
+      ++silent;
+      EXPECT_EQ(e.drone, 2);
+      EXPECT_NEAR(e.t, cut + 1.0, 0.2);
+      EXPECT_NEAR(e.value, cut, 0.05);
+    }
+    EXPECT_EQ(silent, 1) << "observer " << k;
+  }
 }
+
+TEST(EndToEndTest, CleanFlightRaisesNoHealthEvent) {
+  for (const auto& e : ThreeDroneProposed().result.health_events) {
+    ADD_FAILURE() << "observer " << e.observer << ": " << e.message;
+  }
+  for (const auto& e : TwoDroneProposed().result.health_events) {
+    ADD_FAILURE() << "observer " << e.observer << ": " << e.message;
+  }
+}
+
+// Drone 1's VIO jumps 3 m (or resets) at 15 s: every drone (drone 1 itself
+// too) finds the jump and re-aligns drone 1 after it, and the error is back
+// within a second, not after the window has forgotten the jump.
+void ExpectVioJumpRepaired(double jump_m, bool reset) {
+  sim::FaultOptions f;
+  f.vio_drone = 1;
+  f.vio_jump_m = jump_m;
+  f.vio_reset = reset;
+  f.fault_at_s = 15.0;
+  const SwarmLog log = sim::ApplyFaults(ThreeDroneLog(), f, kSeed);
+  const SimRun run = RunProposed(log);
+  std::set<DroneId> found;
+  for (const auto& e : run.result.health_events) {
+    EXPECT_EQ(e.kind, "vio_jump") << e.message;
+    EXPECT_EQ(e.drone, 1);
+    EXPECT_NEAR(e.t, 15.0, 0.5);
+    found.insert(e.observer);
+  }
+  EXPECT_EQ(found, (std::set<DroneId>{0, 1, 2}));
+  const double after = RealtimeRmse(log, run.result, 16.0, kSliceS);
+  std::printf("VIO %s: RMSE over [16, 30] s %.4f m\n", reset ? "reset" : "jump", after);
+  EXPECT_LT(after, 0.08);  // clean: 0.036 m over the whole slice
+}
+
+TEST(EndToEndTest, VioJumpIsFoundAndRepaired) { ExpectVioJumpRepaired(3.0, false); }
+TEST(EndToEndTest, VioResetIsFoundAndRepaired) { ExpectVioJumpRepaired(0.0, true); }
 
 TEST(EndToEndTest, LogWithoutDetections) {
   // UWB alone needs rich motion to initialize: two_drone_aggressive's loops
@@ -246,7 +296,6 @@ TEST(EndToEndTest, AnonymousDetectionsStayCloseToIdentified) {
   EXPECT_LT(anon, 1.5 * id + 0.02);
   EXPECT_LT(anon, 0.06);
 }
-
 
 }  // namespace
 }  // namespace swarmfuse
