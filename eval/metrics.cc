@@ -163,22 +163,44 @@ NeesStats NeesAccumulator::Finish() const {
   return s;
 }
 
+namespace {
+
+// The log's duration (its VIO span) and each drone's path length; returns
+// the VIO span [t0, t1].
+std::pair<Time, Time> AddDurationAndPaths(const SwarmLog& log, const GroundTruth& gt,
+                                          EvalReport* report) {
+  Time t0 = 1e300, t1 = -1e300;
+  for (const auto& v : log.vio) {
+    t0 = std::min(t0, v.t);
+    t1 = std::max(t1, v.t);
+  }
+  report->duration_s = std::max(0.0, t1 - t0);
+  for (DroneId d : log.meta.drones) {
+    report->traj_length_m[d] = gt.PathLength(d);
+    report->total_traj_length_m += report->traj_length_m[d];
+  }
+  return {t0, t1};
+}
+
+void AddSolveTimes(const ReplayResult& result, EvalReport* report) {
+  std::vector<double> ms;
+  for (const auto& s : result.solves) ms.push_back(s.solve_ms);
+  report->solves = ms.size();
+  // No solves (the baselines) read as 0 ms in the reports.
+  report->solve_ms_median = ms.empty() ? 0.0 : Median(ms);
+  report->solve_ms_p95 = ms.empty() ? 0.0 : Quantile(ms, 0.95);
+  report->solve_ms_max = ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end());
+}
+
+}  // namespace
+
 EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalOptions& options) {
   if (log.groundtruth.empty()) {
     throw std::invalid_argument("the log has no groundtruth.csv: nothing to evaluate against");
   }
   const GroundTruth gt(log, options.max_gt_gap_s);
   EvalReport report;
-  Time t0 = 1e300, t1 = -1e300;
-  for (const auto& v : log.vio) {
-    t0 = std::min(t0, v.t);
-    t1 = std::max(t1, v.t);
-  }
-  report.duration_s = std::max(0.0, t1 - t0);
-  for (DroneId d : log.meta.drones) {
-    report.traj_length_m[d] = gt.PathLength(d);
-    report.total_traj_length_m += report.traj_length_m[d];
-  }
+  const auto [t0, t1] = AddDurationAndPaths(log, gt, &report);
   std::map<std::pair<DroneId, DroneId>, double> init_at;
   for (const auto& e : result.init_events) {
     auto key = std::make_pair(e.observer, e.target);
@@ -243,13 +265,7 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
   report.realtime = all_rt.Finish();
   report.solve = all_solve.Finish();
   report.nees = all_nees.Finish();
-  std::vector<double> ms;
-  for (const auto& s : result.solves) ms.push_back(s.solve_ms);
-  report.solves = ms.size();
-  // No solves (the baselines) read as 0 ms in the reports.
-  report.solve_ms_median = ms.empty() ? 0.0 : Median(ms);
-  report.solve_ms_p95 = ms.empty() ? 0.0 : Quantile(ms, 0.95);
-  report.solve_ms_max = ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end());
+  AddSolveTimes(result, &report);
   return report;
 }
 
