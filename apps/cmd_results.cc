@@ -14,6 +14,7 @@
 #include "apps/run_config.h"
 #include "eval/metrics.h"
 #include "eval/results_io.h"
+#include "io/atomic_file.h"
 #include "io/importers/dataset_paths.h"
 #include "io/importers/miluv_importer.h"
 #include "io/importers/mrclam_importer.h"
@@ -83,6 +84,126 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
   return out;
 }
 
+fs::path DataRoot(const std::string& data) {
+  fs::path root;
+  if (!data.empty()) {
+    root = data;
+  } else if (auto env = importers::DataRootFromEnv()) {
+    root = *env;
+  } else {
+    root = "../shared/datasets";
+  }
+  if (!fs::is_directory(root)) {
+    throw std::runtime_error("dataset root " + root.string() +
+                             " not found; pass --data or set SWARMFUSE_DATA");
+  }
+  return root;
+}
+
+// Every method, or those named by --methods, in table order.
+std::vector<Method> ChosenMethods(const std::vector<std::string>& names) {
+  std::vector<Method> methods = {{"proposed", "swarmfuse (proposed)"},
+                                 {"paper", "original configuration"},
+                                 {"ekf", "range EKF (Li et al. 2021)"},
+                                 {"vio_only", "VIO only (true start alignment)"}};
+  if (!names.empty()) {
+    std::vector<Method> chosen;
+    for (const std::string& name : names) {
+      auto it = std::find_if(methods.begin(), methods.end(),
+                             [&](const Method& m) { return m.preset == name; });
+      if (it == methods.end()) {
+        throw std::runtime_error("--methods: unknown method '" + name +
+                                 "' (expected proposed, paper, ekf or vio_only)");
+      }
+      chosen.push_back(*it);
+    }
+    methods = chosen;
+  }
+  return methods;
+}
+
+std::string TableHeader(const fs::path& root, uint64_t seed, double max_s) {
+  std::string md;
+  md += "# Results on real datasets\n\n";
+  md += fmt::format(
+      "Regenerate with `swarmfuse results --data {} --out docs/results.md` "
+      "(VIO drift seed {}{}). RMSE of the real-time (100 Hz) relative estimates ^{{b_k}}P_i "
+      "over all ordered pairs, in the observer's yaw-aligned frame, from each pair's "
+      "initialization on. Solve times are per Ceres solve on this machine (2 cores, two "
+      "estimators replayed in parallel).\n\n",
+      root.string(), seed,
+      max_s > 0 ? fmt::format(", first {:.0f} s of each log", max_s) : std::string());
+  md +=
+      "| dataset | method | oracle | x [m] | y [m] | z [m] | yaw [°] | pos [m] | solve ms "
+      "(median / p95) | init [s] |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  return md;
+}
+
+// One row of the table for method m on dataset ds, and its console lines.
+std::string TableRow(const Dataset& ds, const Method& m, const RunConfig& config,
+                     const eval::EvalReport& rep, bool verbose) {
+  std::string md;
+  const auto& s = rep.realtime;
+  const bool has_solves = m.preset == "proposed" || m.preset == "paper";
+  // No scored sample is "n/a", never a zero RMSE.
+  auto num = [&](double v, int digits) {
+    return s.n == 0 ? std::string("n/a") : fmt::format("{:.{}f}", v, digits);
+  };
+  md += fmt::format(
+      "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name, m.title,
+      OracleLabel(config.oracle), num(s.rmse_x_m, 3), num(s.rmse_y_m, 3), num(s.rmse_z_m, 3),
+      num(s.rmse_yaw_deg, 2), num(s.rmse_pos_m, 3),
+      has_solves ? fmt::format("{:.1f} / {:.1f}", rep.solve_ms_median, rep.solve_ms_p95)
+                 : std::string("–"),
+      rep.uninitialized_pairs > 0
+          ? fmt::format("{} of {} pairs never", rep.uninitialized_pairs, rep.pairs.size())
+          : fmt::format("{:.1f}", rep.init_time_s));
+  fmt::print("  {:<34} pos {} m, yaw {}°  ({} samples)\n", m.title, num(s.rmse_pos_m, 3),
+             num(s.rmse_yaw_deg, 2), s.n);
+  if (verbose) {
+    for (const auto& p : rep.pairs) {
+      fmt::print("    {}→{}: init {}, pos {} m, yaw {}° ({} samples)\n", p.observer, p.target,
+                 p.init_time_s < 0 ? std::string("never") : fmt::format("{:.1f} s", p.init_time_s),
+                 p.realtime.n ? fmt::format("{:.3f}", p.realtime.rmse_pos_m) : "n/a",
+                 p.realtime.n ? fmt::format("{:.2f}", p.realtime.rmse_yaw_deg) : "n/a",
+                 p.realtime.n);
+    }
+  }
+  return md;
+}
+
+std::string Notes() {
+  std::string md;
+  md +=
+      "\nNotes\n\n"
+      "- \"oracle\": the ground truth a row's estimators were given (the run config's "
+      "`oracle` inputs, docs/estimator-config.md); no real system has it.\n"
+      "- MiLUV and MURP have no VIO: it is synthesized from motion capture with the "
+      "simulator's drift model (about 1% of distance, each drone in its own random frame; "
+      "docs/datasets.md). MRCLAM uses the robots' real wheel odometry.\n"
+      "- VIO only is given the true start alignment, which no real system has. On short "
+      "logs with little drift it can win; it is a reference, not a competitor.\n"
+      "- The EKF is given each drone's true start height (docs/baselines.md). The proposed "
+      "and original configurations get the same heights, as init.height_offsets: their "
+      "initialization holds the alignment's z there, which picks the side of the z mirror "
+      "that drones moving in horizontal planes leave (MURP: agents at fixed heights 1.25 m "
+      "apart); after that only the measurements hold z.\n"
+      "- MURP ranges and poses come at 1 Hz (1 s averages). Its VIO is synthesized at 100 Hz "
+      "from the interpolated poses, and truth is interpolated the same way for scoring. "
+      "In trials 13–15 agent 1 never moves: seen from it, the others can turn freely "
+      "about it (no detections in MURP), so its two pairs never initialize; its own yaw "
+      "is unobservable from ranges, so the yaw RMSE of pairs involving it is meaningless.\n"
+      "- The original configuration uses only the measurements of each keyframe's own "
+      "frame (within 65 ms). With MiLUV's ~0.5 Hz and MURP's 1 Hz ranges per drone pair, "
+      "keyframes almost never hold one, and it never gathers enough to initialize (with "
+      "the intermediate measurements of the proposed configuration it does). This is the "
+      "method's design meeting sparse ranges, not a failure of its optimization.\n"
+      "- \"n/a\": no estimate was scored (no pair initialized). \"init\" for VIO only "
+      "counts pairs without an initialization event: it needs none and is scored from the "
+      "start.\n";
+  return md;
+}
+
 }  // namespace
 
 void AddResultsCommand(CLI::App& app, int& exit_code) {
@@ -113,48 +234,9 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--methods", *method_list,
                   "Run only these presets (proposed, paper, ekf, vio_only; default: all)");
   cmd->callback([=, &exit_code]() {
-    fs::path root;
-    if (!data->empty()) {
-      root = *data;
-    } else if (auto env = importers::DataRootFromEnv()) {
-      root = *env;
-    } else {
-      root = "../shared/datasets";
-    }
-    if (!fs::is_directory(root)) {
-      throw std::runtime_error("dataset root " + root.string() +
-                               " not found; pass --data or set SWARMFUSE_DATA");
-    }
-    std::vector<Method> methods = {{"proposed", "swarmfuse (proposed)"},
-                                   {"paper", "original configuration"},
-                                   {"ekf", "range EKF (Li et al. 2021)"},
-                                   {"vio_only", "VIO only (true start alignment)"}};
-    if (!method_list->empty()) {
-      std::vector<Method> chosen;
-      for (const std::string& name : *method_list) {
-        auto it = std::find_if(methods.begin(), methods.end(),
-                               [&](const Method& m) { return m.preset == name; });
-        if (it == methods.end()) {
-          throw std::runtime_error("--methods: unknown method '" + name +
-                                   "' (expected proposed, paper, ekf or vio_only)");
-        }
-        chosen.push_back(*it);
-      }
-      methods = chosen;
-    }
-    std::string md;
-    md += "# Results on real datasets\n\n";
-    md += fmt::format(
-        "Regenerate with `swarmfuse results --data {} --out docs/results.md` "
-        "(VIO drift seed {}{}). RMSE of the real-time (100 Hz) relative estimates ^{{b_k}}P_i "
-        "over all ordered pairs, in the observer's yaw-aligned frame, from each pair's "
-        "initialization on. Solve times are per Ceres solve on this machine (2 cores, two "
-        "estimators replayed in parallel).\n\n",
-        root.string(), *seed,
-        *max_s > 0 ? fmt::format(", first {:.0f} s of each log", *max_s) : std::string());
-    md +=
-        "| dataset | method | oracle | x [m] | y [m] | z [m] | yaw [°] | pos [m] | solve ms "
-        "(median / p95) | init [s] |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    const fs::path root = DataRoot(*data);
+    const std::vector<Method> methods = ChosenMethods(*method_list);
+    std::string md = TableHeader(root, *seed, *max_s);
     const auto t0 = std::chrono::steady_clock::now();
     for (const auto& ds : Datasets(root, *max_s, *seed)) {
       if (!only->empty() && ds.name.find(*only) == std::string::npos) continue;
@@ -180,65 +262,13 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
           if (&m == &methods.front()) io::WriteLog(log, dir / "log");
           eval::WriteResults(r, config.method, dir / m.preset);
         }
-        const auto& s = rep.realtime;
-        const bool has_solves = m.preset == "proposed" || m.preset == "paper";
-        // No scored sample is "n/a", never a zero RMSE.
-        auto num = [&](double v, int digits) {
-          return s.n == 0 ? std::string("n/a") : fmt::format("{:.{}f}", v, digits);
-        };
-        md += fmt::format(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name, m.title,
-            OracleLabel(config.oracle), num(s.rmse_x_m, 3), num(s.rmse_y_m, 3), num(s.rmse_z_m, 3),
-            num(s.rmse_yaw_deg, 2), num(s.rmse_pos_m, 3),
-            has_solves ? fmt::format("{:.1f} / {:.1f}", rep.solve_ms_median, rep.solve_ms_p95)
-                       : std::string("–"),
-            rep.uninitialized_pairs > 0
-                ? fmt::format("{} of {} pairs never", rep.uninitialized_pairs, rep.pairs.size())
-                : fmt::format("{:.1f}", rep.init_time_s));
-        fmt::print("  {:<34} pos {} m, yaw {}°  ({} samples)\n", m.title, num(s.rmse_pos_m, 3),
-                   num(s.rmse_yaw_deg, 2), s.n);
-        if (*verbose) {
-          for (const auto& p : rep.pairs) {
-            fmt::print(
-                "    {}→{}: init {}, pos {} m, yaw {}° ({} samples)\n", p.observer, p.target,
-                p.init_time_s < 0 ? std::string("never") : fmt::format("{:.1f} s", p.init_time_s),
-                p.realtime.n ? fmt::format("{:.3f}", p.realtime.rmse_pos_m) : "n/a",
-                p.realtime.n ? fmt::format("{:.2f}", p.realtime.rmse_yaw_deg) : "n/a",
-                p.realtime.n);
-          }
-        }
+        md += TableRow(ds, m, config, rep, *verbose);
       }
     }
-    md +=
-        "\nNotes\n\n"
-        "- \"oracle\": the ground truth a row's estimators were given (the run config's "
-        "`oracle` inputs, docs/estimator-config.md); no real system has it.\n"
-        "- MiLUV and MURP have no VIO: it is synthesized from motion capture with the "
-        "simulator's drift model (about 1% of distance, each drone in its own random frame; "
-        "docs/datasets.md). MRCLAM uses the robots' real wheel odometry.\n"
-        "- VIO only is given the true start alignment, which no real system has. On short "
-        "logs with little drift it can win; it is a reference, not a competitor.\n"
-        "- The EKF is given each drone's true start height (docs/baselines.md). The proposed "
-        "and original configurations get the same heights, as init.height_offsets: their "
-        "initialization holds the alignment's z there, which picks the side of the z mirror "
-        "that drones moving in horizontal planes leave (MURP: agents at fixed heights 1.25 m "
-        "apart); after that only the measurements hold z.\n"
-        "- MURP ranges and poses come at 1 Hz (1 s averages). Its VIO is synthesized at 100 Hz "
-        "from the interpolated poses, and truth is interpolated the same way for scoring. "
-        "In trials 13–15 agent 1 never moves: seen from it, the others can turn freely "
-        "about it (no detections in MURP), so its two pairs never initialize; its own yaw "
-        "is unobservable from ranges, so the yaw RMSE of pairs involving it is meaningless.\n"
-        "- The original configuration uses only the measurements of each keyframe's own "
-        "frame (within 65 ms). With MiLUV's ~0.5 Hz and MURP's 1 Hz ranges per drone pair, "
-        "keyframes almost never hold one, and it never gathers enough to initialize (with "
-        "the intermediate measurements of the proposed configuration it does). This is the "
-        "method's design meeting sparse ranges, not a failure of its optimization.\n"
-        "- \"n/a\": no estimate was scored (no pair initialized). \"init\" for VIO only "
-        "counts pairs without an initialization event: it needs none and is scored from the "
-        "start.\n";
+    md += Notes();
     fs::create_directories(fs::path(*out).parent_path().empty() ? fs::path(".")
                                                                 : fs::path(*out).parent_path());
-    fmt::output_file(*out).print("{}", md);
+    io::WriteFileAtomic(*out, md);
     fmt::print("wrote {} ({:.0f} s)\n", *out,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     exit_code = 0;
