@@ -268,7 +268,12 @@ int RunNode(const NodeOptions& o, const std::atomic<bool>& stop) {
   const auto wall0 = Clock::now();
   ValidateNodeOptions(o);
   NodeSetup s = Prepare(o);
-  std::unique_ptr<RelativeEstimatorInterface> est = MakeEstimatorFactory(s.log, o.config)(o.drone);
+  // Real time is real here, so a solve gets a wall-clock limit (replay has none).
+  RunConfig config = o.config;
+  if (config.estimator.solver.max_time_s == 0) {
+    config.estimator.solver.max_time_s = kNodeSolveLimitS;
+  }
+  std::unique_ptr<RelativeEstimatorInterface> est = MakeEstimatorFactory(s.log, config)(o.drone);
   transport::DecodeContext ctx;
   ctx.drones = {s.log.meta.drones.begin(), s.log.meta.drones.end()};
   ctx.self = o.drone;

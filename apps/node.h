@@ -15,7 +15,9 @@
 // A solve that takes longer than a tick delays everything after it; the
 // ticks it overran are skipped (counted as late ticks), so a slow solve
 // leaves a gap in the drone's outputs instead of a fabricated estimate.
-// The solver's wall-clock limit (estimator.solver.max_time_s) is real here.
+// The solver's wall-clock limit (estimator.solver.max_time_s) is real here:
+// kNodeSolveLimitS when the configuration leaves it at 0 (offline replay's
+// "none", which keeps a replay independent of the machine's load).
 #ifndef SWARMFUSE_APPS_NODE_H_
 #define SWARMFUSE_APPS_NODE_H_
 
@@ -35,6 +37,8 @@ struct LinkFlags {
 };
 // Sets the given values; any of them also turns the link model on.
 void ApplyLinkFlags(const LinkFlags& flags, RunConfig* config);
+
+inline constexpr double kNodeSolveLimitS = 0.2;
 
 struct NodeOptions {
   std::filesystem::path log_dir;

@@ -344,8 +344,8 @@ void AddSolverOptions(std::vector<Option>* t) {
                       "Ceres threads per solve"));
   t->push_back(Scalar(s + "max_iterations", SF_MEMBER(estimator.solver.max_iterations), AtLeast(1),
                       "iterations per solve"));
-  t->push_back(Scalar(s + "max_time_s", SF_MEMBER(estimator.solver.max_time_s), Above(0),
-                      "wall-clock limit per solve (makes a replay timing-dependent when hit)"));
+  t->push_back(Scalar(s + "max_time_s", SF_MEMBER(estimator.solver.max_time_s), AtLeast(0),
+                      "wall-clock limit per solve; 0: none (replay); nodes use 0.2 when 0"));
   t->push_back(Scalar(s + "function_tolerance", SF_MEMBER(estimator.solver.function_tolerance),
                       AtLeast(0), "Ceres function tolerance"));
   t->push_back(Scalar(s + "gradient_tolerance", SF_MEMBER(estimator.solver.gradient_tolerance),

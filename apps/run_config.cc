@@ -70,7 +70,6 @@ EstimatorOptions PaperEstimatorOptions() {
   o.factors.stack_measurements = false;
   o.solver.reuse_problem = false;
   o.solver.max_iterations = 100;
-  o.solver.max_time_s = 1.0;
   o.solver.function_tolerance = 1e-8;
   o.keyframes.max_interval_s = 0;
   o.keyframes.any_drone_motion = false;

@@ -5,6 +5,12 @@ target_link_libraries(factor_benchmark PRIVATE swarmfuse_factors benchmark::benc
 # Solve time of full windows, marginalization, problem construction and a
 # whole replay. swarmfuse_app_support (apps/) is defined later; targets
 # resolve at generate time.
-add_executable(solve_benchmark solve_benchmark.cc window_fixture.cc)
-target_link_libraries(solve_benchmark PRIVATE swarmfuse_app_support swarmfuse_estimator
+add_library(swarmfuse_bench_windows STATIC solve_case.cc window_fixture.cc)
+target_link_libraries(swarmfuse_bench_windows PUBLIC swarmfuse_app_support swarmfuse_estimator
   swarmfuse_marginalization swarmfuse_sim swarmfuse_eval benchmark::benchmark)
+add_executable(solve_benchmark solve_benchmark.cc)
+target_link_libraries(solve_benchmark PRIVATE swarmfuse_bench_windows)
+
+# Speed-ups as interleaved A/B pairs in one process (docs/benchmarks.md).
+add_executable(paired_benchmark paired_benchmark.cc)
+target_link_libraries(paired_benchmark PRIVATE swarmfuse_bench_windows)

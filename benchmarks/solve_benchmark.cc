@@ -8,14 +8,9 @@
 // `start:cold` is every free variable re-predicted from the alignments.
 //
 // By default only a subset runs (see RegisterDefault); --full_grid registers
-// every combination, to be narrowed with --benchmark_filter. Names read
-//   Solve/config:C/n:N/m:M/pruning:P/start:S/jac:J/marg:G/solver:V/blocks:B
-// The paper-faithful baseline is config:proposed with jac:autodiff,
-// marg:drop, pruning:off, solver:paper (rebuilt problem, its iteration limit
-// and tolerances) and blocks:single (one residual block per measurement): the
-// same log and measurements, the original's implementation choices.
-// config:paper additionally builds its window by the paper's own keyframe
-// rules, without intermediate measurements or robust losses.
+// every combination, to be narrowed with --benchmark_filter. Names and the
+// configurations: benchmarks/solve_case.h. Speed-ups are taken from the
+// interleaved pairs of paired_benchmark.cc, not from these absolute times.
 #include <benchmark/benchmark.h>
 #include <time.h>
 
@@ -28,6 +23,7 @@
 #include <vector>
 
 #include "apps/run_config.h"
+#include "benchmarks/solve_case.h"
 #include "benchmarks/window_fixture.h"
 #include "eval/statistics.h"
 #include "marginalization/marginalize.h"
@@ -39,79 +35,9 @@ namespace {
 using marginalization::MarginalizationStrategy;
 using Clock = std::chrono::steady_clock;
 
-// CPU time of the whole process (Ceres' worker threads included), in s: on a
-// loaded machine it tracks the work done better than wall time.
-double ProcessCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 const std::vector<int> kDrones = {2, 3, 5, 8, 10};
 const std::vector<int> kKeyframes = {20, 50, 100};
-
-struct SolveCase {
-  bool paper = false;  // the paper-faithful configuration
-  int n = 5;
-  int m = 100;
-  bool pruning = true;
-  bool warm = true;
-  JacobianMode jacobians = JacobianMode::kAnalytic;
-  MarginalizationStrategy marginalization = MarginalizationStrategy::kSchur;
-  bool paper_solver = false;
-  bool stacked = true;  // one block per variable pair (false: per measurement)
-
-  std::string Name() const {
-    return std::string("Solve/config:") + (paper ? "paper" : "proposed") +
-           "/n:" + std::to_string(n) + "/m:" + std::to_string(m) +
-           "/pruning:" + (pruning ? "on" : "off") + "/start:" + (warm ? "warm" : "cold") +
-           "/jac:" + JacobianModeName(jacobians) +
-           "/marg:" + marginalization::ToString(marginalization) +
-           "/solver:" + (paper_solver ? "paper" : "proposed") +
-           "/blocks:" + (stacked ? "stacked" : "single");
-  }
-  // Everything that changes the window's contents: solves of one window
-  // differ only in start values and solver settings.
-  std::string WindowKey() const {
-    return std::string(paper ? "paper" : "proposed") + (pruning ? "/prune" : "/noprune") + "/" +
-           JacobianModeName(jacobians) + "/" + marginalization::ToString(marginalization) +
-           (stacked ? "/stacked" : "/single");
-  }
-  EstimatorOptions Options() const {
-    if (paper) return apps::PaperEstimatorOptions();
-    EstimatorOptions o;
-    o.factors.stack_measurements = stacked;
-    o.pruning.enabled = pruning;
-    o.factors.jacobians = jacobians;
-    o.marginalization.strategy = marginalization;
-    return o;
-  }
-};
-
-SolveCase PaperCase(int n, int m, bool warm) {
-  SolveCase c;
-  c.paper = true;
-  c.n = n;
-  c.m = m;
-  c.pruning = false;
-  c.warm = warm;
-  c.jacobians = JacobianMode::kAutoDiff;
-  c.marginalization = MarginalizationStrategy::kDrop;
-  c.paper_solver = true;
-  c.stacked = false;
-  return c;
-}
-
-// The window of `c`, or nullptr after reporting why it cannot be had.
-Window* GetWindow(benchmark::State& state, const std::string& key, int n, int m,
-                  const EstimatorOptions& options) {
-  try {
-    return &CachedWindow(key, n, options, m);
-  } catch (const std::exception& e) {
-    state.SkipWithError(e.what());
-    return nullptr;
-  }
-}
+using Pruning = SolveCase::Pruning;
 
 // Quantiles as every table computes them; no sample reads as 0 ms.
 double Percentile(const std::vector<double>& v, double q) {
@@ -119,24 +45,17 @@ double Percentile(const std::vector<double>& v, double q) {
 }
 
 void BM_Solve(benchmark::State& state, SolveCase c) {
-  Window* w = GetWindow(state, c.WindowKey(), c.n, c.m, c.Options());
+  Window* w = GetWindow(state, c);
   if (!w) return;
-  SolverOptions so =
-      c.paper_solver ? apps::PaperEstimatorOptions().solver : w->estimator->options().solver;
-  so.num_threads = 2;
-  SwarmEstimator& est = *w->estimator;
+  const SolverOptions so = c.Solver(*w);
   const auto& start = c.warm ? w->warm : w->cold;
 
   std::vector<double> wall_ms, cpu_ms;
   double iterations = 0, jac = 0, lin = 0, res = 0, build = 0, wall = 0;
   SolveReport last;
   for (auto _ : state) {
-    w->Restore(start);
-    // SolveWith is SwarmEstimator::SolveNow without its stats.
     const double c0 = ProcessCpuSeconds();
-    const auto t0 = Clock::now();
-    last = est.SolveWith(so);
-    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double s = TimedSolve(w, start, so, &last);
     cpu_ms.push_back(1e3 * (ProcessCpuSeconds() - c0));
     state.SetIterationTime(s);
     if (!last.usable) {
@@ -192,7 +111,7 @@ void BM_Marginalize(benchmark::State& state, int n, int m, MarginalizationStrate
   c.n = n;
   c.m = m;
   c.marginalization = strategy;
-  Window* w = GetWindow(state, c.WindowKey(), n, m, c.Options());
+  Window* w = GetWindow(state, c);
   if (!w) return;
   w->Restore(w->warm);
   const SlidingWindowGraph& g = w->estimator->graph();
@@ -225,7 +144,7 @@ void BM_BuildProblem(benchmark::State& state, int n, int m) {
   SolveCase c;
   c.n = n;
   c.m = m;
-  Window* w = GetWindow(state, c.WindowKey(), n, m, c.Options());
+  Window* w = GetWindow(state, c);
   if (!w) return;
   const SlidingWindowGraph& g = w->estimator->graph();
   const std::vector<FactorId> ids = g.Factors();
@@ -334,7 +253,7 @@ void RegisterDefault() {
   std::set<std::string> seen;
   for (int n : kDrones) {
     for (int m : kKeyframes) {
-      for (bool pruning : {false, true}) {
+      for (Pruning pruning : {Pruning::kOff, Pruning::kOn}) {
         SolveCase c;
         c.n = n;
         c.m = m;
@@ -343,7 +262,7 @@ void RegisterDefault() {
       }
     }
   }
-  for (bool pruning : {true, false}) {
+  for (Pruning pruning : {Pruning::kOn, Pruning::kOff}) {
     SolveCase base;
     base.pruning = pruning;
     SolveCase c = base;
@@ -364,24 +283,13 @@ void RegisterDefault() {
   }
   // Paper-faithful, and the paper's settings on our window (same
   // measurements), along n at m = 100 and along m at n = 5.
-  auto paper_on_ours = [](int n, int m) {
-    SolveCase c;
-    c.n = n;
-    c.m = m;
-    c.pruning = false;
-    c.jacobians = JacobianMode::kAutoDiff;
-    c.marginalization = MarginalizationStrategy::kDrop;
-    c.paper_solver = true;
-    c.stacked = false;
-    return c;
-  };
   for (int n : kDrones) {
     AddSolve(PaperCase(n, 100, true), &seen);
-    AddSolve(paper_on_ours(n, 100), &seen);
+    AddSolve(PaperFaithful(n, 100), &seen);
   }
   for (int m : kKeyframes) {
     AddSolve(PaperCase(5, m, true), &seen);
-    AddSolve(paper_on_ours(5, m), &seen);
+    AddSolve(PaperFaithful(5, m), &seen);
   }
   AddSolve(PaperCase(5, 100, false), &seen);
   AddOthers(false);
@@ -393,7 +301,7 @@ void RegisterFull() {
     for (int m : kKeyframes) {
       for (bool warm : {true, false}) {
         AddSolve(PaperCase(n, m, warm), &seen);
-        for (bool pruning : {false, true}) {
+        for (Pruning pruning : {Pruning::kOff, Pruning::kOn}) {
           for (JacobianMode j : {JacobianMode::kAnalytic, JacobianMode::kAutoDiff}) {
             for (MarginalizationStrategy s :
                  {MarginalizationStrategy::kSchur, MarginalizationStrategy::kDrop}) {

@@ -74,6 +74,16 @@ const SwarmLog& BenchLog(int n) {
   return *slot;
 }
 
+const SwarmLog& WindowLog(const std::string& scenario, int n) {
+  if (scenario == "bench") return BenchLog(n);
+  static std::mutex mu;
+  static std::map<std::string, std::unique_ptr<SwarmLog>> cache;
+  std::lock_guard<std::mutex> lock(mu);
+  auto& slot = cache[scenario];
+  if (!slot) slot = std::make_unique<SwarmLog>(sim::SimulateScenario(scenario, kSeed));
+  return *slot;
+}
+
 void Window::Restore(const std::map<VariableKey, Pose4>& values) {
   estimator->SetFreeValues(values);
 }
@@ -174,12 +184,13 @@ std::unique_ptr<Window> FillWindow(const SwarmLog& log, EstimatorOptions options
                            std::to_string(keyframes) + " keyframes with every drone initialized");
 }
 
-Window& CachedWindow(const std::string& key, int n, const EstimatorOptions& options,
-                     int keyframes) {
+Window& CachedWindow(const std::string& key, int n, const EstimatorOptions& options, int keyframes,
+                     const std::string& scenario) {
   static std::map<std::string, std::unique_ptr<Window>> cache;
-  const std::string k = key + "/n" + std::to_string(n) + "/m" + std::to_string(keyframes);
+  const std::string k =
+      scenario + "/" + key + "/n" + std::to_string(n) + "/m" + std::to_string(keyframes);
   auto& slot = cache[k];
-  if (!slot) slot = FillWindow(BenchLog(n), options, keyframes);
+  if (!slot) slot = FillWindow(WindowLog(scenario, n), options, keyframes);
   return *slot;
 }
 

@@ -39,6 +39,10 @@ sim::Scenario BenchScenario(int n);
 // The simulated log of BenchScenario(n) with kSeed, simulated once per n.
 const SwarmLog& BenchLog(int n);
 
+// The log of a window: "bench" (BenchLog(n)) or a built-in scenario's name
+// (sim::SimulateScenario with kSeed; n is then the scenario's own), once each.
+const SwarmLog& WindowLog(const std::string& scenario, int n);
+
 struct Window {
   std::unique_ptr<SwarmEstimator> estimator;
   std::map<VariableKey, Pose4> warm;  // free variables before the last solve
@@ -58,9 +62,10 @@ struct Window {
 // is full. Throws std::runtime_error when the log ends first.
 std::unique_ptr<Window> FillWindow(const SwarmLog& log, EstimatorOptions options, int keyframes);
 
-// FillWindow of BenchLog(n), cached under `key` (a name of the options):
-// benchmarks of the same window share one fill.
-Window& CachedWindow(const std::string& key, int n, const EstimatorOptions& options, int keyframes);
+// FillWindow of WindowLog(scenario, n), cached under `key` (a name of the
+// options): benchmarks of the same window share one fill.
+Window& CachedWindow(const std::string& key, int n, const EstimatorOptions& options, int keyframes,
+                     const std::string& scenario = "bench");
 
 }  // namespace swarmfuse::bench
 

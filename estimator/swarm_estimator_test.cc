@@ -801,9 +801,6 @@ TEST(NoLookAheadTest, EstimatesUpToTIgnoreDataAfterT) {
   }
   EstimatorOptions base;
   base.solver.num_threads = 1;  // bitwise reproducible solves
-  // A solve cut by the wall clock depends on the machine's load (seen under
-  // the sanitizers on a busy machine): no time limit, only the iterations.
-  base.solver.max_time_s = 1e9;
   eval::ReplayOptions ro;
   ro.threads = 2;
   // 30 ms latency, and about one packet in seven lost.

@@ -57,7 +57,10 @@ struct SolverOptions {
   TrustRegion trust_region = TrustRegion::kLevenbergMarquardt;
   int num_threads = 2;
   int max_iterations = 10;
-  double max_time_s = 0.2;
+  // Wall-clock limit per solve; 0: none. A solve it cuts depends on how busy
+  // the machine is, so offline replay leaves it at 0 and only real-time nodes
+  // set it (the solve is then bounded by max_iterations alone).
+  double max_time_s = 0.0;
   double function_tolerance = 1e-6;
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;

@@ -52,7 +52,8 @@ SolveReport SlidingWindowGraph::Solve(const SolverOptions& options) {
                                       : ceres::LEVENBERG_MARQUARDT;
   so.num_threads = options.num_threads;
   so.max_num_iterations = options.max_iterations;
-  so.max_solver_time_in_seconds = options.max_time_s;
+  // Ceres has no "unlimited"; its own default is 1e9 s.
+  so.max_solver_time_in_seconds = options.max_time_s > 0 ? options.max_time_s : 1e9;
   so.function_tolerance = options.function_tolerance;
   so.gradient_tolerance = options.gradient_tolerance;
   so.parameter_tolerance = options.parameter_tolerance;

@@ -14,6 +14,9 @@ import math
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import paired_report  # noqa: E402
+
 TARGET_MS = 10.0
 TARGET_SPEEDUP = 5.0
 PAPER_TX2_PRUNED_MS = 169.6
@@ -558,6 +561,7 @@ def main():
              "Jetson TX2 (a different machine, data and implementation: not comparable "
              "one-to-one).")
     L.append("")
+    L.extend(paired_report.section(out_dir))
     if have_plot:
         L.append("![Median solve time vs window size and drone count]"
                  "(benchmarks_solve_time.png)")

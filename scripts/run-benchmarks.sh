@@ -21,7 +21,7 @@ shift
 cd "$(dirname "$0")/.."
 OUT=out/benchmarks
 mkdir -p "$OUT"
-PROGRAMS=${BENCHMARKS:-"factor_benchmark solve_benchmark"}
+PROGRAMS=${BENCHMARKS:-"factor_benchmark solve_benchmark paired_benchmark"}
 
 build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
 if [ "$build_type" != "Release" ]; then
@@ -60,7 +60,7 @@ done
 echo "Load after the run: $(uptime)" >>"$OUT/run_conditions.txt.tmp"
 mv "$OUT/run_conditions.txt.tmp" "$OUT/run_conditions.txt"
 
-if [ -f "$OUT/solve_benchmark.json" ]; then
+if [ -f "$OUT/solve_benchmark.json" ]; then  # paired_benchmark.json too, when present
   PY=/usr/bin/python3
   [ -x "$PY" ] || PY=python3
   "$PY" scripts/benchmarks_report.py "$OUT" docs

@@ -7,11 +7,14 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "estimator/swarm_estimator.h"
@@ -56,11 +59,10 @@ struct SimRun {
 // What `swarmfuse run` does with the "proposed" preset: default options plus
 // the log's calibration, one estimator per drone, the default lossy, jittery
 // link (apps::RunMethod, without depending on apps/).
-SimRun RunProposed(const SwarmLog& log, bool covariance = false, bool wall_clock_limit = true) {
+SimRun RunProposed(const SwarmLog& log, bool covariance = false) {
   EstimatorOptions base;
   ApplyLogMeta(log.meta, &base);
   base.output_covariance = covariance;
-  if (!wall_clock_limit) base.solver.max_time_s = 1e9;
   auto comm = std::make_shared<sim::CommModel>(sim::CommOptions{}, 1);
   eval::ReplayOptions ro;
   ro.threads = 2;
@@ -303,12 +305,10 @@ TEST(EndToEndTest, AnonymousDetectionsStayCloseToIdentified) {
 // With estimator.output_covariance every solve output of an initialized
 // pair carries a symmetric positive-definite covariance, and the estimates
 // themselves do not change (the covariance only reads the solved window).
-// Both runs without the solver's wall-clock limit: a solve it cuts short
-// depends on the machine's load, not on the covariance.
 TEST(EndToEndTest, CovariancesOnRequestLeaveTheEstimatesAlone) {
   const SwarmLog log = ThreeDroneLog();
-  const SimRun run = RunProposed(log, /*covariance=*/true, /*wall_clock_limit=*/false);
-  const SimRun plain = RunProposed(log, /*covariance=*/false, /*wall_clock_limit=*/false);
+  const SimRun run = RunProposed(log, /*covariance=*/true);
+  const SimRun plain = RunProposed(log, /*covariance=*/false);
   ASSERT_EQ(run.result.estimates.size(), plain.result.estimates.size());
   size_t solves = 0, with = 0;
   for (size_t i = 0; i < run.result.estimates.size(); ++i) {
@@ -330,6 +330,35 @@ TEST(EndToEndTest, CovariancesOnRequestLeaveTheEstimatesAlone) {
   EXPECT_GT(run.report.nees.n, 0u);
   std::printf("three_drone, 30 s: %zu solve outputs, NEES mean %.2f, %.1f%% inside 95%%\n", with,
               run.report.nees.mean, 100 * run.report.nees.inside_95);
+}
+
+// Offline replay depends on its inputs only (issue 15): the default solve
+// has no wall-clock limit, so a machine busy with two spinning threads gives
+// the same estimates, bit for bit, as a quiet one.
+TEST(EndToEndTest, ReplayUnderLoadGivesByteIdenticalEstimates) {
+  const SwarmLog log = Slice(ThreeDroneLog(), 15.0);
+  const SimRun quiet = RunProposed(log);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> load;
+  for (int i = 0; i < 2; ++i) {
+    load.emplace_back([&stop] {
+      volatile double x = 1.0;
+      while (!stop.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
+    });
+  }
+  const SimRun busy = RunProposed(log);
+  stop = true;
+  for (auto& t : load) t.join();
+  ASSERT_GT(quiet.result.estimates.size(), 100u);
+  ASSERT_EQ(quiet.result.estimates.size(), busy.result.estimates.size());
+  for (size_t i = 0; i < quiet.result.estimates.size(); ++i) {
+    const RelativeEstimate& a = quiet.result.estimates[i];
+    const RelativeEstimate& b = busy.result.estimates[i];
+    ASSERT_EQ(std::memcmp(&a.t, &b.t, sizeof(a.t)), 0) << "estimate " << i;
+    ASSERT_EQ(a.observer, b.observer);
+    ASSERT_EQ(a.target, b.target);
+    ASSERT_TRUE(a.pose.IsApprox(b.pose, 0.0)) << "estimate " << i << " at t = " << a.t;
+  }
 }
 
 }  // namespace
