@@ -131,6 +131,16 @@ void AddHeadline(int n, int m) {
   c = proposed;
   c.stacked = false;
   Add({"stacked_blocks", c, proposed});
+  // Solver choices of issue 15, each against the default (B is the variant).
+  SolveCase v = proposed;
+  v.solver_variant = "eigen_sparse";
+  Add({"eigen_sparse", proposed, v});
+  v.solver_variant = "cx_sparse";
+  Add({"cx_sparse", proposed, v});
+  v.solver_variant = "dogleg";
+  Add({"dogleg", proposed, v});
+  v.solver_variant = "one_thread";
+  Add({"one_thread", proposed, v});
 }
 
 // The paper's hover pruning, exactly, in the paper-faithful pipeline and in

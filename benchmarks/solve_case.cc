@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <chrono>
+#include <stdexcept>
 
 #include "apps/run_config.h"
 
@@ -31,7 +32,8 @@ std::string SolveCase::Name() const {
          "/marg:" + marginalization::ToString(marginalization) +
          "/solver:" + (paper_solver ? "paper" : "proposed") +
          "/blocks:" + (stacked ? "stacked" : "single") +
-         (scenario == "bench" ? "" : "/log:" + scenario);
+         (scenario == "bench" ? "" : "/log:" + scenario) +
+         (solver_variant.empty() ? "" : "/variant:" + solver_variant);
 }
 
 std::string SolveCase::WindowKey() const {
@@ -59,6 +61,17 @@ SolverOptions SolveCase::Solver(const Window& w) const {
   SolverOptions so =
       paper_solver ? apps::PaperEstimatorOptions().solver : w.estimator->options().solver;
   so.num_threads = 2;
+  if (solver_variant == "eigen_sparse") {
+    so.sparse_library = SolverOptions::SparseLibrary::kEigenSparse;
+  } else if (solver_variant == "cx_sparse") {
+    so.sparse_library = SolverOptions::SparseLibrary::kCxSparse;
+  } else if (solver_variant == "dogleg") {
+    so.trust_region = SolverOptions::TrustRegion::kDogleg;
+  } else if (solver_variant == "one_thread") {
+    so.num_threads = 1;
+  } else if (!solver_variant.empty()) {
+    throw std::invalid_argument("unknown solver variant " + solver_variant);
+  }
   return so;
 }
 

@@ -37,6 +37,9 @@ struct SolveCase {
   bool paper_solver = false;
   bool stacked = true;             // one block per variable pair (false: per measurement)
   std::string scenario = "bench";  // WindowLog's name
+  // A change of the solver settings alone (same window): "" (none),
+  // "eigen_sparse", "cx_sparse", "dogleg" or "one_thread".
+  std::string solver_variant;
 
   std::string Name() const;
   // Everything that changes the window's contents: solves of one window

@@ -23,6 +23,10 @@ constexpr EnumName<SolverOptions::TrustRegion> kTrustRegionNames[] = {
     {SolverOptions::TrustRegion::kLevenbergMarquardt, "levenberg_marquardt"},
     {SolverOptions::TrustRegion::kDogleg, "dogleg"},
     {SolverOptions::TrustRegion::kLevenbergMarquardt, "lm"}};
+constexpr EnumName<SolverOptions::SparseLibrary> kSparseLibraryNames[] = {
+    {SolverOptions::SparseLibrary::kSuiteSparse, "suite_sparse"},
+    {SolverOptions::SparseLibrary::kEigenSparse, "eigen_sparse"},
+    {SolverOptions::SparseLibrary::kCxSparse, "cx_sparse"}};
 
 }  // namespace
 
@@ -34,6 +38,14 @@ std::string TrustRegionName(SolverOptions::TrustRegion t) {
 
 SolverOptions::TrustRegion ParseTrustRegion(std::string_view name) {
   return ParseEnum(kTrustRegionNames, name, "trust region");
+}
+
+std::string SparseLibraryName(SolverOptions::SparseLibrary l) {
+  return EnumToName(kSparseLibraryNames, l);
+}
+
+SolverOptions::SparseLibrary ParseSparseLibrary(std::string_view name) {
+  return ParseEnum(kSparseLibraryNames, name, "sparse library");
 }
 
 ceres::Problem::Options SlidingWindowGraph::ProblemOptions() {

@@ -55,6 +55,9 @@ std::string ToString(FactorKind kind);
 struct SolverOptions {
   enum class TrustRegion { kLevenbergMarquardt, kDogleg };
   TrustRegion trust_region = TrustRegion::kLevenbergMarquardt;
+  // The sparse Cholesky behind SPARSE_NORMAL_CHOLESKY.
+  enum class SparseLibrary { kSuiteSparse, kEigenSparse, kCxSparse };
+  SparseLibrary sparse_library = SparseLibrary::kSuiteSparse;
   int num_threads = 2;
   int max_iterations = 10;
   // Wall-clock limit per solve; 0: none. A solve it cuts depends on how busy
@@ -73,6 +76,9 @@ struct SolverOptions {
 // std::invalid_argument naming the valid ones.
 SolverOptions::TrustRegion ParseTrustRegion(std::string_view name);
 std::string TrustRegionName(SolverOptions::TrustRegion trust_region);
+// "suite_sparse", "eigen_sparse" or "cx_sparse", case-insensitive.
+SolverOptions::SparseLibrary ParseSparseLibrary(std::string_view name);
+std::string SparseLibraryName(SolverOptions::SparseLibrary library);
 
 struct SolveReport {
   bool usable = false;  // Ceres returned a usable solution

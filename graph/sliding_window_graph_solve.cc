@@ -46,7 +46,17 @@ void SlidingWindowGraph::WrapYaws() {
 SolveReport SlidingWindowGraph::Solve(const SolverOptions& options) {
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  switch (options.sparse_library) {
+    case SolverOptions::SparseLibrary::kSuiteSparse:
+      so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+      break;
+    case SolverOptions::SparseLibrary::kEigenSparse:
+      so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+      break;
+    case SolverOptions::SparseLibrary::kCxSparse:
+      so.sparse_linear_algebra_library_type = ceres::CX_SPARSE;
+      break;
+  }
   so.trust_region_strategy_type = options.trust_region == SolverOptions::TrustRegion::kDogleg
                                       ? ceres::DOGLEG
                                       : ceres::LEVENBERG_MARQUARDT;

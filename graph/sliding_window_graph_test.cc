@@ -355,6 +355,9 @@ TEST(SlidingWindowGraphTest, ParsesTrustRegionNames) {
             SolverOptions::TrustRegion::kLevenbergMarquardt);
   EXPECT_EQ(ParseTrustRegion("dogleg"), SolverOptions::TrustRegion::kDogleg);
   EXPECT_THROW(ParseTrustRegion("gauss"), std::invalid_argument);
+  EXPECT_EQ(ParseSparseLibrary("Eigen_Sparse"), SolverOptions::SparseLibrary::kEigenSparse);
+  EXPECT_EQ(SparseLibraryName(SolverOptions::SparseLibrary::kSuiteSparse), "suite_sparse");
+  EXPECT_THROW(ParseSparseLibrary("mkl"), std::invalid_argument);
   EXPECT_EQ(ToString(FactorKind::kUwb), "uwb");
   EXPECT_EQ(ToString(FactorKind::kMarginalPrior), "marginal_prior");
 }
@@ -368,6 +371,22 @@ TEST(SlidingWindowGraphTest, DoglegReachesTheSameAnswer) {
   o.trust_region = SolverOptions::TrustRegion::kDogleg;
   dl.Solve(o);
   for (const auto& k : lm.Variables()) ExpectPoseNear(lm.Value(k), dl.Value(k), 1e-5);
+}
+
+// Every sparse Cholesky behind SPARSE_NORMAL_CHOLESKY solves the same system.
+TEST(SlidingWindowGraphTest, EverySparseLibraryReachesTheSameAnswer) {
+  SlidingWindowGraph suite;
+  BuildConflicted(&suite);
+  suite.Solve(Tight());
+  for (auto lib : {SolverOptions::SparseLibrary::kEigenSparse,
+                   SolverOptions::SparseLibrary::kCxSparse}) {
+    SlidingWindowGraph g;
+    BuildConflicted(&g);
+    SolverOptions o = Tight();
+    o.sparse_library = lib;
+    ASSERT_TRUE(g.Solve(o).usable) << SparseLibraryName(lib);
+    for (const auto& k : suite.Variables()) ExpectPoseNear(suite.Value(k), g.Value(k), 1e-6);
+  }
 }
 
 }  // namespace

@@ -23,6 +23,10 @@ WHAT = {
     "schur_vs_drop": "Schur vs drop marginalization",
     "solver_settings": "proposed vs paper solver settings",
     "stacked_blocks": "stacked vs one block per measurement",
+    "eigen_sparse": "EIGEN_SPARSE vs SUITE_SPARSE",
+    "cx_sparse": "CX_SPARSE vs SUITE_SPARSE",
+    "dogleg": "Dogleg vs Levenberg-Marquardt",
+    "one_thread": "1 vs 2 Ceres threads",
     "paper_pruning_in_paper_faithful": "paper's pruning, paper-faithful pipeline",
     "paper_pruning_in_proposed": "paper's pruning, proposed pipeline",
     "pruning_in_proposed": "swarmfuse's pruning, proposed pipeline",
@@ -50,7 +54,7 @@ def load(out_dir):
 
 
 def cut(a, b):
-    return f"{100 * (1 - b / a):+.1f}%" if a else "—"
+    return f"{100 * (b / a - 1):+.1f}%".replace("-", "−") if a else "—"
 
 
 def ratio(b):
