@@ -92,5 +92,8 @@ if(SWARMFUSE_BUILD_TESTS)
   add_subdirectory(tests/fuzz)  # the fuzz checks' regression test; the fuzzers with SWARMFUSE_FUZZ
 endif()
 
+# Precompiled third-party headers for every target (SWARMFUSE_PCH).
+include(cmake/Pch.cmake)
+
 # install() and the swarmfuse CMake package (find_package(swarmfuse)).
 include(cmake/Install.cmake)

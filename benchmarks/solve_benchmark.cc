@@ -37,6 +37,9 @@ using Clock = std::chrono::steady_clock;
 
 const std::vector<int> kDrones = {2, 3, 5, 8, 10};
 const std::vector<int> kKeyframes = {20, 50, 100};
+// The proposed configuration's grid goes further (issue 15 §6: scale).
+const std::vector<int> kScaleDrones = {2, 3, 5, 8, 10, 16};
+const std::vector<int> kScaleKeyframes = {20, 50, 100, 200};
 using Pruning = SolveCase::Pruning;
 
 // Quantiles as every table computes them; no sample reads as 0 ms.
@@ -246,13 +249,14 @@ void AddOthers(bool full) {
   }
 }
 
-// The default set: the n×m grid of the proposed configuration with pruning
+// The default set: the n×m grid of the proposed configuration (up to 16 drones
+// and 200 keyframes) with pruning
 // off and on; at 5×100 every other toggle once against proposed + pruning;
 // the paper configuration along n (m = 100) and along m (n = 5).
 void RegisterDefault() {
   std::set<std::string> seen;
-  for (int n : kDrones) {
-    for (int m : kKeyframes) {
+  for (int n : kScaleDrones) {
+    for (int m : kScaleKeyframes) {
       for (Pruning pruning : {Pruning::kOff, Pruning::kOn}) {
         SolveCase c;
         c.n = n;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -88,6 +89,36 @@ void Window::Restore(const std::map<VariableKey, Pose4>& values) {
   estimator->SetFreeValues(values);
 }
 
+namespace {
+
+// Keeps the window's warm and cold starts and the stats of its last solve.
+// `before`: the values before that solve; `alignments`: each drone's then.
+void Capture(const std::map<KeyframeId, Time>& keyframe_t,
+             const std::map<VariableKey, Pose4>& before, const std::map<DroneId, Pose4>& alignments,
+             const std::function<Pose4(DroneId, Time)>& vio_at, const SolveStats& last, Window* w) {
+  const SlidingWindowGraph& g = w->estimator->graph();
+  for (const auto& key : g.Variables()) {
+    const Time t = keyframe_t.at(key.keyframe);
+    if (g.IsConstant(key)) {
+      // Drone 0's own poses are its VIO: checks our keyframe times.
+      if (key.drone == 0 && !g.Value(key).IsApprox(vio_at(0, t), 1e-6)) {
+        throw std::logic_error("FillWindow: keyframe time reconstruction is off");
+      }
+      continue;
+    }
+    const Pose4 predicted = alignments.at(key.drone) * vio_at(key.drone, t);
+    w->cold[key] = predicted;
+    auto it = before.find(key);
+    w->warm[key] = it != before.end() ? it->second : predicted;
+  }
+  w->log_time_s = last.t;
+  w->variables_before_pruning = last.variables_before_pruning;
+  w->residuals_before_pruning = last.residuals_before_pruning;
+  w->iterations = last.iterations;
+}
+
+}  // namespace
+
 std::unique_ptr<Window> FillWindow(const SwarmLog& log, EstimatorOptions options, int keyframes) {
   options.self = 0;
   options.keyframes.window_size = keyframes;
@@ -159,25 +190,7 @@ std::unique_ptr<Window> FillWindow(const SwarmLog& log, EstimatorOptions options
       continue;
     }
 
-    const SlidingWindowGraph& g = est.graph();
-    for (const auto& key : g.Variables()) {
-      const Time t = keyframe_t.at(key.keyframe);
-      if (g.IsConstant(key)) {
-        // Drone 0's own poses are its VIO: checks our keyframe times.
-        if (key.drone == 0 && !g.Value(key).IsApprox(vio_at(0, t), 1e-6)) {
-          throw std::logic_error("FillWindow: keyframe time reconstruction is off");
-        }
-        continue;
-      }
-      const Pose4 predicted = alignments.at(key.drone) * vio_at(key.drone, t);
-      w->cold[key] = predicted;
-      auto it = before->find(key);
-      w->warm[key] = it != before->end() ? it->second : predicted;
-    }
-    w->log_time_s = stats.back().t;
-    w->variables_before_pruning = stats.back().variables_before_pruning;
-    w->residuals_before_pruning = stats.back().residuals_before_pruning;
-    w->iterations = stats.back().iterations;
+    Capture(keyframe_t, *before, alignments, vio_at, stats.back(), w.get());
     return w;
   }
   throw std::runtime_error("FillWindow: the log ended before the window held " +

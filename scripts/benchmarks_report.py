@@ -18,7 +18,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import paired_report  # noqa: E402
 
 TARGET_MS = 10.0
-TARGET_SPEEDUP = 5.0
 PAPER_TX2_PRUNED_MS = 169.6
 PAPER_TX2_UNPRUNED_MS = 686.6
 
@@ -546,16 +545,12 @@ def main():
                       pap_rules)):
         if not (p and head):
             continue
-        su = p["median_ms"] / head["median_ms"]
-        suc = p["cpu_median_ms"] / head["cpu_median_ms"]
-        verdict = (f" (target ≥ ×{TARGET_SPEEDUP:.0f}: "
-                   f"**{'met' if min(su, suc) >= TARGET_SPEEDUP else 'not met'}**)"
-                   if p is pap else "")
+        # Speed-ups come only from the interleaved pairs (paired_report.py):
+        # these two were timed minutes apart.
         L.append(f"- {label}, same run: median {fmt(p['median_ms'])} ms wall, "
                  f"{fmt(p['cpu_median_ms'])} ms CPU ({fmt(p['iterations'], 1)} iterations, "
                  f"{p['residual_blocks']:.0f} residual blocks, {p['variables']:.0f} variables). "
-                 f"Speed-up of proposed + pruning: **×{fmt(su, 2)}** wall, ×{fmt(suc, 2)} CPU"
-                 f"{verdict}.")
+                 "Its speed-up: the interleaved pairs below.")
     L.append(f"- For reference, the paper reports {PAPER_TX2_PRUNED_MS} ms with and "
              f"{PAPER_TX2_UNPRUNED_MS} ms without pruning for 5 drones × 100 keyframes on a "
              "Jetson TX2 (a different machine, data and implementation: not comparable "

@@ -27,7 +27,7 @@ FUZZ_TARGETS="log_vio log_uwb log_detections log_groundtruth log_meta scenario_y
   experiment_config import_miluv import_murp import_mrclam"
 sanitizer_pass() {
   CC=clang CXX=clang++ cmake -S . -B "$SANITIZE" -G Ninja -DCMAKE_BUILD_TYPE=None \
-    -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" -DSWARMFUSE_SANITIZE=ON -DSWARMFUSE_FUZZ=ON \
+    -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" -DSWARMFUSE_SANITIZE=ON -DSWARMFUSE_FUZZ=ON -DSWARMFUSE_PCH=OFF \
     -DSWARMFUSE_BUILD_BENCHMARKS=OFF -DSWARMFUSE_FUZZ_SMOKE_S="${SWARMFUSE_FUZZ_SMOKE_S:-15}" \
     >/dev/null
   local targets=$SANITIZE_TARGETS t
