@@ -150,6 +150,11 @@ void ValidateNodeOptions(const NodeOptions& o) {
   if (!(std::isfinite(o.compute_slowdown) && o.compute_slowdown >= 1.0)) {
     throw ConfigError("--compute-slowdown must be ≥ 1");
   }
+  if (o.config.estimator.compute_slowdown != 0) {
+    throw ConfigError(
+        "estimator.compute_slowdown models compute latency in offline replay; a node's latency "
+        "is real (use --compute-slowdown for a slower board)");
+  }
   if (o.duration_s) positive(*o.duration_s, "--duration");
   if (o.join_at_s && !(std::isfinite(*o.join_at_s) && *o.join_at_s >= 0)) {
     throw ConfigError("--join-at must be ≥ 0");

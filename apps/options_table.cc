@@ -371,6 +371,11 @@ void AddSolverOptions(std::vector<Option>* t) {
   t->push_back(Scalar("estimator.output_covariance", SF_MEMBER(estimator.output_covariance), Any(),
                       "each solve output carries the marginal covariance of the relative pose "
                       "(one more factorization per solve); `eval` reports NEES from it"));
+  t->push_back(Scalar("estimator.compute_slowdown", SF_MEMBER(estimator.compute_slowdown),
+                      AtLeast(0),
+                      "0: the real-time prediction uses each solve at once (deterministic); F > 0: "
+                      "only F × its measured time after it started, as on a board F times slower "
+                      "(the stream then depends on the machine's load)"));
 }
 
 void AddFactorOptions(std::vector<Option>* t) {

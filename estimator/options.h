@@ -30,6 +30,13 @@ struct EstimatorOptions {
   // from the window's information (SlidingWindowGraph::MarginalCovariances):
   // one more factorization per solve.
   bool output_covariance = false;
+  // Compute latency in the real-time stream. 0: the prediction uses a
+  // solve's alignments at once (offline replay: deterministic). F > 0: it
+  // uses them only F × the solve's measured wall time after the solve
+  // started, as on a board F times slower (1 = this machine; 10 and 50 ≈ an
+  // embedded board); the real-time stream then depends on this machine's
+  // load. The solve outputs themselves are not delayed.
+  double compute_slowdown = 0.0;
 };
 
 // Copies antennas, range calibration and the range σ from a log's meta.

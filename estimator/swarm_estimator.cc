@@ -56,6 +56,8 @@ void SwarmEstimator::OnMessage(const BroadcastMessage& msg) {
 }
 
 void SwarmEstimator::Advance(Time now, std::vector<RelativeEstimate>* solves) {
+  now_ = now;
+  Publish(now);
   for (const auto& [sender, stamp] : arrivals_) health_.OnArrival(sender, stamp, now);
   arrivals_.clear();
   for (auto& e : health_.CheckClocks(now)) telemetry_.RecordHealth(std::move(e));
@@ -82,10 +84,28 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
   while (static_cast<int>(window_.size()) > options_.keyframes.window_size) Marginalize();
 
   if (!drones_.AnyInitialized()) return;
-  SolveNow();
+  const SolveReport r = SolveNow();
   CheckHealth();
   RefreshAlignments();
+  HoldBack(r);
   EmitSolve(window_.back(), solves);
+}
+
+void SwarmEstimator::HoldBack(const SolveReport& r) {
+  if (!(options_.compute_slowdown > 0)) return;
+  std::map<DroneId, Pose4> alignments;
+  for (const auto& [d, st] : drones_.all()) {
+    if (st.initialized) alignments[d] = st.alignment;
+  }
+  pending_.emplace_back(now_ + options_.compute_slowdown * 1e-3 * r.total_ms,
+                        std::move(alignments));
+}
+
+void SwarmEstimator::Publish(Time now) {
+  while (!pending_.empty() && pending_.front().first <= now) {
+    published_ = std::move(pending_.front().second);
+    pending_.pop_front();
+  }
 }
 
 void SwarmEstimator::AssignVariables(Keyframe& kf) {
@@ -346,15 +366,19 @@ void SwarmEstimator::Predict(Time now, std::vector<RelativeEstimate>* out) const
   const auto s_self = frames_.VioAt(options_.self, now, ext);
   if (!s_self) return;
   const Pose4 P_self = ToPose4(*s_self);
+  const bool held = options_.compute_slowdown > 0;
   for (const auto& [d, st] : drones_.all()) {
-    if (!st.initialized) continue;
+    // With a modelled compute latency, the alignments of the last solve
+    // that has finished on the modelled board.
+    const auto pub = published_.find(d);
+    if (held ? pub == published_.end() : !st.initialized) continue;
     const auto s = frames_.VioAt(d, now, ext);
     if (!s) continue;
     RelativeEstimate e;
     e.t = now;
     e.observer = options_.self;
     e.target = d;
-    e.pose = Between(P_self, st.alignment * ToPose4(*s));
+    e.pose = Between(P_self, (held ? pub->second : st.alignment) * ToPose4(*s));
     e.kind = RelativeEstimate::Kind::kPrediction;
     out->push_back(e);
   }

@@ -100,6 +100,10 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   // Silent and returning streams, and clocks.
   void CheckStreams(Time now);
   void RefreshAlignments();
+  // compute_slowdown > 0: the alignments of the solve just run become the
+  // prediction's at now_ + F × its time; Publish makes those due by `now` so.
+  void HoldBack(const SolveReport& r);
+  void Publish(Time now);
   void EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out);
   // Sets the covariance of each of `out`'s estimates of keyframe kf.
   void AddCovariances(const Keyframe& kf, std::vector<RelativeEstimate>* out, size_t first);
@@ -121,6 +125,11 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   std::deque<UwbRange> recent_ranges_;
   std::deque<Detection> recent_detections_;
   std::vector<std::pair<DroneId, Time>> arrivals_;  // since the last Advance
+  Time now_ = 0.0;                                   // of the current Advance
+  // compute_slowdown > 0: the alignments the prediction uses, and those of
+  // solves still "running" on the modelled board, with when they finish.
+  std::map<DroneId, Pose4> published_;
+  std::deque<std::pair<Time, std::map<DroneId, Pose4>>> pending_;
 };
 
 }  // namespace swarmfuse

@@ -59,10 +59,11 @@ struct SimRun {
 // What `swarmfuse run` does with the "proposed" preset: default options plus
 // the log's calibration, one estimator per drone, the default lossy, jittery
 // link (apps::RunMethod, without depending on apps/).
-SimRun RunProposed(const SwarmLog& log, bool covariance = false) {
+SimRun RunProposed(const SwarmLog& log, bool covariance = false, double compute_slowdown = 0) {
   EstimatorOptions base;
   ApplyLogMeta(log.meta, &base);
   base.output_covariance = covariance;
+  base.compute_slowdown = compute_slowdown;
   auto comm = std::make_shared<sim::CommModel>(sim::CommOptions{}, 1);
   eval::ReplayOptions ro;
   ro.threads = 2;
@@ -359,6 +360,38 @@ TEST(EndToEndTest, ReplayUnderLoadGivesByteIdenticalEstimates) {
     ASSERT_EQ(a.target, b.target);
     ASSERT_TRUE(a.pose.IsApprox(b.pose, 0.0)) << "estimate " << i << " at t = " << a.t;
   }
+}
+
+// The modelled compute latency (issue 15 §5) delays only the real-time
+// prediction: a board so slow that no solve finishes within the flight gives
+// no prediction at all but the same solve outputs, and a 50× slower board
+// starts predicting later than this machine.
+TEST(EndToEndTest, ComputeSlowdownHoldsBackOnlyThePrediction) {
+  const SwarmLog log = Slice(TwoDroneLog(), 10.0);
+  const SimRun now = RunProposed(log);
+  const SimRun never = RunProposed(log, false, 1e12);
+  const SimRun slow = RunProposed(log, false, 50.0);
+  auto split = [](const SimRun& r, RelativeEstimate::Kind kind) {
+    std::vector<RelativeEstimate> out;
+    for (const auto& e : r.result.estimates) {
+      if (e.kind == kind) out.push_back(e);
+    }
+    return out;
+  };
+  using Kind = RelativeEstimate::Kind;
+  const auto solves_now = split(now, Kind::kSolve), solves_never = split(never, Kind::kSolve);
+  ASSERT_GT(solves_now.size(), 10u);
+  ASSERT_EQ(solves_now.size(), solves_never.size());
+  for (size_t i = 0; i < solves_now.size(); ++i) {
+    EXPECT_TRUE(solves_now[i].pose.IsApprox(solves_never[i].pose, 0.0)) << "solve " << i;
+  }
+  EXPECT_FALSE(split(now, Kind::kPrediction).empty());
+  EXPECT_TRUE(split(never, Kind::kPrediction).empty());
+  const auto first_now = split(now, Kind::kPrediction), first_slow = split(slow, Kind::kPrediction);
+  ASSERT_FALSE(first_slow.empty());
+  EXPECT_GT(first_slow.front().t, first_now.front().t);
+  std::printf("first prediction: %.2f s now, %.2f s on a 50x slower board\n", first_now.front().t,
+              first_slow.front().t);
 }
 
 }  // namespace
