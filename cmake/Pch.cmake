@@ -50,7 +50,14 @@ function(swarmfuse_precompile target)
     return()
   endif()
   list(REMOVE_DUPLICATES found)
-  target_precompile_headers(${target} PRIVATE ${_swarmfuse_pch_std} ${found})
+  # C++ only: a target may also compile C (transport/ gets the generated IDL
+  # code). $<ANGLE-R> is the ">" that would end the generator expression.
+  set(headers)
+  foreach(h IN LISTS _swarmfuse_pch_std found)
+    string(REGEX REPLACE ">$" "$<ANGLE-R>" h "${h}")
+    list(APPEND headers "$<$<COMPILE_LANGUAGE:CXX>:${h}>")
+  endforeach()
+  target_precompile_headers(${target} PRIVATE ${headers})
 endfunction()
 
 # Every target defined under `dir` and its subdirectories.
