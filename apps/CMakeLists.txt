@@ -56,7 +56,20 @@ add_executable(swarmfuse
   cmd_node.cc
   cmd_swarm.cc
   cmd_export.cc
+  cmd_render.cc
+  cmd_detect.cc
+  cmd_frontend_eval.cc
+  frontend_scoring.cc
 )
+# The visual frontend's files (camera.yaml, images.csv): docs/frontend.md.
+add_library(swarmfuse_frontend_files frontend_files.cc)
+target_include_directories(swarmfuse_frontend_files PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarmfuse_frontend_files PUBLIC swarmfuse_core swarmfuse_frontend Eigen3::Eigen
+  PRIVATE swarmfuse_io fmt::fmt)
+swarmfuse_test(frontend_files_test SOURCES frontend_files_test.cc
+  LIBS swarmfuse_frontend_files swarmfuse_io)
+target_link_libraries(swarmfuse PRIVATE swarmfuse_render swarmfuse_frontend swarmfuse_frontend_files)
+
 target_link_libraries(swarmfuse PRIVATE swarmfuse_provenance swarmfuse_node swarmfuse_app_support swarmfuse_importers swarmfuse_core swarmfuse_io swarmfuse_sim CLI11::CLI11 fmt::fmt Threads::Threads)
 target_compile_definitions(swarmfuse PRIVATE SWARMFUSE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 if(SWARMFUSE_HAVE_ROSBAG)

@@ -21,6 +21,10 @@ void AddExperimentCommand(CLI::App& app, int& exit_code);
 void AddNodeCommand(CLI::App& app, int& exit_code);
 void AddSwarmCommand(CLI::App& app, int& exit_code);
 void AddExportCommand(CLI::App& app, int& exit_code);
+// The visual frontend (docs/frontend.md): cmd_render.cc, cmd_detect.cc, cmd_frontend_eval.cc.
+void AddRenderCommand(CLI::App& app, int& exit_code);
+void AddDetectCommand(CLI::App& app, int& exit_code);
+void AddFrontendEvalCommand(CLI::App& app, int& exit_code);
 
 // The link flags of `node` and `swarm` (apps/node.h), defined in cmd_node.cc.
 struct LinkFlags;

@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   swarmfuse::apps::AddNodeCommand(app, exit_code);
   swarmfuse::apps::AddSwarmCommand(app, exit_code);
   swarmfuse::apps::AddExportCommand(app, exit_code);
+  swarmfuse::apps::AddRenderCommand(app, exit_code);
+  swarmfuse::apps::AddDetectCommand(app, exit_code);
+  swarmfuse::apps::AddFrontendEvalCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

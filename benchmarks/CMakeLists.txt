@@ -8,3 +8,8 @@ target_link_libraries(factor_benchmark PRIVATE swarmfuse_factors benchmark::benc
 add_executable(solve_benchmark solve_benchmark.cc window_fixture.cc)
 target_link_libraries(solve_benchmark PRIVATE swarmfuse_app_support swarmfuse_estimator
   swarmfuse_marginalization swarmfuse_sim swarmfuse_eval benchmark::benchmark)
+
+# The visual frontend: renderer, detector, tracker per box, frontend per image.
+add_executable(frontend_benchmark frontend_benchmark.cc)
+target_link_libraries(frontend_benchmark PRIVATE swarmfuse_frontend swarmfuse_render swarmfuse_sim
+  benchmark::benchmark)

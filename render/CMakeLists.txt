@@ -2,9 +2,11 @@
 # swarmfuse_render), offscreen OpenGL through OSMesa (docs/frontend.md).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
-add_library(swarmfuse_render mesh.cc renderer.cc)
+add_library(swarmfuse_render mesh.cc renderer.cc flight_camera.cc)
 target_include_directories(swarmfuse_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(swarmfuse_render PUBLIC swarmfuse_core Eigen3::Eigen ${OpenCV_LIBS}
+target_link_libraries(swarmfuse_render PUBLIC swarmfuse_core swarmfuse_sim Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE ${OSMESA_LIBRARY})
 
-swarmfuse_test(render_test SOURCES renderer_test.cc LIBS swarmfuse_render)
+# Mesa (llvmpipe JIT code, driver-lifetime allocations) is not instrumented:
+# kept out of the sanitizer pass.
+swarmfuse_test(render_test SOURCES renderer_test.cc LIBS swarmfuse_render LABELS no_sanitizer)

@@ -150,8 +150,8 @@ void Renderer::DrawScene(size_t observer, const std::vector<DronePose>& poses, d
   glEnable(GL_COLOR_MATERIAL);
   glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
   glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, GL_TRUE);
-  // The light's direction turns slowly with the frame; its level is drawn.
-  const double a = 0.37 * static_cast<double>(frame % 1000) + 1.3 * observer;
+  // The light turns slowly with the frame.
+  const double a = 0.005 * static_cast<double>(frame) + 1.3 * observer;
   const GLfloat dir[4] = {float(std::cos(a)), float(std::sin(a)), 1.5f, 0.0f};
   const GLfloat diffuse[4] = {float(0.8 * light), float(0.8 * light), float(0.75 * light), 1.f};
   const GLfloat ambient[4] = {float(0.45 * light), float(0.45 * light), float(0.45 * light), 1.f};
@@ -193,8 +193,14 @@ void Renderer::Render(size_t observer, const std::vector<DronePose>& poses, uint
     throw std::runtime_error("Renderer: OSMesaMakeCurrent failed");
   }
   cv::RNG rng(Mix(seed_ ^ Mix(observer * 0x100000001b3ULL ^ Mix(frame))));
-  const double light = rng.uniform(opts_.light_min, opts_.light_max);
-  const double exposure = rng.uniform(opts_.exposure_min, opts_.exposure_max);
+  // Light and exposure drift slowly (periods of ~20 s and ~13 s at 20 Hz,
+  // phases per observer and seed): a camera's auto-exposure does not jump
+  // between consecutive images, and the trackers rely on that.
+  cv::RNG phase(Mix(seed_ ^ Mix(observer + 1)));
+  const double s1 = 0.5 + 0.5 * std::sin(frame * 2.0 * M_PI / 400.0 + phase.uniform(0.0, 6.3));
+  const double s2 = 0.5 + 0.5 * std::sin(frame * 2.0 * M_PI / 260.0 + phase.uniform(0.0, 6.3));
+  const double light = opts_.light_min + s1 * (opts_.light_max - opts_.light_min);
+  const double exposure = opts_.exposure_min + s2 * (opts_.exposure_max - opts_.exposure_min);
   DrawScene(observer, poses, light, frame);
   FinishDepth(rng, out);
   FinishColor(rng, exposure, out);

@@ -20,7 +20,7 @@ PACKAGES=(
   # perception frontend: OpenCV (dnn, contrib MOSSE), offscreen OpenGL
   libopencv-dev libopencv-contrib-dev libosmesa6-dev
   # frontend training only (CI never trains)
-  python3-torch python3-onnx
+  python3-torch python3-onnx python3-pil
   # gates and bounds (Boost.Math)
   libboost-dev
   # multi-process transport

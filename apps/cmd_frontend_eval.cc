@@ -1,0 +1,175 @@
+// swarmfuse frontend-eval --scenario S --seed N --json F [--max-duration S]:
+// renders every drone's camera along the scenario's flight, runs one
+// frontend per drone and scores it against the renderer's truth
+// (docs/frontend.md). Seeds used for training must not be used here.
+#include <fmt/core.h>
+
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/commands.h"
+#include "apps/frontend_scoring.h"
+#include "apps/progress_bar.h"
+#include "core/pose4.h"
+#include "eval/statistics.h"
+#include "frontend/frontend.h"
+#include "io/atomic_file.h"
+#include "render/flight_camera.h"
+#include "sim/detection_model.h"
+#include "sim/scenario.h"
+
+namespace swarmfuse::apps {
+namespace {
+
+struct EvalArgs {
+  std::string scenario, json, model = SWARMFUSE_DEFAULT_DETECTOR_MODEL;
+  std::optional<uint64_t> seed;
+  double max_duration_s = 0.0;
+  int detect_every = 0;
+  bool quiet = false;
+};
+
+struct Timings {
+  std::vector<double> render, detector, tracker, frontend;
+};
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The position errors of matches within [lo, hi) m: median and p90.
+nlohmann::json ErrorStats(const std::vector<MatchedDetection>& m, double lo, double hi) {
+  std::vector<double> e;
+  for (const MatchedDetection& x : m)
+    if (x.distance_m >= lo && x.distance_m < hi) e.push_back(x.error_m);
+  if (e.empty()) return {{"count", 0}, {"median_m", nullptr}, {"p90_m", nullptr}};
+  return {{"count", e.size()}, {"median_m", eval::Median(e)}, {"p90_m", eval::Quantile(e, 0.9)}};
+}
+
+nlohmann::json Report(const EvalArgs& a, uint64_t seed, size_t frames, const FrontendScore& s,
+                      size_t outliers, const Timings& t) {
+  const double tp = s.true_positives;
+  nlohmann::json j;
+  j["scenario"] = a.scenario;
+  j["seed"] = seed;
+  j["images_per_drone"] = frames;
+  j["true_positives"] = s.true_positives;
+  j["false_positives"] = s.false_positives;
+  j["false_negatives"] = s.false_negatives;
+  j["precision"] = tp + s.false_positives > 0 ? tp / (tp + s.false_positives) : 0.0;
+  j["recall"] = tp + s.false_negatives > 0 ? tp / (tp + s.false_negatives) : 0.0;
+  const nlohmann::json near = ErrorStats(s.matches, 0.0, 3.0),
+                       far = ErrorStats(s.matches, 3.0, 5.0);
+  j["position_error_median_m"] = near["median_m"];
+  j["position_error_p90_m"] = near["p90_m"];
+  j["position_error_3_5m_median_m"] = far["median_m"];
+  j["position_error_3_5m_p90_m"] = far["p90_m"];
+  std::vector<double> dz;
+  for (const MatchedDetection& m : s.matches)
+    if (m.distance_m <= 5.0) dz.push_back(m.depth_error_m);
+  double bias = 0.0;
+  for (double x : dz) bias += x / dz.size();
+  j["depth_bias_m"] = dz.empty() ? nlohmann::json(nullptr) : nlohmann::json(bias);
+  j["outliers_rejected"] = outliers;
+  auto med = [](const std::vector<double>& v) {
+    return v.empty() ? nlohmann::json(nullptr) : nlohmann::json(eval::Median(v));
+  };
+  j["detector_ms_median"] = med(t.detector);
+  j["tracker_ms_median"] = med(t.tracker);
+  j["frontend_ms_per_image_median"] = med(t.frontend);
+  j["render_ms_per_image_median"] = med(t.render);
+  nlohmann::json bins = nlohmann::json::array();
+  for (int k = 0; k < 6; ++k) {
+    const nlohmann::json e = ErrorStats(s.matches, k, k + 1);
+    bins.push_back({{"range_m", {k, k + 1}},
+                    {"scored_boxes", s.bin_total[k]},
+                    {"recall", s.bin_total[k] ? double(s.bin_found[k]) / s.bin_total[k] : 0.0},
+                    {"matched", e["count"]},
+                    {"error_median_m", e["median_m"]},
+                    {"error_p90_m", e["p90_m"]}});
+  }
+  j["by_range"] = bins;
+  return j;
+}
+
+int RunEval(const EvalArgs& a) {
+  const sim::Scenario scenario = sim::LoadScenario(a.scenario);
+  const uint64_t seed = a.seed.value_or(scenario.seed);
+  render::FlightCamera cam(scenario, seed, {});
+  const sim::DetectionOptions& det = scenario.sensors.detection;
+  frontend::StereoCamera sc;
+  sc.camera = cam.camera();
+  sc.baseline_m = det.baseline_m;
+  sc.disparity_std_px = det.disparity_std_px;
+  sc.depth_focal_px = det.focal_px;
+  frontend::FrontendOptions opts;
+  opts.detector.model_path = a.model;
+  if (a.detect_every > 0) opts.tracker.detect_every_n = a.detect_every;
+  opts.outlier.drone_width_m = det.drone_width_m;
+  std::vector<std::unique_ptr<frontend::Frontend>> fes;
+  for (size_t i = 0; i < cam.ids().size(); ++i)
+    fes.push_back(std::make_unique<frontend::Frontend>(opts, sc));
+  const size_t frames = cam.Frames(a.max_duration_s);
+  FrontendScore score;
+  Timings t;
+  render::RenderedImage img;
+  ProgressBar bar("frontend-eval", !a.quiet);
+  for (size_t k = 0; k < frames; ++k) {
+    const std::vector<render::DronePose> poses = cam.Poses(k);
+    for (size_t i = 0; i < fes.size(); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      cam.Render(k, i, poses, &img);
+      t.render.push_back(MsSince(t0));
+      const auto dets = fes[i]->Process(img.color, img.depth, poses[i].q);
+      const frontend::FrontendTiming& ft = fes[i]->last_timing();
+      if (ft.detector_ms > 0.0) t.detector.push_back(ft.detector_ms);
+      t.tracker.push_back(ft.tracker_ms);
+      t.frontend.push_back(ft.total_ms);
+      std::vector<Eigen::Vector3d> truth;
+      const double yaw = YawFromQuaternion(poses[i].q);
+      for (const render::TrueBox& b : img.boxes) {
+        truth.push_back(Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()) *
+                        (poses[b.drone].p - poses[i].p));
+      }
+      ScoreImage(img.boxes, truth, dets, FrontendScoreOptions{}, &score);
+    }
+    bar.Update(static_cast<double>(k + 1) / frames);
+  }
+  bar.Finish();
+  size_t outliers = 0;
+  for (const auto& fe : fes) outliers += fe->counters().outliers_rejected;
+  const nlohmann::json j = Report(a, seed, frames, score, outliers, t);
+  io::WriteFileAtomic(a.json, j.dump(1) + "\n");
+  if (!a.quiet) fmt::print("{}\n", j.dump(1));
+  return 0;
+}
+
+}  // namespace
+
+void AddFrontendEvalCommand(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<EvalArgs>();
+  auto* cmd =
+      app.add_subcommand("frontend-eval", "Render a scenario, run the visual frontend, score it");
+  cmd->add_option("--scenario", args->scenario, "Built-in scenario or a scenario YAML file")
+      ->required();
+  cmd->add_option("--seed", args->seed, "Random seed (not one used for training)");
+  cmd->add_option("--json", args->json, "Results JSON to write")->required();
+  cmd->add_option("--max-duration", args->max_duration_s, "Stop after this many seconds");
+  cmd->add_option("--model", args->model, "Detector ONNX model (default: the shipped one)");
+  cmd->add_option("--detect-every", args->detect_every, "Run the detector on every N-th image");
+  cmd->add_flag("--quiet", args->quiet, "No progress bar and no printout");
+  cmd->callback([args, &exit_code]() {
+    try {
+      exit_code = RunEval(*args);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "frontend-eval: {}\n", e.what());
+      exit_code = 1;
+    }
+  });
+}
+
+}  // namespace swarmfuse::apps

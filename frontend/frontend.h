@@ -1,0 +1,98 @@
+// The visual frontend of one camera: colour + depth images in, anonymous 3-D
+// detections of drones out (docs/frontend.md).
+//
+//   Frontend fe(options, camera);
+//   for each image: auto dets = fe.Process(color, depth, q_world_body);
+//
+// Per image: MOSSE trackers move every track; on every N-th image the CNN
+// detector runs and its boxes re-seed or start tracks; each track's box gets
+// the near-mode depth of its central window, is back-projected with the
+// pinhole model and rotated into the observer's yaw-aligned body frame
+// (roll and pitch of q_world_body); a box whose width at that depth is not
+// a drone's is rejected as an outlier (counted).
+#ifndef SWARMFUSE_FRONTEND_FRONTEND_H_
+#define SWARMFUSE_FRONTEND_FRONTEND_H_
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "frontend/depth.h"
+#include "frontend/detector.h"
+#include "frontend/options.h"
+#include "frontend/tracker.h"
+
+namespace swarmfuse::frontend {
+
+struct FrontendDetection {
+  int track_id = 0;
+  cv::Rect2d box;  // px
+  BoxSource source = BoxSource::kTracker;
+  double depth_m = 0.0;  // of the box's depth cluster (the drone's surface)
+  // The drone's centre in the observer's yaw-aligned body frame, and its
+  // covariance (pixel noise and stereo depth noise), m and m².
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_camera = Eigen::Vector3d::Zero();
+};
+
+struct FrontendCounters {
+  size_t images = 0;
+  size_t detector_runs = 0;
+  size_t detector_boxes = 0;
+  size_t boxes = 0;              // track boxes considered
+  size_t no_depth = 0;           // boxes without a valid depth cluster (dropped)
+  size_t outliers_rejected = 0;  // boxes failing the box-size test
+  size_t detections = 0;         // returned
+};
+
+// Wall times of the last image, ms.
+struct FrontendTiming {
+  double detector_ms = 0.0;  // 0 on images without a detector run
+  double tracker_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+// The box-size test: the box's width at depth z against the drone's.
+bool BoxSizePlausible(const cv::Rect2d& box, double z_m, const CameraModel& cam,
+                      const OutlierOptions& opts);
+
+// A box centre (u, v) at depth z to the camera frame, with its covariance.
+void BackProject(double u, double v, double z, double pixel_std, double depth_std,
+                 const CameraModel& cam, Eigen::Vector3d* p, Eigen::Matrix3d* cov);
+
+class Frontend {
+ public:
+  // Loads the model (ModelError naming the file); std::invalid_argument on
+  // bad options.
+  Frontend(const FrontendOptions& opts, const StereoCamera& camera);
+
+  // `color`: CV_8UC3 of the camera's size; `depth_mm`: CV_16UC1 of the same
+  // size (std::invalid_argument otherwise, saying which and what).
+  std::vector<FrontendDetection> Process(const cv::Mat& color, const cv::Mat& depth_mm,
+                                         const Eigen::Quaterniond& q_world_body);
+
+  const FrontendCounters& counters() const { return counters_; }
+  const TrackCounters& track_counters() const { return tracks_.counters(); }
+  const FrontendTiming& last_timing() const { return timing_; }
+  const FrontendOptions& options() const { return opts_; }
+
+ private:
+  bool ToDetection(const TrackedBox& t, const cv::Mat& depth_mm, const Eigen::Matrix3d& R_ya_cam,
+                   const Eigen::Matrix3d& R_ya_body, FrontendDetection* out);
+
+  FrontendOptions opts_;
+  StereoCamera cam_;
+  DroneDetector detector_;
+  TrackSet tracks_;
+  FrontendCounters counters_;
+  FrontendTiming timing_;
+  cv::Mat gray_;
+  std::vector<float> scratch_;
+};
+
+}  // namespace swarmfuse::frontend
+
+#endif  // SWARMFUSE_FRONTEND_FRONTEND_H_

@@ -1,0 +1,161 @@
+#include "frontend/frontend.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+
+#include "frontend/depth.h"
+#include "frontend/detector.h"
+#include "frontend/tracker.h"
+
+namespace swarmfuse::frontend {
+namespace {
+
+StereoCamera TestCamera() {
+  StereoCamera c;
+  c.camera.fx = c.camera.fy = 430.0 * 320 / 816;
+  c.camera.width = 320;
+  c.camera.height = 192;
+  c.camera.cx = 159.5;
+  c.camera.cy = 95.5;
+  return c;
+}
+
+TEST(OutlierTest, RejectsInjectedBoxesOfTheWrongSize) {
+  const StereoCamera cam = TestCamera();
+  const OutlierOptions opts;
+  const double z = 2.0, fx = cam.camera.fx;
+  auto box = [&](double width_m) {
+    const double w = fx * width_m / z;
+    return cv::Rect2d(100, 80, w, 0.4 * w);
+  };
+  EXPECT_TRUE(BoxSizePlausible(box(0.35), z, cam.camera, opts));   // side view
+  EXPECT_TRUE(BoxSizePlausible(box(0.49), z, cam.camera, opts));   // diagonal view
+  EXPECT_FALSE(BoxSizePlausible(box(1.2), z, cam.camera, opts));   // 3x too big
+  EXPECT_FALSE(BoxSizePlausible(box(0.12), z, cam.camera, opts));  // a third
+  // Cut by the image border: only "too big" is tested.
+  EXPECT_TRUE(BoxSizePlausible(cv::Rect2d(0, 80, 5, 5), z, cam.camera, opts));
+  EXPECT_FALSE(BoxSizePlausible(cv::Rect2d(0, 80, fx * 1.2 / z, 10), z, cam.camera, opts));
+}
+
+TEST(DepthTest, SurvivesABackgroundCentrePixel) {
+  const StereoCamera cam = TestCamera();
+  // Wall at 4 m; a drone at 2 m whose box centre sees the wall through the
+  // gap between its arms: an X of drone pixels.
+  cv::Mat depth(192, 320, CV_16UC1, cv::Scalar(4000));
+  const cv::Rect2d box(140, 80, 40, 16);
+  cv::line(depth, {140, 80}, {180, 96}, cv::Scalar(2000), 3);
+  cv::line(depth, {140, 96}, {180, 80}, cv::Scalar(2010), 3);
+  depth.at<uint16_t>(88, 160) = 4000;
+  depth.at<uint16_t>(88, 159) = 4000;
+  ASSERT_EQ(depth.at<uint16_t>(88, 160), 4000);
+  std::vector<float> scratch;
+  const BoxDepth d = ReadBoxDepth(depth, box, cam, DepthOptions{}, &scratch);
+  ASSERT_TRUE(d.valid);
+  EXPECT_NEAR(d.z_m, 2.0, 0.015);
+  EXPECT_LT(d.cluster_px, d.valid_px);
+  // A few nearer noise pixels are not a drone.
+  depth.at<uint16_t>(85, 150) = 900;
+  EXPECT_NEAR(ReadBoxDepth(depth, box, cam, DepthOptions{}, &scratch).z_m, 2.0, 0.015);
+  // No valid depth: no reading.
+  cv::Mat holes(192, 320, CV_16UC1, cv::Scalar(0));
+  EXPECT_FALSE(ReadBoxDepth(holes, box, cam, DepthOptions{}, &scratch).valid);
+}
+
+// A textured wall (blurred noise, fixed) with a drone-like cross moving
+// right and down by `shift` px and shift/2 px, plus fresh sensor noise.
+cv::Mat Textured(int shift) {
+  cv::RNG rng(5);
+  cv::Mat wall(192, 320, CV_8UC1), img;
+  rng.fill(wall, cv::RNG::UNIFORM, 40, 160);
+  cv::GaussianBlur(wall, img, {0, 0}, 1);
+  const cv::Point c(100 + shift, 90 + shift / 2);
+  cv::line(img, c - cv::Point(15, 6), c + cv::Point(15, 6), cv::Scalar(20), 3);
+  cv::line(img, c - cv::Point(15, -6), c + cv::Point(15, -6), cv::Scalar(20), 3);
+  for (int sx : {-1, 1})
+    for (int sy : {-1, 1}) cv::circle(img, c + cv::Point(15 * sx, 6 * sy), 4, cv::Scalar(230), -1);
+  cv::Mat noise(192, 320, CV_8UC1), out;
+  cv::RNG(shift + 1).fill(noise, cv::RNG::NORMAL, 0, 3);
+  cv::add(img, noise, out);
+  return out;
+}
+
+TEST(TrackerTest, FollowsABoxBetweenDetectorImages) {
+  TrackSet tracks(TrackerOptions{});
+  // A box smaller than MOSSE's 32 px window: the tracker grows its window.
+  const cv::Rect2d start(100 - 15, 90 - 6, 30, 12);
+  tracks.Fuse(Textured(0), {{start, 0.9}});
+  ASSERT_EQ(tracks.Boxes().size(), 1u);
+  EXPECT_EQ(tracks.Boxes()[0].source, BoxSource::kDetector);
+  for (int k = 1; k <= 3; ++k) {
+    tracks.Update(Textured(2 * k));
+    ASSERT_EQ(tracks.Boxes().size(), 1u) << "image " << k;
+    const TrackedBox b = tracks.Boxes()[0];
+    EXPECT_EQ(b.source, BoxSource::kTracker);
+    EXPECT_NEAR(b.box.x, start.x + 2 * k, 1.01) << "image " << k;
+    EXPECT_NEAR(b.box.y, start.y + k, 1.01) << "image " << k;
+    EXPECT_EQ(b.box.width, start.width);  // the box keeps its size
+  }
+  // The next detector box re-seeds the same track.
+  tracks.Fuse(Textured(6), {{cv::Rect2d(start.x + 6, start.y + 3, 30, 12), 0.9}});
+  ASSERT_EQ(tracks.Boxes().size(), 1u);
+  EXPECT_EQ(tracks.Boxes()[0].track_id, 1);
+  EXPECT_EQ(tracks.counters().reseeded, 1u);
+}
+
+TEST(TrackerTest, TrackWithoutDetectionsEnds) {
+  TrackerOptions opts;
+  opts.max_images_without_detection = 3;
+  TrackSet tracks(opts);
+  tracks.Fuse(Textured(0), {{cv::Rect2d(80, 80, 40, 20), 0.9}});
+  for (int k = 0; k < 4; ++k) tracks.Update(Textured(0));
+  tracks.Fuse(Textured(0), {});
+  EXPECT_EQ(tracks.size(), 0u);
+  EXPECT_EQ(tracks.counters().ended, 1u);
+}
+
+TEST(BackProjectTest, CentreAndCovariance) {
+  const StereoCamera cam = TestCamera();
+  Eigen::Vector3d p;
+  Eigen::Matrix3d cov;
+  BackProject(cam.camera.cx + cam.camera.fx * 0.5, cam.camera.cy, 2.0, 2.0, 0.1, cam.camera, &p,
+              &cov);
+  EXPECT_NEAR(p.x(), 1.0, 1e-12);
+  EXPECT_NEAR(p.y(), 0.0, 1e-12);
+  EXPECT_NEAR(p.z(), 2.0, 1e-12);
+  EXPECT_NEAR(cov(2, 2), 0.01, 1e-12);
+  EXPECT_NEAR(cov(1, 1), std::pow(2.0 * 2.0 / cam.camera.fy, 2), 1e-12);
+}
+
+TEST(DetectorTest, MissingModelNamesTheFile) {
+  DetectorOptions o;
+  o.model_path = "/nonexistent/drone.onnx";
+  try {
+    DroneDetector d(o);
+    FAIL() << "no error";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/drone.onnx"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("not found"), std::string::npos);
+  }
+}
+
+TEST(DetectorTest, CorruptModelNamesTheFile) {
+  const std::string path = ::testing::TempDir() + "/corrupt_model.onnx";
+  {
+    std::ofstream f(path);
+    f << "this is not an ONNX protobuf\n";
+  }
+  try {
+    DroneDetector d({path});
+    FAIL() << "no error";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace swarmfuse::frontend

@@ -1,0 +1,76 @@
+// The frontend's options and camera, declared once (docs/frontend.md).
+#ifndef SWARMFUSE_FRONTEND_OPTIONS_H_
+#define SWARMFUSE_FRONTEND_OPTIONS_H_
+
+#include <string>
+
+#include "core/swarm_log.h"
+
+namespace swarmfuse::frontend {
+
+// The camera: pinhole model and extrinsics (body ← camera), and the stereo
+// depth noise σ_z = z²·disparity_std_px / (depth_focal_px·baseline_m).
+struct StereoCamera {
+  CameraModel camera;
+  double baseline_m = 0.05;
+  double disparity_std_px = 0.08;
+  double depth_focal_px = 430.0;  // of the stereo pair, which may differ from the colour image's
+};
+
+struct DetectorOptions {
+  std::string model_path;        // ONNX file (frontend/model/drone_detector.onnx)
+  double score_threshold = 0.5;  // objectness after the sigmoid
+  double nms_iou = 0.4;          // boxes overlapping more are one drone
+  int threads = 2;               // cv::setNumThreads for the DNN
+};
+
+struct TrackerOptions {
+  // The detector runs on every N-th image, MOSSE trackers on every image.
+  // Default from the measured costs (docs/frontend.md, timing table).
+  int detect_every_n = 4;
+  double fuse_iou = 0.3;  // a detector box re-seeds the track it overlaps this much
+  // A track without a detector box for more images than this ends.
+  int max_images_without_detection = 8;
+  double duplicate_iou = 0.6;  // two tracks overlapping this much: the younger ends
+};
+
+struct DepthOptions {
+  // The central window: this fraction of the box's width and height, at
+  // least min_window_px on a side.
+  double window_fraction = 0.5;
+  int min_window_px = 3;
+  // Valid depths are split into clusters where sorted neighbours differ by
+  // more than max(cluster_gap_m, cluster_gap_sigmas·σ_z); the nearest
+  // cluster with at least min_cluster_share of the valid pixels (and
+  // min_cluster_px) is the drone: its median is the depth.
+  double cluster_gap_m = 0.08;
+  double cluster_gap_sigmas = 4.0;
+  double min_cluster_share = 0.15;
+  int min_cluster_px = 3;
+  // The camera sees the front of the drone's body; its centre is this much
+  // farther (half the body's depth).
+  double surface_to_centre_m = 0.05;
+};
+
+struct OutlierOptions {
+  // The drone's real width; seen from any side the box spans between
+  // drone_width_m and drone_width_m·√2 (the rotors' diagonal), so the test
+  // compares with their middle.
+  double drone_width_m = 0.35;
+  // Rejected when the box's width at its depth is off by more than this
+  // factor (either way). Boxes cut by the image border are only tested for
+  // being too big.
+  double max_size_ratio = 1.6;
+};
+
+struct FrontendOptions {
+  DetectorOptions detector;
+  TrackerOptions tracker;
+  DepthOptions depth;
+  OutlierOptions outlier;
+  double pixel_std_px = 2.0;  // σ of the box centre, per axis
+};
+
+}  // namespace swarmfuse::frontend
+
+#endif  // SWARMFUSE_FRONTEND_OPTIONS_H_

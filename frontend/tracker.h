@@ -1,0 +1,64 @@
+// Tracks: one MOSSE tracker (cv::legacy::TrackerMOSSE) per drone box, run on
+// every image; the detector's boxes, every N-th image, re-seed the tracks
+// they overlap (IoU fusion, as in the paper) and start new ones; a track
+// that has had no detector box for too long ends.
+#ifndef SWARMFUSE_FRONTEND_TRACKER_H_
+#define SWARMFUSE_FRONTEND_TRACKER_H_
+
+#include <opencv2/core.hpp>
+#include <opencv2/tracking.hpp>
+#include <opencv2/tracking/tracking_legacy.hpp>
+#include <vector>
+
+#include "frontend/detector.h"
+#include "frontend/options.h"
+
+namespace swarmfuse::frontend {
+
+enum class BoxSource { kDetector, kTracker };
+
+struct TrackedBox {
+  int track_id = 0;
+  cv::Rect2d box;
+  BoxSource source = BoxSource::kTracker;
+};
+
+struct TrackCounters {
+  size_t started = 0, ended = 0, lost = 0, reseeded = 0, duplicates = 0;
+};
+
+class TrackSet {
+ public:
+  explicit TrackSet(const TrackerOptions& opts) : opts_(opts) {}
+
+  // Moves every track onto `gray` (CV_8UC1) with its MOSSE tracker; lost
+  // tracks end.
+  void Update(const cv::Mat& gray);
+  // Fuses the detector's boxes of this image: re-seeds the best-overlapping
+  // track of each box (IoU >= fuse_iou), starts a track for every other box,
+  // and ends tracks without a detector box for too long.
+  void Fuse(const cv::Mat& gray, const std::vector<ScoredBox>& boxes);
+  // The live tracks' boxes of this image.
+  std::vector<TrackedBox> Boxes() const;
+  const TrackCounters& counters() const { return counters_; }
+  size_t size() const { return tracks_.size(); }
+
+ private:
+  struct Track {
+    int id = 0;
+    cv::Ptr<cv::legacy::TrackerMOSSE> mosse;
+    cv::Rect2d box;
+    int images_without_detection = 0;
+    bool detected_now = false;
+  };
+  void Seed(const cv::Mat& gray, const cv::Rect2d& box, Track* t);
+
+  TrackerOptions opts_;
+  std::vector<Track> tracks_;
+  int next_id_ = 1;
+  TrackCounters counters_;
+};
+
+}  // namespace swarmfuse::frontend
+
+#endif  // SWARMFUSE_FRONTEND_TRACKER_H_
