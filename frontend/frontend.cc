@@ -125,7 +125,8 @@ bool Frontend::ToDetection(const TrackedBox& t, const cv::Mat& depth_mm,
   out->box = t.box;
   out->source = t.source;
   out->depth_m = bd.z_m;
-  out->p = R_ya_body * c.p_body_camera + R_ya_cam * out->p_camera;
+  out->p = R_ya_body * c.p_body_camera + R_ya_cam * out->p_camera +
+           Eigen::Vector3d(0.0, 0.0, opts_.depth.body_above_box_centre_m);
   out->cov = R_ya_cam * cov_c * R_ya_cam.transpose();
   return true;
 }

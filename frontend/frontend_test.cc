@@ -24,6 +24,8 @@ StereoCamera TestCamera() {
   return c;
 }
 
+std::string DefaultModel() { return SWARMFUSE_DEFAULT_DETECTOR_MODEL; }
+
 TEST(OutlierTest, RejectsInjectedBoxesOfTheWrongSize) {
   const StereoCamera cam = TestCamera();
   const OutlierOptions opts;
@@ -155,6 +157,28 @@ TEST(DetectorTest, CorruptModelNamesTheFile) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
   std::remove(path.c_str());
+}
+
+TEST(FrontendTest, WrongDepthTypeOrSizeIsAClearError) {
+  FrontendOptions opts;
+  opts.detector.model_path = DefaultModel();
+  Frontend fe(opts, TestCamera());
+  const cv::Mat color(192, 320, CV_8UC3, cv::Scalar::all(100));
+  const Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  auto message = [&](const cv::Mat& c, const cv::Mat& d) {
+    try {
+      fe.Process(c, d, q);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(color, cv::Mat(192, 320, CV_32FC1)).find("depth image is 320x192 CV_32F"),
+            std::string::npos);
+  EXPECT_NE(message(color, cv::Mat(100, 320, CV_16UC1)).find("depth image"), std::string::npos);
+  EXPECT_NE(message(cv::Mat(), cv::Mat(192, 320, CV_16UC1)).find("colour image"),
+            std::string::npos);
+  EXPECT_EQ(message(color, cv::Mat(192, 320, CV_16UC1, cv::Scalar(0))), "");
 }
 
 }  // namespace

@@ -50,6 +50,10 @@ struct DepthOptions {
   // The camera sees the front of the drone's body; its centre is this much
   // farther (half the body's depth).
   double surface_to_centre_m = 0.05;
+  // The box's centre is this much below the body's origin (the legs hang
+  // below the body, the rotors sit a little above it); added to the
+  // back-projected point's height in the yaw-aligned frame.
+  double body_above_box_centre_m = 0.03;
 };
 
 struct OutlierOptions {

@@ -144,11 +144,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, help="directory of `swarmfuse render` outputs")
     ap.add_argument("--out", required=True, help="ONNX file to write")
-    ap.add_argument("--epochs", type=int, default=12)
+    ap.add_argument("--epochs", type=int, default=4)
     ap.add_argument("--batch", type=int, default=32)
     ap.add_argument("--lr", type=float, default=3e-3)
     ap.add_argument("--seed", type=int, default=12)
-    ap.add_argument("--max-minutes", type=float, default=20.0,
+    ap.add_argument("--max-minutes", type=float, default=30.0,
                     help="stop early (at an epoch end) to keep training under this")
     a = ap.parse_args()
     torch.set_num_threads(2)
