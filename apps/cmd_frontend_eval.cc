@@ -34,8 +34,27 @@ struct EvalArgs {
 };
 
 struct Timings {
-  std::vector<double> render, detector, tracker, frontend;
+  std::vector<double> render, detector, tracker;
+  std::vector<std::vector<double>> frontend;  // per drone, per image
+  int detect_every = 1;
+  size_t tracker_updates = 0, tracker_no_peak = 0;
 };
+
+// The frontend's cost per image with the detector amortized at its rate:
+// the mean over each run of detect_every consecutive images of one drone;
+// the median of those.
+double AmortizedMedian(const Timings& t) {
+  std::vector<double> blocks;
+  const size_t n = static_cast<size_t>(t.detect_every);
+  for (const std::vector<double>& f : t.frontend) {
+    for (size_t k = 0; k + n <= f.size(); k += n) {
+      double sum = 0.0;
+      for (size_t i = k; i < k + n; ++i) sum += f[i];
+      blocks.push_back(sum / n);
+    }
+  }
+  return blocks.empty() ? 0.0 : eval::Median(blocks);
+}
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -80,7 +99,10 @@ nlohmann::json Report(const EvalArgs& a, uint64_t seed, size_t frames, const Fro
   };
   j["detector_ms_median"] = med(t.detector);
   j["tracker_ms_median"] = med(t.tracker);
-  j["frontend_ms_per_image_median"] = med(t.frontend);
+  j["frontend_ms_per_image_median"] = AmortizedMedian(t);
+  j["detect_every_n"] = t.detect_every;
+  j["tracker_updates"] = t.tracker_updates;
+  j["tracker_updates_without_peak"] = t.tracker_no_peak;
   j["render_ms_per_image_median"] = med(t.render);
   nlohmann::json bins = nlohmann::json::array();
   for (int k = 0; k < 6; ++k) {
@@ -116,6 +138,8 @@ int RunEval(const EvalArgs& a) {
   const size_t frames = cam.Frames(a.max_duration_s);
   FrontendScore score;
   Timings t;
+  t.frontend.resize(fes.size());
+  t.detect_every = opts.tracker.detect_every_n;
   render::RenderedImage img;
   ProgressBar bar("frontend-eval", !a.quiet);
   for (size_t k = 0; k < frames; ++k) {
@@ -128,7 +152,7 @@ int RunEval(const EvalArgs& a) {
       const frontend::FrontendTiming& ft = fes[i]->last_timing();
       if (ft.detector_ms > 0.0) t.detector.push_back(ft.detector_ms);
       t.tracker.push_back(ft.tracker_ms);
-      t.frontend.push_back(ft.total_ms);
+      t.frontend[i].push_back(ft.total_ms);
       std::vector<Eigen::Vector3d> truth;
       const double yaw = YawFromQuaternion(poses[i].q);
       for (const render::TrueBox& b : img.boxes) {
@@ -141,7 +165,11 @@ int RunEval(const EvalArgs& a) {
   }
   bar.Finish();
   size_t outliers = 0;
-  for (const auto& fe : fes) outliers += fe->counters().outliers_rejected;
+  for (const auto& fe : fes) {
+    outliers += fe->counters().outliers_rejected;
+    t.tracker_updates += fe->track_counters().updates;
+    t.tracker_no_peak += fe->track_counters().lost;
+  }
   const nlohmann::json j = Report(a, seed, frames, score, outliers, t);
   io::WriteFileAtomic(a.json, j.dump(1) + "\n");
   if (!a.quiet) fmt::print("{}\n", j.dump(1));

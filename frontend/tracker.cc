@@ -36,14 +36,20 @@ void TrackSet::Update(const cv::Mat& gray) {
     ++t.images_without_detection;
     cv::Rect2d moved = TrackableBox(t.box, gray.size());
     const cv::Rect2d before = moved;
-    if (moved.area() <= 0.0 || !t.mosse->update(gray, moved)) {
-      ++counters_.lost;
+    if (moved.area() <= 0.0) {
       ++counters_.ended;
       continue;
     }
-    // The tracker keeps its own (possibly grown) size: move the box only.
-    t.box.x += moved.x - before.x;
-    t.box.y += moved.y - before.y;
+    ++counters_.updates;
+    if (t.mosse->update(gray, moved)) {
+      // The tracker keeps its own (possibly grown) size: move the box only.
+      t.box.x += moved.x - before.x;
+      t.box.y += moved.y - before.y;
+    } else {
+      // No clear correlation peak (small, noisy windows): the box stays
+      // where it was until the next detector box, or until the track ends.
+      ++counters_.lost;
+    }
     kept.push_back(std::move(t));
   }
   tracks_ = std::move(kept);

@@ -24,15 +24,17 @@ struct TrackedBox {
 };
 
 struct TrackCounters {
-  size_t started = 0, ended = 0, lost = 0, reseeded = 0, duplicates = 0;
+  size_t started = 0, ended = 0, reseeded = 0, duplicates = 0;
+  size_t updates = 0;  // MOSSE updates
+  size_t lost = 0;     // of which found no clear peak (the box held still)
 };
 
 class TrackSet {
  public:
   explicit TrackSet(const TrackerOptions& opts) : opts_(opts) {}
 
-  // Moves every track onto `gray` (CV_8UC1) with its MOSSE tracker; lost
-  // tracks end.
+  // Moves every track onto `gray` (CV_8UC1) with its MOSSE tracker; a
+  // track whose tracker finds no clear peak holds its box.
   void Update(const cv::Mat& gray);
   // Fuses the detector's boxes of this image: re-seeds the best-overlapping
   // track of each box (IoU >= fuse_iou), starts a track for every other box,
