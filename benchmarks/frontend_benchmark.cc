@@ -52,6 +52,7 @@ const std::vector<render::RenderedImage>& Flight() {
 
 void BM_RenderImage(benchmark::State& state) {
   render::RenderedImage img;
+  Camera().Render(399, 0, Camera().Poses(399), &img);  // the context, before timing
   size_t k = 400;
   for (auto _ : state) {
     Camera().Render(k, k % 5, Camera().Poses(k), &img);
@@ -62,8 +63,9 @@ BENCHMARK(BM_RenderImage)->Unit(benchmark::kMillisecond);
 
 void BM_DetectorImage(benchmark::State& state) {
   frontend::DroneDetector det(Options().detector);
+  const std::vector<render::RenderedImage>& flight = Flight();  // rendered before timing
   size_t k = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(det.Detect(Flight()[k++ % Flight().size()].color));
+  for (auto _ : state) benchmark::DoNotOptimize(det.Detect(flight[k++ % flight.size()].color));
 }
 BENCHMARK(BM_DetectorImage)->Unit(benchmark::kMillisecond);
 
