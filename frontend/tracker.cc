@@ -23,6 +23,10 @@ cv::Rect2d TrackableBox(const cv::Rect2d& b, const cv::Size& image) {
 void TrackSet::Seed(const cv::Mat& gray, const cv::Rect2d& box, Track* t) {
   t->mosse = cv::legacy::TrackerMOSSE::create();
   t->mosse->init(gray, TrackableBox(box, gray.size()));
+  const cv::Point2d centre(box.x + 0.5 * box.width, box.y + 0.5 * box.height);
+  if (t->images_since_seed > 0) t->velocity = (centre - t->seed_centre) / t->images_since_seed;
+  t->seed_centre = centre;
+  t->images_since_seed = 0;
   t->box = box;
   t->images_without_detection = 0;
   t->detected_now = true;
@@ -46,10 +50,13 @@ void TrackSet::Update(const cv::Mat& gray) {
       t.box.x += moved.x - before.x;
       t.box.y += moved.y - before.y;
     } else {
-      // No clear correlation peak (small, noisy windows): the box stays
-      // where it was until the next detector box, or until the track ends.
+      // No clear correlation peak (small, noisy windows): the box moves on
+      // at its velocity until the next detector box, or the track ends.
+      t.box.x += t.velocity.x;
+      t.box.y += t.velocity.y;
       ++counters_.lost;
     }
+    ++t.images_since_seed;
     kept.push_back(std::move(t));
   }
   tracks_ = std::move(kept);

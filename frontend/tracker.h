@@ -34,7 +34,7 @@ class TrackSet {
   explicit TrackSet(const TrackerOptions& opts) : opts_(opts) {}
 
   // Moves every track onto `gray` (CV_8UC1) with its MOSSE tracker; a
-  // track whose tracker finds no clear peak holds its box.
+  // track whose tracker finds no clear peak moves on at its velocity.
   void Update(const cv::Mat& gray);
   // Fuses the detector's boxes of this image: re-seeds the best-overlapping
   // track of each box (IoU >= fuse_iou), starts a track for every other box,
@@ -52,6 +52,11 @@ class TrackSet {
     cv::Rect2d box;
     int images_without_detection = 0;
     bool detected_now = false;
+    // The box's motion per image between its last two detector boxes: where
+    // MOSSE finds no clear peak the box moves on at this rate.
+    cv::Point2d velocity{0.0, 0.0};
+    cv::Point2d seed_centre{0.0, 0.0};
+    int images_since_seed = -1;  // -1: never seeded
   };
   void Seed(const cv::Mat& gray, const cv::Rect2d& box, Track* t);
 
