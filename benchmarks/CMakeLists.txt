@@ -14,3 +14,8 @@ target_link_libraries(solve_benchmark PRIVATE swarmfuse_bench_windows)
 # Speed-ups as interleaved A/B pairs in one process (docs/benchmarks.md).
 add_executable(paired_benchmark paired_benchmark.cc)
 target_link_libraries(paired_benchmark PRIVATE swarmfuse_bench_windows)
+
+# The visual frontend: renderer, detector, tracker per box, frontend per image.
+add_executable(frontend_benchmark frontend_benchmark.cc)
+target_link_libraries(frontend_benchmark PRIVATE swarmfuse_frontend swarmfuse_render swarmfuse_sim
+  benchmark::benchmark)
