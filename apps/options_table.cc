@@ -341,7 +341,8 @@ void AddSolverOptions(std::vector<Option>* t) {
                      TrustRegionName, "levenberg_marquardt (lm) | dogleg",
                      "Ceres trust-region strategy"));
   t->push_back(Named(s + "sparse_library", SF_MEMBER(estimator.solver.sparse_library),
-                     ParseSparseLibrary, SparseLibraryName, "suite_sparse | eigen_sparse | cx_sparse",
+                     ParseSparseLibrary, SparseLibraryName,
+                     "suite_sparse | eigen_sparse | cx_sparse",
                      "sparse Cholesky of the normal equations (SPARSE_NORMAL_CHOLESKY)"));
   t->push_back(Scalar(s + "num_threads", SF_MEMBER(estimator.solver.num_threads), AtLeast(1),
                       "Ceres threads per solve"));

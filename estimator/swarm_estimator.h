@@ -125,7 +125,7 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   std::deque<UwbRange> recent_ranges_;
   std::deque<Detection> recent_detections_;
   std::vector<std::pair<DroneId, Time>> arrivals_;  // since the last Advance
-  Time now_ = 0.0;                                   // of the current Advance
+  Time now_ = 0.0;                                  // of the current Advance
   // compute_slowdown > 0: the alignments the prediction uses, and those of
   // solves still "running" on the modelled board, with when they finish.
   std::map<DroneId, Pose4> published_;

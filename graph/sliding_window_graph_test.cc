@@ -378,8 +378,8 @@ TEST(SlidingWindowGraphTest, EverySparseLibraryReachesTheSameAnswer) {
   SlidingWindowGraph suite;
   BuildConflicted(&suite);
   suite.Solve(Tight());
-  for (auto lib : {SolverOptions::SparseLibrary::kEigenSparse,
-                   SolverOptions::SparseLibrary::kCxSparse}) {
+  for (auto lib :
+       {SolverOptions::SparseLibrary::kEigenSparse, SolverOptions::SparseLibrary::kCxSparse}) {
     SlidingWindowGraph g;
     BuildConflicted(&g);
     SolverOptions o = Tight();
