@@ -402,6 +402,24 @@ def plot(res, path):
     return True
 
 
+LATENCY_HEADING = "## Compute latency in the real-time stream"
+
+
+def kept_section(path, heading):
+    """The section under `heading` of the page being replaced: it comes from
+    scripts/latency-table.sh, not from the benchmark JSON, so it is carried over."""
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        lines = f.read().splitlines()
+    if heading not in lines:
+        return []
+    start = lines.index(heading)
+    end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith("## ")),
+               len(lines))
+    return lines[start:end] + [""]
+
+
 def main():
     out_dir = sys.argv[1] if len(sys.argv) > 1 else "out/benchmarks"
     docs = sys.argv[2] if len(sys.argv) > 2 else "docs"
@@ -638,6 +656,7 @@ def main():
             if len(parts) == 3:
                 L.append(f"| {parts[0]} | {parts[1]} | {parts[2]} | {fmt(r['mean_ms'] * 1e6)} |")
         L.append("")
+    L.extend(kept_section(os.path.join(docs, "benchmarks.md"), LATENCY_HEADING))
     with open(os.path.join(docs, "benchmarks.md"), "w") as f:
         f.write("\n".join(L).rstrip() + "\n")
     print(f"wrote {os.path.join(docs, 'benchmarks.md')}" + (f" and {png}" if have_plot else ""))
