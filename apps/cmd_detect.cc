@@ -76,14 +76,8 @@ void AddDetectCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--observer", args->observer, "Drone id written in the observer column");
   cmd->add_option("--detect-every", args->detect_every, "Run the detector on every N-th image");
   cmd->add_flag("--quiet", args->quiet, "No progress bar and no summary");
-  cmd->callback([args, &exit_code]() {
-    try {
-      exit_code = RunDetect(*args);
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "detect: {}\n", e.what());
-      exit_code = 1;
-    }
-  });
+  // An exception reaches main(), which prints it and exits 1.
+  cmd->callback([args, &exit_code]() { exit_code = RunDetect(*args); });
 }
 
 }  // namespace swarmfuse::apps

@@ -190,14 +190,8 @@ void AddFrontendEvalCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--model", args->model, "Detector ONNX model (default: the shipped one)");
   cmd->add_option("--detect-every", args->detect_every, "Run the detector on every N-th image");
   cmd->add_flag("--quiet", args->quiet, "No progress bar and no printout");
-  cmd->callback([args, &exit_code]() {
-    try {
-      exit_code = RunEval(*args);
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "frontend-eval: {}\n", e.what());
-      exit_code = 1;
-    }
-  });
+  // An exception reaches main(), which prints it and exits 1.
+  cmd->callback([args, &exit_code]() { exit_code = RunEval(*args); });
 }
 
 }  // namespace swarmfuse::apps

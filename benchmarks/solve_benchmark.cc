@@ -12,10 +12,8 @@
 // configurations: benchmarks/solve_case.h. Speed-ups are taken from the
 // interleaved pairs of paired_benchmark.cc, not from these absolute times.
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <set>
@@ -33,7 +31,6 @@ namespace swarmfuse::bench {
 namespace {
 
 using marginalization::MarginalizationStrategy;
-using Clock = std::chrono::steady_clock;
 
 const std::vector<int> kDrones = {2, 3, 5, 8, 10};
 const std::vector<int> kKeyframes = {20, 50, 100};

@@ -66,22 +66,18 @@ sim::Scenario BenchScenario(int n) {
   return s;
 }
 
-const SwarmLog& BenchLog(int n) {
-  static std::mutex mu;
-  static std::map<int, std::unique_ptr<SwarmLog>> cache;
-  std::lock_guard<std::mutex> lock(mu);
-  auto& slot = cache[n];
-  if (!slot) slot = std::make_unique<SwarmLog>(sim::Simulate(BenchScenario(n), kSeed));
-  return *slot;
-}
+const SwarmLog& BenchLog(int n) { return WindowLog("bench", n); }
 
 const SwarmLog& WindowLog(const std::string& scenario, int n) {
-  if (scenario == "bench") return BenchLog(n);
   static std::mutex mu;
   static std::map<std::string, std::unique_ptr<SwarmLog>> cache;
+  const bool bench = scenario == "bench";
   std::lock_guard<std::mutex> lock(mu);
-  auto& slot = cache[scenario];
-  if (!slot) slot = std::make_unique<SwarmLog>(sim::SimulateScenario(scenario, kSeed));
+  auto& slot = cache[bench ? "bench/" + std::to_string(n) : scenario];
+  if (!slot) {
+    slot = std::make_unique<SwarmLog>(bench ? sim::Simulate(BenchScenario(n), kSeed)
+                                            : sim::SimulateScenario(scenario, kSeed));
+  }
   return *slot;
 }
 

@@ -370,15 +370,19 @@ void SwarmEstimator::Predict(Time now, std::vector<RelativeEstimate>* out) const
   for (const auto& [d, st] : drones_.all()) {
     // With a modelled compute latency, the alignments of the last solve
     // that has finished on the modelled board.
-    const auto pub = published_.find(d);
-    if (held ? pub == published_.end() : !st.initialized) continue;
+    const Pose4* T = st.initialized ? &st.alignment : nullptr;
+    if (held) {
+      const auto pub = published_.find(d);
+      T = pub == published_.end() ? nullptr : &pub->second;
+    }
+    if (!T) continue;
     const auto s = frames_.VioAt(d, now, ext);
     if (!s) continue;
     RelativeEstimate e;
     e.t = now;
     e.observer = options_.self;
     e.target = d;
-    e.pose = Between(P_self, (held ? pub->second : st.alignment) * ToPose4(*s));
+    e.pose = Between(P_self, *T * ToPose4(*s));
     e.kind = RelativeEstimate::Kind::kPrediction;
     out->push_back(e);
   }
