@@ -89,6 +89,12 @@ TagConfig ReadTags(const fs::path& path) {
       if (!tag.second.IsScalar() || !ParseVector(tag.second.as<std::string>(), arm)) {
         throw io::LogError({file, YamlLine(tag.second), key, "expected a lever arm \"[x, y, z]\""});
       }
+      // The log format bounds lever arms; refuse here, where the file and line are known.
+      if (arm.cwiseAbs().maxCoeff() > io::kMaxLeverArmM) {
+        throw io::LogError({file, YamlLine(tag.second), key,
+                            fmt::format("lever arm component beyond ±{:g} m (a corrupt value?)",
+                                        io::kMaxLeverArmM)});
+      }
       if (c.tags.count(tag_id)) {
         throw io::LogError({file, YamlLine(tag.first), key, "tag id listed twice"});
       }

@@ -208,5 +208,22 @@ TEST_F(MiluvSyntheticTest, BadNumberNamesFileLineAndColumn) {
   }
 }
 
+TEST_F(MiluvSyntheticTest, ImplausibleLeverArmNamesTagFileAndLine) {
+  Write("config/uwb/tags.yaml",
+        "ifo001:\n  \"10\": \"[0.1, 0, 0]\"\n  \"11\": \"[-0.1, 0, 0]\"\n"
+        "ifo002:\n  \"20\": \"[0.1, 0, 0]\"\n  \"21\": \"[-0.1, 0, -8106]\"\n");
+  MiluvOptions o;
+  o.src = root_ / "seq";
+  try {
+    ImportMiluv(o);
+    FAIL() << "expected a LogError";
+  } catch (const io::LogError& e) {
+    EXPECT_NE(e.issue().file.find("tags.yaml"), std::string::npos);
+    EXPECT_EQ(e.issue().line, 6);
+    EXPECT_EQ(e.issue().column, "ifo002.21");
+    EXPECT_NE(std::string(e.what()).find("beyond ±100 m"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace swarmfuse::importers
