@@ -30,6 +30,9 @@ struct EvalArgs {
   std::optional<uint64_t> seed;
   double max_duration_s = 0.0;
   int detect_every = 0;
+  double score_threshold = 0.0, start_score = 0.0, max_size_ratio = 0.0;
+  int redetect_on_lost = -1;
+  bool no_ego_rotation = false;
   bool quiet = false;
 };
 
@@ -41,16 +44,17 @@ struct Timings {
 };
 
 // The frontend's cost per image with the detector amortized at its rate:
-// the mean over each run of detect_every consecutive images of one drone;
-// the median of those.
+// the mean over each second (20 consecutive images) of one drone; the
+// median of those. The detector runs on every N-th image and, with
+// tracker.redetect_on_lost_after, also in between.
 double AmortizedMedian(const Timings& t) {
+  constexpr size_t kBlock = 20;
   std::vector<double> blocks;
-  const size_t n = static_cast<size_t>(t.detect_every);
   for (const std::vector<double>& f : t.frontend) {
-    for (size_t k = 0; k + n <= f.size(); k += n) {
+    for (size_t k = 0; k + kBlock <= f.size(); k += kBlock) {
       double sum = 0.0;
-      for (size_t i = k; i < k + n; ++i) sum += f[i];
-      blocks.push_back(sum / n);
+      for (size_t i = k; i < k + kBlock; ++i) sum += f[i];
+      blocks.push_back(sum / kBlock);
     }
   }
   return blocks.empty() ? 0.0 : eval::Median(blocks);
@@ -101,6 +105,7 @@ nlohmann::json Report(const EvalArgs& a, uint64_t seed, size_t frames, const Fro
   j["tracker_ms_median"] = med(t.tracker);
   j["frontend_ms_per_image_median"] = AmortizedMedian(t);
   j["detect_every_n"] = t.detect_every;
+  j["detector_rate"] = t.tracker.empty() ? 0.0 : double(t.detector.size()) / t.tracker.size();
   j["tracker_updates"] = t.tracker_updates;
   j["tracker_updates_without_peak"] = t.tracker_no_peak;
   j["render_ms_per_image_median"] = med(t.render);
@@ -131,6 +136,11 @@ int RunEval(const EvalArgs& a) {
   frontend::FrontendOptions opts;
   opts.detector.model_path = a.model;
   if (a.detect_every > 0) opts.tracker.detect_every_n = a.detect_every;
+  if (a.score_threshold > 0.0) opts.detector.score_threshold = a.score_threshold;
+  if (a.start_score > 0.0) opts.tracker.start_score = a.start_score;
+  if (a.max_size_ratio > 0.0) opts.outlier.max_size_ratio = a.max_size_ratio;
+  if (a.redetect_on_lost >= 0) opts.tracker.redetect_on_lost_after = a.redetect_on_lost;
+  if (a.no_ego_rotation) opts.tracker.predict_ego_rotation = false;
   opts.outlier.drone_width_m = det.drone_width_m;
   std::vector<std::unique_ptr<frontend::Frontend>> fes;
   for (size_t i = 0; i < cam.ids().size(); ++i)
@@ -189,6 +199,18 @@ void AddFrontendEvalCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-duration", args->max_duration_s, "Stop after this many seconds");
   cmd->add_option("--model", args->model, "Detector ONNX model (default: the shipped one)");
   cmd->add_option("--detect-every", args->detect_every, "Run the detector on every N-th image");
+  cmd->add_option("--score-threshold", args->score_threshold,
+                  "Detector objectness threshold (default: the frontend's)");
+  cmd->add_option("--start-score", args->start_score,
+                  "Detector score a box needs to start a track (default: the frontend's)");
+  cmd->add_option("--max-size-ratio", args->max_size_ratio,
+                  "Outlier test: box width at its depth off by more than this factor (default: "
+                  "the frontend's)");
+  cmd->add_option("--redetect-on-lost", args->redetect_on_lost,
+                  "Also run the detector when a track lost MOSSE's peak, this many images after "
+                  "the last run (0: never)");
+  cmd->add_flag("--no-ego-rotation", args->no_ego_rotation,
+                "Do not predict the boxes' motion from the observer's rotation");
   cmd->add_flag("--quiet", args->quiet, "No progress bar and no printout");
   // An exception reaches main(), which prints it and exits 1.
   cmd->callback([args, &exit_code]() { exit_code = RunEval(*args); });

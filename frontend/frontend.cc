@@ -21,6 +21,14 @@ std::string Shape(const cv::Mat& m) {
 
 }  // namespace
 
+bool DetectorDue(size_t image_index, int images_since_detection, size_t tracks_lost,
+                 const TrackerOptions& o) {
+  if (image_index % o.detect_every_n == 0) return true;
+  // A track whose MOSSE lost its peak: detect again, not too often.
+  return o.redetect_on_lost_after > 0 && tracks_lost > 0 &&
+         images_since_detection >= o.redetect_on_lost_after;
+}
+
 bool BoxSizePlausible(const cv::Rect2d& box, double z_m, const CameraModel& cam,
                       const OutlierOptions& opts) {
   const double width_m = box.width * z_m / cam.fx;
@@ -77,9 +85,13 @@ std::vector<FrontendDetection> Frontend::Process(const cv::Mat& color, const cv:
   const auto t0 = std::chrono::steady_clock::now();
   timing_ = FrontendTiming();
   cv::cvtColor(color, gray_, cv::COLOR_BGR2GRAY);
-  tracks_.Update(gray_);
+  const Eigen::Matrix3d R_world_cam =
+      q_world_body.toRotationMatrix() * c.q_body_camera.toRotationMatrix();
+  tracks_.Update(gray_, EgoMotion(R_world_cam));
+  R_world_cam_prev_ = R_world_cam;
   timing_.tracker_ms = MsSince(t0);
-  if (counters_.images % opts_.tracker.detect_every_n == 0) {
+  if (DetectorDue(counters_.images, images_since_detection_ + 1, tracks_.lost_in_last_update(),
+                  opts_.tracker)) {
     const auto t1 = std::chrono::steady_clock::now();
     const std::vector<ScoredBox> boxes = detector_.Detect(color);
     timing_.detector_ms = MsSince(t1);
@@ -88,6 +100,9 @@ std::vector<FrontendDetection> Frontend::Process(const cv::Mat& color, const cv:
     timing_.tracker_ms += MsSince(t2);
     ++counters_.detector_runs;
     counters_.detector_boxes += boxes.size();
+    images_since_detection_ = 0;
+  } else {
+    ++images_since_detection_;
   }
   ++counters_.images;
   const Eigen::Matrix3d R_ya_body = YawAlignedFromBody(q_world_body);
@@ -99,6 +114,19 @@ std::vector<FrontendDetection> Frontend::Process(const cv::Mat& color, const cv:
   }
   counters_.detections += out.size();
   timing_.total_ms = MsSince(t0);
+  return out;
+}
+
+cv::Matx33d Frontend::EgoMotion(const Eigen::Matrix3d& R_world_cam) const {
+  if (!opts_.tracker.predict_ego_rotation || counters_.images == 0) return cv::Matx33d::eye();
+  // A distant point's direction is fixed in the world: d_now = R_now^T R_prev d_prev.
+  const CameraModel& c = cam_.camera;
+  Eigen::Matrix3d K;
+  K << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1;
+  const Eigen::Matrix3d H = K * R_world_cam.transpose() * R_world_cam_prev_ * K.inverse();
+  cv::Matx33d out;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) out(r, k) = H(r, k);
   return out;
 }
 

@@ -4,8 +4,10 @@
 //   Frontend fe(options, camera);
 //   for each image: auto dets = fe.Process(color, depth, q_world_body);
 //
-// Per image: MOSSE trackers move every track; on every N-th image the CNN
-// detector runs and its boxes re-seed or start tracks; each track's box gets
+// Per image: MOSSE trackers move every track (searching where the track's
+// velocity, and optionally the observer's rotation since the last image,
+// puts it); on every N-th image the CNN detector runs and its boxes re-seed
+// tracks or (scoring at least start_score) start them; each track's box gets
 // the near-mode depth of its central window, is back-projected with the
 // pinhole model and rotated into the observer's yaw-aligned body frame
 // (roll and pitch of q_world_body); a box whose width at that depth is not
@@ -55,6 +57,13 @@ struct FrontendTiming {
   double total_ms = 0.0;
 };
 
+// Whether the detector runs on image `image_index` (0-based), the last run
+// `images_since_detection` images before, when `tracks_lost` tracks found
+// no MOSSE peak on it: every N-th image, and with redetect_on_lost_after > 0
+// also after a lost peak, at least that many images after the last run.
+bool DetectorDue(size_t image_index, int images_since_detection, size_t tracks_lost,
+                 const TrackerOptions& o);
+
 // The box-size test: the box's width at depth z against the drone's.
 bool BoxSizePlausible(const cv::Rect2d& box, double z_m, const CameraModel& cam,
                       const OutlierOptions& opts);
@@ -82,6 +91,9 @@ class Frontend {
  private:
   bool ToDetection(const TrackedBox& t, const cv::Mat& depth_mm, const Eigen::Matrix3d& R_ya_cam,
                    const Eigen::Matrix3d& R_ya_body, FrontendDetection* out);
+  // The pixel motion of a distant point from the previous image to this one
+  // (K·R·K⁻¹), from the camera's attitude; identity on the first image.
+  cv::Matx33d EgoMotion(const Eigen::Matrix3d& R_world_cam) const;
 
   FrontendOptions opts_;
   StereoCamera cam_;
@@ -90,6 +102,8 @@ class Frontend {
   FrontendCounters counters_;
   FrontendTiming timing_;
   cv::Mat gray_;
+  Eigen::Matrix3d R_world_cam_prev_ = Eigen::Matrix3d::Identity();
+  int images_since_detection_ = 0;  // images since the last detector run
   std::vector<float> scratch_;
 };
 

@@ -108,6 +108,74 @@ TEST(TrackerTest, FollowsABoxBetweenDetectorImages) {
   EXPECT_EQ(tracks.counters().reseeded, 1u);
 }
 
+// The observer turns: the whole image moves by 24 px right and 12 px down,
+// beyond MOSSE's search. The ego-rotation's pixel motion, given to Update,
+// centres the search there and the track follows.
+TEST(TrackerTest, EgoRotationMovesTheSearchWindow) {
+  const cv::Rect2d start(100 - 15, 90 - 6, 30, 12);
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 24, 0, 1, 12);
+  cv::Mat moved;
+  cv::warpAffine(Textured(0), moved, shift, {320, 192}, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  const cv::Matx33d ego(1, 0, 24, 0, 1, 12, 0, 0, 1);
+  TrackSet tracks(TrackerOptions{});
+  tracks.Fuse(Textured(0), {{start, 0.9}});
+  tracks.Update(moved, ego);
+  ASSERT_EQ(tracks.Boxes().size(), 1u);
+  EXPECT_EQ(tracks.lost_in_last_update(), 0u);  // MOSSE found its peak
+  EXPECT_NEAR(tracks.Boxes()[0].box.x, start.x + 24, 1.01);
+  EXPECT_NEAR(tracks.Boxes()[0].box.y, start.y + 12, 1.01);
+  // A second image, moved the same again: still followed.
+  cv::Mat moved2;
+  cv::warpAffine(moved, moved2, shift, {320, 192}, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  tracks.Update(moved2, ego);
+  EXPECT_EQ(tracks.lost_in_last_update(), 0u);
+  EXPECT_NEAR(tracks.Boxes()[0].box.x, start.x + 48, 1.01);
+  EXPECT_NEAR(tracks.Boxes()[0].box.y, start.y + 24, 1.01);
+}
+
+// Where the target is gone (flat grey), MOSSE finds no peak: the track is
+// counted lost on that image and its box takes the prediction.
+TEST(TrackerTest, CountsALostPeak) {
+  TrackSet tracks(TrackerOptions{});
+  const cv::Rect2d start(100 - 15, 90 - 6, 30, 12);
+  tracks.Fuse(Textured(0), {{start, 0.9}});
+  tracks.Update(cv::Mat(192, 320, CV_8UC1, cv::Scalar(128)));
+  EXPECT_EQ(tracks.lost_in_last_update(), 1u);
+  EXPECT_EQ(tracks.counters().lost, 1u);
+  EXPECT_NEAR(tracks.Boxes()[0].box.x, start.x, 1e-9);  // no velocity yet
+}
+
+// A box below start_score re-seeds an existing track but starts none.
+TEST(TrackerTest, LowScoreBoxesReseedButDoNotStart) {
+  TrackerOptions opts;
+  opts.start_score = 0.5;
+  TrackSet tracks(opts);
+  const cv::Rect2d box(85, 84, 30, 12);
+  tracks.Fuse(Textured(0), {{box, 0.35}});
+  EXPECT_EQ(tracks.size(), 0u);
+  tracks.Fuse(Textured(0), {{box, 0.6}});
+  ASSERT_EQ(tracks.size(), 1u);
+  tracks.Update(Textured(2));
+  tracks.Fuse(Textured(2), {{cv::Rect2d(87, 85, 30, 12), 0.35}});
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_EQ(tracks.counters().reseeded, 1u);
+  EXPECT_EQ(tracks.Boxes()[0].source, BoxSource::kDetector);
+}
+
+// The detector's schedule: every N-th image; with redetect_on_lost_after,
+// also on an image where a track lost MOSSE's peak, not sooner than that.
+TEST(SchedulingTest, FailedUpdateTriggersTheDetector) {
+  TrackerOptions o;
+  o.detect_every_n = 4;
+  EXPECT_TRUE(DetectorDue(8, 4, 0, o));
+  EXPECT_FALSE(DetectorDue(9, 1, 1, o));  // off by default
+  o.redetect_on_lost_after = 2;
+  EXPECT_FALSE(DetectorDue(9, 1, 0, o));  // no track lost
+  EXPECT_FALSE(DetectorDue(9, 1, 1, o));  // too soon after the last run
+  EXPECT_TRUE(DetectorDue(10, 2, 1, o));
+  EXPECT_TRUE(DetectorDue(11, 3, 2, o));
+}
+
 TEST(TrackerTest, TrackWithoutDetectionsEnds) {
   TrackerOptions opts;
   opts.max_images_without_detection = 3;

@@ -18,10 +18,12 @@ struct StereoCamera {
 };
 
 struct DetectorOptions {
-  std::string model_path;        // ONNX file (frontend/model/drone_detector.onnx)
-  double score_threshold = 0.5;  // objectness after the sigmoid
-  double nms_iou = 0.4;          // boxes overlapping more are one drone
-  int threads = 2;               // cv::setNumThreads for the DNN
+  std::string model_path;  // ONNX file (frontend/model/drone_detector.onnx)
+  // Objectness (after the sigmoid) of the boxes returned: they may re-seed
+  // a track; only boxes of at least TrackerOptions::start_score start one.
+  double score_threshold = 0.3;
+  double nms_iou = 0.4;  // boxes overlapping more are one drone
+  int threads = 2;       // cv::setNumThreads for the DNN
 };
 
 struct TrackerOptions {
@@ -32,6 +34,17 @@ struct TrackerOptions {
   // A track without a detector box for more images than this ends.
   int max_images_without_detection = 8;
   double duplicate_iou = 0.6;  // two tracks overlapping this much: the younger ends
+  // A detector box must score this much to start a track (the detector's
+  // score_threshold, lower, is enough to re-seed one).
+  double start_score = 0.5;
+  // Predict each box's motion from the observer's rotation between images
+  // (pixel motion of a distant point, K·R·K⁻¹) plus the track's own
+  // velocity, and centre MOSSE's search there.
+  bool predict_ego_rotation = false;
+  // Besides every N-th image, run the detector on an image where some
+  // track's MOSSE update found no clear peak, at least this many images
+  // after the last detector run (0: never).
+  int redetect_on_lost_after = 0;
 };
 
 struct DepthOptions {

@@ -1,6 +1,8 @@
 #include "frontend/tracker.h"
 
 #include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
 #include <tuple>
 
 namespace swarmfuse::frontend {
@@ -18,12 +20,27 @@ cv::Rect2d TrackableBox(const cv::Rect2d& b, const cv::Size& image) {
   return r & cv::Rect2d(0, 0, image.width, image.height);
 }
 
+cv::Point2d Centre(const cv::Rect2d& b) { return {b.x + 0.5 * b.width, b.y + 0.5 * b.height}; }
+
+cv::Point2d Apply(const cv::Matx33d& h, const cv::Point2d& p) {
+  const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
+  return {q[0] / q[2], q[1] / q[2]};
+}
+
+// MOSSE's search may be shifted this far from its last peak (the padding of
+// the image; more than 8 images of the fastest measured rotation).
+constexpr int kPad = 64;
+
 }  // namespace
 
 void TrackSet::Seed(const cv::Mat& gray, const cv::Rect2d& box, Track* t) {
+  const cv::Rect2d window = TrackableBox(box, gray.size());
   t->mosse = cv::legacy::TrackerMOSSE::create();
-  t->mosse->init(gray, TrackableBox(box, gray.size()));
-  const cv::Point2d centre(box.x + 0.5 * box.width, box.y + 0.5 * box.height);
+  t->mosse->init(gray, window);
+  t->offset = {0, 0};
+  t->mosse_centre = Centre(window);
+  t->box_from_window = Centre(box) - Centre(window);
+  const cv::Point2d centre = Centre(box);
   if (t->images_since_seed > 0) t->velocity = (centre - t->seed_centre) / t->images_since_seed;
   t->seed_centre = centre;
   t->images_since_seed = 0;
@@ -32,29 +49,47 @@ void TrackSet::Seed(const cv::Mat& gray, const cv::Rect2d& box, Track* t) {
   t->detected_now = true;
 }
 
-void TrackSet::Update(const cv::Mat& gray) {
+bool TrackSet::UpdateOne(const cv::Point2d& predicted, Track* t) {
+  // Shift the image MOSSE sees so that its last peak falls on the
+  // predicted window centre: MOSSE pixel (x, y) = image pixel (x, y) + offset.
+  const cv::Point2d want = predicted - t->box_from_window - t->mosse_centre;
+  t->offset = {std::clamp(static_cast<int>(std::lround(want.x)), -kPad, kPad),
+               std::clamp(static_cast<int>(std::lround(want.y)), -kPad, kPad)};
+  const cv::Mat view = padded_(cv::Rect(kPad + t->offset.x, kPad + t->offset.y,
+                                        padded_.cols - 2 * kPad, padded_.rows - 2 * kPad));
+  cv::Rect2d found;
+  if (!t->mosse->update(view, found)) return false;
+  t->mosse_centre = Centre(found);
+  const cv::Point2d c = t->mosse_centre + cv::Point2d(t->offset) + t->box_from_window;
+  t->box.x = c.x - 0.5 * t->box.width;
+  t->box.y = c.y - 0.5 * t->box.height;
+  return true;
+}
+
+void TrackSet::Update(const cv::Mat& gray, const cv::Matx33d& ego) {
+  cv::copyMakeBorder(gray, padded_, kPad, kPad, kPad, kPad, cv::BORDER_REPLICATE);
+  const cv::Rect2d image(0, 0, gray.cols, gray.rows);
   std::vector<Track> kept;
   kept.reserve(tracks_.size());
+  lost_now_ = 0;
   for (Track& t : tracks_) {
     t.detected_now = false;
     ++t.images_without_detection;
-    cv::Rect2d moved = TrackableBox(t.box, gray.size());
-    const cv::Rect2d before = moved;
-    if (moved.area() <= 0.0) {
+    if ((t.box & image).area() <= 0.0) {
       ++counters_.ended;
       continue;
     }
+    // The prediction: the ego-rotation's pixel motion, then the track's own.
+    t.seed_centre = Apply(ego, t.seed_centre);
+    const cv::Point2d predicted = Apply(ego, Centre(t.box)) + t.velocity;
     ++counters_.updates;
-    if (t.mosse->update(gray, moved)) {
-      // The tracker keeps its own (possibly grown) size: move the box only.
-      t.box.x += moved.x - before.x;
-      t.box.y += moved.y - before.y;
-    } else {
-      // No clear correlation peak (small, noisy windows): the box moves on
-      // at its velocity until the next detector box, or the track ends.
-      t.box.x += t.velocity.x;
-      t.box.y += t.velocity.y;
+    if (!UpdateOne(predicted, &t)) {
+      // No clear correlation peak (small, noisy windows): the box takes its
+      // prediction until the next detector box, or the track ends.
+      t.box.x = predicted.x - 0.5 * t.box.width;
+      t.box.y = predicted.y - 0.5 * t.box.height;
       ++counters_.lost;
+      ++lost_now_;
     }
     ++t.images_since_seed;
     kept.push_back(std::move(t));
@@ -81,7 +116,7 @@ void TrackSet::Fuse(const cv::Mat& gray, const std::vector<ScoredBox>& boxes) {
     ++counters_.reseeded;
   }
   for (size_t b = 0; b < boxes.size(); ++b) {
-    if (box_used[b]) continue;
+    if (box_used[b] || boxes[b].score < opts_.start_score) continue;
     Track t;
     t.id = next_id_++;
     Seed(gray, boxes[b].rect, &t);
