@@ -34,6 +34,9 @@ struct TrackerOptions {
   // A track without a detector box for more images than this ends.
   int max_images_without_detection = 8;
   double duplicate_iou = 0.6;  // two tracks overlapping this much: the younger ends
+  // A track whose (predicted) box has less than this share of its area
+  // inside the image ends: the drone left the image.
+  double min_inside_share = 0.5;
   // A detector box must score this much to start a track (the detector's
   // score_threshold, lower, is enough to re-seed one).
   double start_score = 0.5;

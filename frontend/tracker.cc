@@ -67,6 +67,7 @@ bool TrackSet::UpdateOne(const cv::Point2d& predicted, Track* t) {
 }
 
 void TrackSet::Update(const cv::Mat& gray, const cv::Matx33d& ego) {
+  image_ = cv::Rect2d(0, 0, gray.cols, gray.rows);
   cv::copyMakeBorder(gray, padded_, kPad, kPad, kPad, kPad, cv::BORDER_REPLICATE);
   const cv::Rect2d image(0, 0, gray.cols, gray.rows);
   std::vector<Track> kept;
@@ -75,10 +76,6 @@ void TrackSet::Update(const cv::Mat& gray, const cv::Matx33d& ego) {
   for (Track& t : tracks_) {
     t.detected_now = false;
     ++t.images_without_detection;
-    if ((t.box & image).area() <= 0.0) {
-      ++counters_.ended;
-      continue;
-    }
     // The prediction: the ego-rotation's pixel motion, then the track's own.
     t.seed_centre = Apply(ego, t.seed_centre);
     const cv::Point2d predicted = Apply(ego, Centre(t.box)) + t.velocity;
@@ -91,6 +88,12 @@ void TrackSet::Update(const cv::Mat& gray, const cv::Matx33d& ego) {
       ++counters_.lost;
       ++lost_now_;
     }
+    // A drone leaving the image: once most of its box is outside, the
+    // track ends (the detector sees only the part inside).
+    if ((t.box & image).area() < opts_.min_inside_share * t.box.area()) {
+      ++counters_.ended;
+      continue;
+    }
     ++t.images_since_seed;
     kept.push_back(std::move(t));
   }
@@ -98,6 +101,7 @@ void TrackSet::Update(const cv::Mat& gray, const cv::Matx33d& ego) {
 }
 
 void TrackSet::Fuse(const cv::Mat& gray, const std::vector<ScoredBox>& boxes) {
+  image_ = cv::Rect2d(0, 0, gray.cols, gray.rows);
   // Greedy matching by IoU, best pairs first.
   std::vector<std::tuple<double, size_t, size_t>> pairs;
   for (size_t b = 0; b < boxes.size(); ++b) {
@@ -147,7 +151,9 @@ std::vector<TrackedBox> TrackSet::Boxes() const {
   std::vector<TrackedBox> out;
   out.reserve(tracks_.size());
   for (const Track& t : tracks_) {
-    out.push_back({t.id, t.box, t.detected_now ? BoxSource::kDetector : BoxSource::kTracker});
+    // The part inside the image (a predicted box may reach beyond it).
+    const cv::Rect2d inside = image_.area() > 0.0 ? t.box & image_ : t.box;
+    out.push_back({t.id, inside, t.detected_now ? BoxSource::kDetector : BoxSource::kTracker});
   }
   return out;
 }

@@ -44,7 +44,7 @@ class TrackSet {
   // scoring at least start_score,
   // and ends tracks without a detector box for too long.
   void Fuse(const cv::Mat& gray, const std::vector<ScoredBox>& boxes);
-  // The live tracks' boxes of this image.
+  // The live tracks' boxes of this image, cut to the image.
   std::vector<TrackedBox> Boxes() const;
   const TrackCounters& counters() const { return counters_; }
   size_t size() const { return tracks_.size(); }
@@ -82,7 +82,8 @@ class TrackSet {
   int next_id_ = 1;
   TrackCounters counters_;
   size_t lost_now_ = 0;
-  cv::Mat padded_;  // the image with a replicated border of kPad px
+  cv::Rect2d image_;  // the last image's extent
+  cv::Mat padded_;    // the image with a replicated border of kPad px
 };
 
 }  // namespace swarmfuse::frontend
