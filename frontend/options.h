@@ -29,7 +29,7 @@ struct DetectorOptions {
 struct TrackerOptions {
   // The detector runs on every N-th image, MOSSE trackers on every image.
   // Default from the measured costs (docs/frontend.md, timing table).
-  int detect_every_n = 4;
+  int detect_every_n = 3;
   double fuse_iou = 0.3;  // a detector box re-seeds the track it overlaps this much
   // A track without a detector box for more images than this ends.
   int max_images_without_detection = 8;
