@@ -87,8 +87,21 @@ void BM_TrackerPerBox(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackerPerBox)->Unit(benchmark::kMicrosecond);
 
-// The frontend per image over the flight, detector at its default rate.
+// The observer's attitudes along the flight (for the frontend's roll, pitch
+// and, when predicted, ego-rotation).
+const std::vector<Eigen::Quaterniond>& Attitudes() {
+  static const std::vector<Eigen::Quaterniond> q = [] {
+    std::vector<Eigen::Quaterniond> v(Flight().size());
+    for (size_t k = 0; k < v.size(); ++k) v[k] = Camera().Poses(400 + k)[0].q;
+    return v;
+  }();
+  return q;
+}
+
+// The frontend per image over the flight, detector at its default rate
+// (the mean over the 400 images: the detector amortized).
 void BM_FrontendPerImage(benchmark::State& state) {
+  Attitudes();
   std::unique_ptr<frontend::Frontend> fe;
   size_t k = 0;
   for (auto _ : state) {
@@ -97,8 +110,9 @@ void BM_FrontendPerImage(benchmark::State& state) {
       fe = std::make_unique<frontend::Frontend>(Options(), Stereo());
       state.ResumeTiming();
     }
-    const render::RenderedImage& img = Flight()[k++ % Flight().size()];
-    benchmark::DoNotOptimize(fe->Process(img.color, img.depth, Eigen::Quaterniond::Identity()));
+    const size_t i = k++ % Flight().size();
+    const render::RenderedImage& img = Flight()[i];
+    benchmark::DoNotOptimize(fe->Process(img.color, img.depth, Attitudes()[i]));
   }
 }
 BENCHMARK(BM_FrontendPerImage)->Unit(benchmark::kMillisecond)->Iterations(400);
