@@ -32,6 +32,7 @@ struct EvalArgs {
   int detect_every = 0;
   double score_threshold = 0.0, start_score = 0.0, max_size_ratio = 0.0;
   int redetect_on_lost = -1;
+  double contained = 0.0;
   bool ego_rotation = false;
   bool quiet = false;
 };
@@ -140,6 +141,8 @@ int RunEval(const EvalArgs& a) {
   if (a.start_score > 0.0) opts.tracker.start_score = a.start_score;
   if (a.max_size_ratio > 0.0) opts.outlier.max_size_ratio = a.max_size_ratio;
   if (a.redetect_on_lost >= 0) opts.tracker.redetect_on_lost_after = a.redetect_on_lost;
+  if (a.contained > 0.0)
+    opts.detector.nms_contained = opts.tracker.duplicate_contained = a.contained;
   if (a.ego_rotation) opts.tracker.predict_ego_rotation = true;
   opts.outlier.drone_width_m = det.drone_width_m;
   std::vector<std::unique_ptr<frontend::Frontend>> fes;
@@ -209,6 +212,8 @@ void AddFrontendEvalCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--redetect-on-lost", args->redetect_on_lost,
                   "Also run the detector when a track lost MOSSE's peak, this many images after "
                   "the last run (0: never)");
+  cmd->add_option("--contained", args->contained,
+                  "A box (or track) this much inside a better one is a duplicate (1: off)");
   cmd->add_flag("--ego-rotation", args->ego_rotation,
                 "Predict the boxes' motion from the observer's rotation too");
   cmd->add_flag("--quiet", args->quiet, "No progress bar and no printout");

@@ -23,6 +23,11 @@ double Iou(const cv::Rect2d& a, const cv::Rect2d& b) {
   return uni > 0.0 ? inter / uni : 0.0;
 }
 
+double ContainedShare(const cv::Rect2d& a, const cv::Rect2d& b) {
+  const double smaller = std::min(a.area(), b.area());
+  return smaller > 0.0 ? (a & b).area() / smaller : 0.0;
+}
+
 DroneDetector::DroneDetector(const DetectorOptions& opts) : opts_(opts) {
   const std::string& path = opts.model_path;
   std::error_code ec;
@@ -84,7 +89,10 @@ std::vector<ScoredBox> DroneDetector::Detect(const cv::Mat& bgr) {
   std::vector<ScoredBox> kept;
   for (const ScoredBox& b : cand) {
     bool dup = false;
-    for (const ScoredBox& k : kept) dup = dup || Iou(b.rect, k.rect) > opts_.nms_iou;
+    for (const ScoredBox& k : kept) {
+      dup = dup || Iou(b.rect, k.rect) > opts_.nms_iou ||
+            ContainedShare(b.rect, k.rect) >= opts_.nms_contained;
+    }
     if (!dup) kept.push_back(b);
   }
   return kept;

@@ -19,6 +19,8 @@ struct ScoredBox {
 
 // Intersection over union of two boxes.
 double Iou(const cv::Rect2d& a, const cv::Rect2d& b);
+// The share of the smaller box's area inside the other.
+double ContainedShare(const cv::Rect2d& a, const cv::Rect2d& b);
 
 class ModelError : public std::runtime_error {
  public:

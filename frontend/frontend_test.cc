@@ -162,6 +162,19 @@ TEST(TrackerTest, LowScoreBoxesReseedButDoNotStart) {
   EXPECT_EQ(tracks.Boxes()[0].source, BoxSource::kDetector);
 }
 
+// A near drone gets a box of the whole and one of a part: the part's track
+// (the younger) ends. ContainedShare is over the smaller box.
+TEST(TrackerTest, TrackInsideAnotherIsADuplicate) {
+  EXPECT_NEAR(ContainedShare(cv::Rect2d(0, 0, 10, 10), cv::Rect2d(5, 0, 10, 20)), 0.5, 1e-12);
+  TrackSet tracks(TrackerOptions{});
+  const cv::Rect2d whole(60, 70, 64, 30), part(90, 78, 30, 16);  // IoU 0.25, inside
+  ASSERT_LT(Iou(whole, part), TrackerOptions{}.duplicate_iou);
+  tracks.Fuse(Textured(0), {{whole, 0.9}, {part, 0.8}});
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_EQ(tracks.Boxes()[0].box, whole);
+  EXPECT_EQ(tracks.counters().duplicates, 1u);
+}
+
 // The detector's schedule: every N-th image; with redetect_on_lost_after,
 // also on an image where a track lost MOSSE's peak, not sooner than that.
 TEST(SchedulingTest, FailedUpdateTriggersTheDetector) {

@@ -23,7 +23,11 @@ struct DetectorOptions {
   // a track; only boxes of at least TrackerOptions::start_score start one.
   double score_threshold = 0.3;
   double nms_iou = 0.4;  // boxes overlapping more are one drone
-  int threads = 2;       // cv::setNumThreads for the DNN
+  // A box lying this much (intersection over its own area) inside a
+  // higher-scoring box is a part of the same drone (near drones get a box
+  // of the whole and one of a part). 1: off.
+  double nms_contained = 0.7;
+  int threads = 2;  // cv::setNumThreads for the DNN
 };
 
 struct TrackerOptions {
@@ -34,6 +38,8 @@ struct TrackerOptions {
   // A track without a detector box for more images than this ends.
   int max_images_without_detection = 8;
   double duplicate_iou = 0.6;  // two tracks overlapping this much: the younger ends
+  // ... or one lying this much (intersection over its own area) inside the other.
+  double duplicate_contained = 0.7;
   // A track whose (predicted) box has less than this share of its area
   // inside the image ends: the drone left the image.
   double min_inside_share = 0.5;

@@ -136,7 +136,10 @@ void TrackSet::Fuse(const cv::Mat& gray, const std::vector<ScoredBox>& boxes) {
       continue;
     }
     bool dup = false;
-    for (const Track& k : kept) dup = dup || Iou(k.box, t.box) > opts_.duplicate_iou;
+    for (const Track& k : kept) {
+      dup = dup || Iou(k.box, t.box) > opts_.duplicate_iou ||
+            ContainedShare(k.box, t.box) >= opts_.duplicate_contained;
+    }
     if (dup) {
       ++counters_.duplicates;
       ++counters_.ended;
