@@ -93,11 +93,26 @@ if(SWARMFUSE_BUILD_TESTS)
   add_dependencies(swarm_test swarmfuse dds_stranger)
   target_compile_definitions(swarm_test PRIVATE SWARMFUSE_BINARY="$<TARGET_FILE:swarmfuse>"
     DDS_STRANGER_BINARY="$<TARGET_FILE:dds_stranger>")
-  gtest_discover_tests(swarm_test
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "SWARMFUSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" RUN_SERIAL TRUE
-      TIMEOUT 120
-    DISCOVERY_TIMEOUT 60)
+  # The tests that compare the nodes' real-time accuracy, loss or coverage
+  # with the in-process figure carry the label `realtime`: instrumented, the
+  # nodes fall behind their 100 Hz schedule (clock-skew rejections, late
+  # solves), so the sanitizer pass skips them; the others run there too.
+  set(realtime_tests "SwarmTest.NoLoss*:SwarmTest.LossOn*:SwarmTest.LossFrom*:SwarmTest.AKilled*:SwarmTest.SlowCompute*")
+  foreach(kind realtime other)
+    set(filter ${realtime_tests})
+    set(labels realtime)
+    if(kind STREQUAL other)
+      set(filter "-${realtime_tests}")
+      set(labels swarm)
+    endif()
+    gtest_discover_tests(swarm_test
+      TEST_FILTER "${filter}"
+      TEST_LIST swarm_${kind}_tests
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      PROPERTIES ENVIRONMENT "SWARMFUSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" RUN_SERIAL TRUE
+        TIMEOUT 120 LABELS ${labels}
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
 endif()
 
 # Kills the CLI mid-write (docs/robustness.md): needs the swarmfuse binary.

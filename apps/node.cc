@@ -234,7 +234,7 @@ class NodeLoop {
   }
 
   void Flush(RelativeEstimatorInterface& est) {
-    writer_.Append(estimates_, est.TakeSolveStats(), est.TakeInitEvents());
+    writer_.Append(estimates_, est.TakeSolveStats(), est.TakeInitEvents(), est.TakeHealthEvents());
     estimates_.clear();
   }
 

@@ -188,6 +188,8 @@ nlohmann::json MergeSwarmResults(const SwarmSummary& s, const fs::path& out) {
     merged.estimates.insert(merged.estimates.end(), r.estimates.begin(), r.estimates.end());
     merged.solves.insert(merged.solves.end(), r.solves.begin(), r.solves.end());
     merged.init_events.insert(merged.init_events.end(), r.init_events.begin(), r.init_events.end());
+    merged.health_events.insert(merged.health_events.end(), r.health_events.begin(),
+                                r.health_events.end());
     const nlohmann::json run = ReadJson(n.record->dir / "run.json");
     if (run.is_object()) {
       merged.messages_sent += run.value("messages_sent", size_t{0});

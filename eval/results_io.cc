@@ -26,6 +26,7 @@ constexpr const char* kSolvesHeader =
     "t,observer,solve_ms,iterations,residuals_before_pruning,residuals,"
     "variables_before_pruning,variables,keyframes\n";
 constexpr const char* kInitEventsHeader = "t,observer,target,reinit,normalized_cost\n";
+constexpr const char* kHealthEventsHeader = "t,observer,drone,kind,value,message\n";
 
 // The upper triangle of an estimate's covariance, row by row, as columns of
 // estimates_<observer>.csv when the run has covariances.
@@ -63,8 +64,10 @@ std::string InitEventRow(const InitEvent& e) {
                      e.normalized_cost);
 }
 std::string HealthEventRow(const HealthEvent& e) {
+  // The message is one quoted field: no quotes or commas inside it.
   std::string message = e.message;
   std::replace(message.begin(), message.end(), '"', '\'');
+  std::replace(message.begin(), message.end(), ',', ';');
   return fmt::format("{},{},{},{},{},\"{}\"\n", e.t, e.observer, e.drone, e.kind, e.value, message);
 }
 fs::path EstimatesFile(const fs::path& dir, DroneId observer) {
@@ -127,7 +130,7 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
   }
   {
     io::AtomicFile f(dir / "health_events.csv");
-    f.out().print("t,observer,drone,kind,value,message\n");
+    f.out().print("{}", kHealthEventsHeader);
     for (const auto& e : result.health_events) f.out().print("{}", HealthEventRow(e));
     f.Commit();
   }
@@ -144,11 +147,12 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
 ResultsAppender::ResultsAppender(const fs::path& dir, DroneId observer, bool with_covariance)
     : with_covariance_(with_covariance) {
   fs::create_directories(dir);
-  const fs::path paths[3] = {EstimatesFile(dir, observer), dir / "solves.csv",
-                             dir / "init_events.csv"};
+  const fs::path paths[kAppendedFiles] = {EstimatesFile(dir, observer), dir / "solves.csv",
+                                          dir / "init_events.csv", dir / "health_events.csv"};
   const std::string estimates_header = EstimatesHeader(with_covariance);
-  const char* headers[3] = {estimates_header.c_str(), kSolvesHeader, kInitEventsHeader};
-  for (int i = 0; i < 3; ++i) {
+  const char* headers[kAppendedFiles] = {estimates_header.c_str(), kSolvesHeader, kInitEventsHeader,
+                                         kHealthEventsHeader};
+  for (int i = 0; i < kAppendedFiles; ++i) {
     paths_[i] = paths[i];
     fds_[i] = ::open(paths[i].c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
     if (fds_[i] < 0) {
@@ -166,12 +170,14 @@ ResultsAppender::~ResultsAppender() {
 
 void ResultsAppender::Append(const std::vector<RelativeEstimate>& estimates,
                              const std::vector<SolveStats>& solves,
-                             const std::vector<InitEvent>& init_events) {
-  std::string rows[3];
+                             const std::vector<InitEvent>& init_events,
+                             const std::vector<HealthEvent>& health_events) {
+  std::string rows[kAppendedFiles];
   for (const auto& e : estimates) rows[0] += EstimateRow(e, with_covariance_);
   for (const auto& s : solves) rows[1] += SolveRow(s);
   for (const auto& e : init_events) rows[2] += InitEventRow(e);
-  for (int i = 0; i < 3; ++i) {
+  for (const auto& e : health_events) rows[3] += HealthEventRow(e);
+  for (int i = 0; i < kAppendedFiles; ++i) {
     if (!rows[i].empty()) WriteAll(fds_[i], rows[i], paths_[i]);
   }
 }
@@ -278,6 +284,27 @@ void ReadInitEvents(const fs::path& path, io::IssueSink& sink, ReplayResult* r) 
   }
 }
 
+void ReadHealthEvents(const fs::path& path, io::IssueSink& sink, ReplayResult* r) {
+  io::CsvReader csv(path.string(), Text(path), sink);
+  if (!csv.ReadHeader()) return;
+  const int ct = csv.Require("t"), co = csv.Require("observer"), cd = csv.Require("drone"),
+            ck = csv.Require("kind"), cv = csv.Find("value"), cm = csv.Find("message");
+  while (csv.Next()) {
+    HealthEvent e;
+    if (!csv.GetDouble(ct, e.t) || !csv.GetInt(co, e.observer) || !csv.GetInt(cd, e.drone) ||
+        !csv.GetOptionalDouble(cv, e.value)) {
+      continue;
+    }
+    e.kind = std::string(csv.Field(ck));
+    if (cm >= 0) {
+      std::string_view m = csv.Field(cm);
+      if (m.size() >= 2 && m.front() == '"' && m.back() == '"') m = m.substr(1, m.size() - 2);
+      e.message = std::string(m);
+    }
+    r->health_events.push_back(std::move(e));
+  }
+}
+
 }  // namespace
 
 ReplayResult ReadResults(const fs::path& dir, ResultsCompleteness need) {
@@ -305,6 +332,9 @@ ReplayResult ReadResults(const fs::path& dir, ResultsCompleteness need) {
   }
   if (fs::exists(dir / "solves.csv")) ReadSolves(dir / "solves.csv", sink, &r);
   if (fs::exists(dir / "init_events.csv")) ReadInitEvents(dir / "init_events.csv", sink, &r);
+  if (fs::exists(dir / "health_events.csv")) {
+    ReadHealthEvents(dir / "health_events.csv", sink, &r);
+  }
   return r;
 }
 

@@ -29,7 +29,7 @@ void WriteResults(const ReplayResult& result, const std::string& method,
 // Estimates go to estimates_<observer>.csv, in the order appended.
 class ResultsAppender {
  public:
-  // Creates `dir` and the three CSV files with their headers (truncating
+  // Creates `dir` and the four CSV files with their headers (truncating
   // any there); `with_covariance` adds the covariance columns. Throws
   // std::runtime_error naming the file.
   ResultsAppender(const std::filesystem::path& dir, DroneId observer, bool with_covariance = false);
@@ -37,11 +37,13 @@ class ResultsAppender {
   ResultsAppender(const ResultsAppender&) = delete;
   ResultsAppender& operator=(const ResultsAppender&) = delete;
   void Append(const std::vector<RelativeEstimate>& estimates, const std::vector<SolveStats>& solves,
-              const std::vector<InitEvent>& init_events);
+              const std::vector<InitEvent>& init_events,
+              const std::vector<HealthEvent>& health_events = {});
 
  private:
-  std::filesystem::path paths_[3];
-  int fds_[3] = {-1, -1, -1};
+  static constexpr int kAppendedFiles = 4;  // estimates, solves, init and health events
+  std::filesystem::path paths_[kAppendedFiles];
+  int fds_[kAppendedFiles] = {-1, -1, -1, -1};
   bool with_covariance_ = false;
 };
 

@@ -39,7 +39,14 @@ TEST(ResultsAppenderTest, AppendedResultsReadBackAfterEveryAppend) {
   i.t = 1.5;
   i.observer = 2;
   i.target = 0;
-  out.Append({Estimate(1.5, RelativeEstimate::Kind::kSolve)}, {s}, {i});
+  HealthEvent h;
+  h.t = 1.5;
+  h.observer = 2;
+  h.drone = 1;
+  h.kind = "vio_jump";
+  h.value = 3.0;
+  h.message = "drone 1's VIO jumped 3 m, \"re-initialized\"";
+  out.Append({Estimate(1.5, RelativeEstimate::Kind::kSolve)}, {s}, {i}, {h});
   const ReplayResult r = ReadResults(dir, ResultsCompleteness::kPartial);
   ASSERT_EQ(r.estimates.size(), 2u);
   EXPECT_EQ(r.estimates[1].kind, RelativeEstimate::Kind::kSolve);
@@ -47,6 +54,12 @@ TEST(ResultsAppenderTest, AppendedResultsReadBackAfterEveryAppend) {
   ASSERT_EQ(r.solves.size(), 1u);
   EXPECT_DOUBLE_EQ(r.solves[0].solve_ms, 3.5);
   ASSERT_EQ(r.init_events.size(), 1u);
+  // The message is one field: its commas and quotes are replaced.
+  ASSERT_EQ(r.health_events.size(), 1u);
+  EXPECT_EQ(r.health_events[0].kind, "vio_jump");
+  EXPECT_EQ(r.health_events[0].drone, 1);
+  EXPECT_DOUBLE_EQ(r.health_events[0].value, 3.0);
+  EXPECT_EQ(r.health_events[0].message, "drone 1's VIO jumped 3 m; 're-initialized'");
   // Without run.json they are not a complete run.
   EXPECT_THROW(ReadResults(dir), io::LogError);
   fs::remove_all(dir);

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # One entry point for the README commands:
 #   scripts/dev.sh test           install deps, build, run every test twice (plain, then
-#                                 AddressSanitizer + UndefinedBehaviorSanitizer, the math and
-#                                 the readers), then every fuzz target for 15 s (what CI runs)
+#                                 AddressSanitizer + UndefinedBehaviorSanitizer), then every
+#                                 fuzz target for 30 s (what CI runs)
 #   scripts/dev.sh test-sanitize  only the sanitizer pass and the fuzz smoke runs
 #   scripts/dev.sh demo           install deps, build, run the demo
 #   scripts/dev.sh bench          install deps, build, run the benchmarks
@@ -17,30 +17,22 @@ SANITIZE=${SWARMFUSE_SANITIZE_DIR:-$ROOT/build-sanitize}
 JOBS=${JOBS:-$(nproc)}
 
 # The second pass: clang at -O1 with ASan and UBSan (any report fails the
-# test), on the math and on every reader of outside input, with the fuzz
-# targets. Only these targets are built, so that CI stays within its budget:
-# the whole tree instrumented takes ~17 min more on 2 cores (docs/robustness.md).
-SANITIZE_TARGETS="core_test factors_test marginalization_test graph_test estimator_test
-  end_to_end_test io_test importers_test sim_test results_io_test eval_test run_config_test
-  fuzz_regression_test"
-FUZZ_TARGETS="log_vio log_uwb log_detections log_groundtruth log_meta scenario_yaml run_config
-  experiment_config import_miluv import_murp import_mrclam"
+# test), on the whole tree but the benchmarks, with the fuzz targets. It stays
+# within CI's budget through the precompiled headers and lld (docs/robustness.md,
+# "Time in CI"). Tests labelled no_sanitizer (third-party code that cannot run
+# instrumented) and realtime (they measure the nodes against the wall clock)
+# run in the plain pass only.
 sanitizer_pass() {
   CC=clang CXX=clang++ cmake -S . -B "$SANITIZE" -G Ninja -DCMAKE_BUILD_TYPE=None \
-    -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" -DSWARMFUSE_SANITIZE=ON -DSWARMFUSE_FUZZ=ON -DSWARMFUSE_PCH=OFF \
-    -DSWARMFUSE_BUILD_BENCHMARKS=OFF -DSWARMFUSE_FUZZ_SMOKE_S="${SWARMFUSE_FUZZ_SMOKE_S:-15}" \
+    -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" -DSWARMFUSE_SANITIZE=ON -DSWARMFUSE_FUZZ=ON \
+    -DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld -DCMAKE_SHARED_LINKER_FLAGS=-fuse-ld=lld \
+    -DSWARMFUSE_BUILD_BENCHMARKS=OFF -DSWARMFUSE_FUZZ_SMOKE_S="${SWARMFUSE_FUZZ_SMOKE_S:-30}" \
     >/dev/null
-  local targets=$SANITIZE_TARGETS t
-  for t in $FUZZ_TARGETS; do targets+=" fuzz_$t"; done
-  # shellcheck disable=SC2086
-  cmake --build "$SANITIZE" -j "$JOBS" --target $targets
+  cmake --build "$SANITIZE" -j "$JOBS"
   export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1:check_initialization_order=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizer/lsan.supp:print_suppressions=0"
-  # Tests labelled no_sanitizer cannot run instrumented (docs/robustness.md);
-  # *_NOT_BUILT are the test programs outside the list above.
-  ctest --test-dir "$SANITIZE" --output-on-failure -j "$JOBS" -LE 'no_sanitizer|fuzz_smoke|cli' \
-    -E '_NOT_BUILT$'
+  ctest --test-dir "$SANITIZE" --output-on-failure -j "$JOBS" -LE 'no_sanitizer|realtime|fuzz_smoke'
   ctest --test-dir "$SANITIZE" --output-on-failure -j "$JOBS" -L fuzz_smoke
 }
 

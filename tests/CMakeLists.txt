@@ -29,10 +29,10 @@ add_test(NAME version_command
 
 # The installed CMake package, used by a project outside this tree (tests/consumer).
 add_test(NAME cmake_package_consumer
-  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_GENERATOR})
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_GENERATOR}
+    ${CMAKE_CXX_COMPILER} "$<$<BOOL:${SWARMFUSE_SANITIZE}>:-fsanitize=address,undefined>")
 set_tests_properties(cmake_package_consumer PROPERTIES TIMEOUT 600)
 
-# The script tests drive the swarmfuse CLI, which the sanitizer pass does not
-# build (scripts/dev.sh): label `cli` keeps them to the plain pass.
+# The script tests drive the swarmfuse CLI (label `cli`); both passes run them.
 set_tests_properties(notebook_strategies outputs_export_evo outputs_rosbag_roundtrip
   version_command cmake_package_consumer PROPERTIES LABELS cli)

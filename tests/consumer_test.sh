@@ -7,10 +7,15 @@
 #   3. configure swarmfuse itself with tests and benchmarks off (it must not
 #      need them; configure only: building the libraries again is the build's job).
 #
-#   tests/consumer_test.sh BUILD_DIR CMAKE_GENERATOR
+#   tests/consumer_test.sh BUILD_DIR CMAKE_GENERATOR [CXX_COMPILER [SANITIZER_FLAGS]]
+# The consumer is built with the build's compiler and, in the sanitizer build,
+# its sanitizer flags: the installed static libraries need their runtime.
 set -euo pipefail
-build=${1:?usage: consumer_test.sh BUILD_DIR CMAKE_GENERATOR}
-generator=${2:?usage: consumer_test.sh BUILD_DIR CMAKE_GENERATOR}
+usage="usage: consumer_test.sh BUILD_DIR CMAKE_GENERATOR [CXX_COMPILER [SANITIZER_FLAGS]]"
+build=${1:?$usage}
+generator=${2:?$usage}
+cxx=${3:-c++}
+sanitize=${4:-}
 src=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -26,7 +31,8 @@ if grep -rl -e "$src/" -e "$(cd "$build" && pwd)/" "$(dirname "$config")"; then
 fi
 
 cmake -S "$src/tests/consumer" -B "$tmp/consumer" -G "$generator" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$tmp/prefix" >"$tmp/consumer_configure.txt" ||
+  -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_CXX_FLAGS="$sanitize" \
+  -DCMAKE_EXE_LINKER_FLAGS="$sanitize" >"$tmp/consumer_configure.txt" ||
   { cat "$tmp/consumer_configure.txt" >&2; exit 1; }
 cmake --build "$tmp/consumer" -j 2 >"$tmp/consumer_build.txt" ||
   { cat "$tmp/consumer_build.txt" >&2; exit 1; }

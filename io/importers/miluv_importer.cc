@@ -163,6 +163,24 @@ struct UwbCounts {
   size_t anchor = 0, unknown_id = 0, same_drone = 0, non_finite = 0, negative = 0;
 };
 
+// Beyond the log format's limits a value is corrupt: refuse it at its line
+// rather than write a log that fails validation (found by fuzz_import_miluv).
+void CheckRangeLimits(const TableReader& r, const UwbRange& u, int crange, int cstd, int cpower) {
+  if (u.range_m > io::kMaxAbsPositionM) {
+    throw r.Error(crange, fmt::format("expected a range within {:g} m, got {:g} (beyond the "
+                                      "plausibility limits of docs/log-format.md)",
+                                      io::kMaxAbsPositionM, u.range_m));
+  }
+  if (!std::isnan(u.std_m) && !(u.std_m >= io::kMinSigmaM && u.std_m <= io::kMaxSigmaM)) {
+    throw r.Error(cstd, fmt::format("expected a std within [{:g}, {:g}] m, got {:g}",
+                                    io::kMinSigmaM, io::kMaxSigmaM, u.std_m));
+  }
+  if (!std::isnan(u.power_dbm) && !(std::abs(u.power_dbm) <= io::kMaxAbsPowerDbm)) {
+    throw r.Error(cpower, fmt::format("expected a first-path power within ±{:g} dBm, got {:g}",
+                                      io::kMaxAbsPowerDbm, u.power_dbm));
+  }
+}
+
 void ReadUwbRanges(const fs::path& path, const TagConfig& tags, const std::set<int>& anchors,
                    bool raw_range, std::vector<UwbRange>& out, StreamStats& stats,
                    UwbCounts& counts) {
@@ -206,6 +224,7 @@ void ReadUwbRanges(const fs::path& path, const TagConfig& tags, const std::set<i
     // the path was (low power: likely non-line-of-sight).
     const double p1 = r.OptionalDouble(cfpp1, kUnknown), p2 = r.OptionalDouble(cfpp2, kUnknown);
     u.power_dbm = std::isnan(p1) ? p2 : std::isnan(p2) ? p1 : 0.5 * (p1 + p2);
+    CheckRangeLimits(r, u, crange, cstd, cfpp1 >= 0 ? cfpp1 : cfpp2);
     rows.push_back(u);
   }
   stats.out_of_order += CountOutOfOrder(

@@ -225,5 +225,21 @@ TEST_F(MiluvSyntheticTest, ImplausibleLeverArmNamesTagFileAndLine) {
   }
 }
 
+TEST_F(MiluvSyntheticTest, ImplausibleRangeNamesFileLineAndColumn) {
+  Write("seq/ifo002/uwb_range.csv",
+        "range,from_id,to_id,pair,std,timestamp\n2.1,20,10,\"(20, 10)\",0.2,0.3\n"
+        "212750,20,11,\"(20, 11)\",0.2,0.8\n");
+  MiluvOptions o;
+  o.src = root_ / "seq";
+  try {
+    ImportMiluv(o);
+    FAIL() << "expected a LogError";
+  } catch (const io::LogError& e) {
+    EXPECT_NE(e.issue().file.find("ifo002/uwb_range.csv"), std::string::npos);
+    EXPECT_EQ(e.issue().line, 3);
+    EXPECT_EQ(e.issue().column, "range");
+  }
+}
+
 }  // namespace
 }  // namespace swarmfuse::importers
