@@ -8,6 +8,4 @@ target_link_libraries(swarmfuse_frontend PUBLIC swarmfuse_core Eigen3::Eigen ${O
 target_compile_definitions(swarmfuse_frontend PUBLIC
   SWARMFUSE_DEFAULT_DETECTOR_MODEL="${PROJECT_SOURCE_DIR}/frontend/model/drone_detector.onnx")
 
-# OpenCV DNN and its thread pool are not instrumented: out of the sanitizer
-# pass (the readers of outside files, apps/frontend_files_test, stay in).
-swarmfuse_test(frontend_test SOURCES frontend_test.cc LIBS swarmfuse_frontend LABELS no_sanitizer)
+swarmfuse_test(frontend_test SOURCES frontend_test.cc LIBS swarmfuse_frontend)

@@ -7,6 +7,6 @@ target_include_directories(swarmfuse_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenC
 target_link_libraries(swarmfuse_render PUBLIC swarmfuse_core swarmfuse_sim Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE ${OSMESA_LIBRARY})
 
-# Mesa (llvmpipe JIT code, driver-lifetime allocations) is not instrumented:
-# kept out of the sanitizer pass.
-swarmfuse_test(render_test SOURCES renderer_test.cc LIBS swarmfuse_render LABELS no_sanitizer)
+# Mesa is not instrumented; the few bytes it keeps after a context is
+# destroyed are suppressed in tests/sanitizer/lsan.supp.
+swarmfuse_test(render_test SOURCES renderer_test.cc LIBS swarmfuse_render)

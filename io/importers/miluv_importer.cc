@@ -44,8 +44,10 @@ int YamlLine(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 
 std::optional<DroneId> DroneIdFromName(const std::string& name) {
   static const std::regex re("ifo0*([0-9]+)");
   std::smatch m;
-  if (!std::regex_match(name, m, re)) return std::nullopt;
-  return static_cast<DroneId>(std::stoi(m[1].str()));
+  int id = 0;
+  // A number too large for an id is not a drone name (found by fuzz_import_miluv).
+  if (!std::regex_match(name, m, re) || !io::ParseInt(m[1].str(), id)) return std::nullopt;
+  return static_cast<DroneId>(id);
 }
 
 // "[0.13189, -0.17245, -0.05249]" → vector.

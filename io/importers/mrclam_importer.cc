@@ -12,6 +12,7 @@
 
 #include "core/pose4.h"
 #include "core/version.h"
+#include "io/csv_reader.h"
 #include "io/importers/dataset_paths.h"
 #include "io/importers/import_util.h"
 #include "io/importers/odometry.h"
@@ -112,7 +113,9 @@ ImportResult ImportMrclam(const MrclamOptions& o) {
   for (const auto& e : fs::directory_iterator(dir)) {
     std::smatch m;
     const std::string name = e.path().filename().string();
-    if (std::regex_match(name, m, re)) robots.push_back(std::stoi(m[1].str()));
+    int id = 0;
+    // A number too large for an id names no robot of the dataset.
+    if (std::regex_match(name, m, re) && io::ParseInt(m[1].str(), id)) robots.push_back(id);
   }
   std::sort(robots.begin(), robots.end());
   if (robots.size() < 2) {

@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include "core/version.h"
+#include "io/csv_reader.h"
 #include "io/importers/antenna_fit.h"
 #include "io/importers/dataset_paths.h"
 #include "io/importers/import_util.h"
@@ -60,8 +61,13 @@ std::vector<PairFile> FindPairFiles(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
     std::smatch m;
     const std::string name = e.path().filename().string();
-    if (!std::regex_match(name, m, re)) continue;
-    files.push_back({e.path(), std::stoi(m[2].str()), std::stoi(m[3].str())});
+    int base = 0, target = 0;
+    // A number too large for an id names no agent of the dataset.
+    if (!std::regex_match(name, m, re) || !io::ParseInt(m[2].str(), base) ||
+        !io::ParseInt(m[3].str(), target)) {
+      continue;
+    }
+    files.push_back({e.path(), base, target});
   }
   std::sort(files.begin(), files.end(), [](const PairFile& a, const PairFile& b) {
     return std::tie(a.base, a.target) < std::tie(b.base, b.target);
