@@ -265,28 +265,22 @@ void CheckPassive(const fs::path& path, const TagConfig& tags,
   }
 }
 
-}  // namespace
+void Progress(const MiluvOptions& o, double fraction, const std::string& stage) {
+  if (o.progress) o.progress(fraction, stage);
+}
 
-ImportResult ImportMiluv(const MiluvOptions& o) {
-  const auto progress = [&o](double f, const std::string& stage) {
-    if (o.progress) o.progress(f, stage);
-  };
+// The sequence directory: src itself, or src/sequence when src is the root.
+fs::path SequenceDir(const MiluvOptions& o) {
   fs::path seq = WithoutTrailingSlash(o.src);
   if (!fs::is_directory(seq)) throw std::runtime_error("MiLUV: not a directory: " + seq.string());
   if (!fs::is_directory(seq / "ifo001") && fs::is_directory(seq / o.sequence)) seq /= o.sequence;
-  const fs::path root = seq.parent_path();
-  const fs::path tags_file =
-      o.tags_file.empty() ? root / "config" / "uwb" / "tags.yaml" : o.tags_file;
+  return seq;
+}
 
-  ImportResult result;
-  ImportReport& report = result.report;
-  report.dataset = "MiLUV";
-  report.sequence = seq.filename().string();
-
-  const TagConfig tags = ReadTags(tags_file);
-  const std::set<int> anchors = ReadAnchorIds(root / "config" / "uwb" / "anchors.yaml");
-
-  // Drones: the tag file's drones whose directory is in the sequence.
+// Drones: the tag file's drones whose directory is in the sequence. A drone
+// directory without tags is an error: its ranges could not be placed.
+std::vector<DroneId> FindDrones(const fs::path& seq, const TagConfig& tags,
+                                const fs::path& tags_file) {
   std::vector<DroneId> drones;
   for (const auto& [id, name] : tags.names) {
     if (fs::is_directory(seq / name)) drones.push_back(id);
@@ -306,14 +300,17 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
                     "tags in {}; need at least 2",
                     seq.string(), drones.size(), tags_file.string()));
   }
+  return drones;
+}
 
-  SwarmLog& log = result.log;
-  StreamStats gt_stats{"mocap.csv (ground truth)"};
-  StreamStats uwb_stats{"uwb_range.csv"};
+// Reads every drone's mocap.csv and uwb_range.csv into the log and cleans them.
+void ReadStreams(const MiluvOptions& o, const fs::path& seq, const TagConfig& tags,
+                 const std::set<int>& anchors, const std::vector<DroneId>& drones, SwarmLog& log,
+                 StreamStats& gt_stats, StreamStats& uwb_stats) {
   UwbCounts counts;
   for (size_t i = 0; i < drones.size(); ++i) {
     const fs::path dir = seq / tags.names.at(drones[i]);
-    progress(0.5 * i / drones.size(), "reading " + tags.names.at(drones[i]));
+    Progress(o, 0.5 * i / drones.size(), "reading " + tags.names.at(drones[i]));
     ReadMocap(dir / "mocap.csv", drones[i], log.groundtruth, gt_stats);
     ReadUwbRanges(dir / "uwb_range.csv", tags, anchors, o.raw_range, log.uwb, uwb_stats, counts);
   }
@@ -328,14 +325,17 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
   uwb_stats.dropped["between tags of one drone"] = counts.same_drone;
   uwb_stats.dropped["no range value"] = counts.non_finite;
   uwb_stats.dropped["negative range"] = counts.negative;
+}
 
-  // uwb_passive.csv: compare its overheard drone–drone ranges with ours.
-  progress(0.6, "checking uwb_passive.csv");
+// uwb_passive.csv: compare its overheard drone–drone ranges with ours.
+PassiveCheck CheckPassiveFiles(const fs::path& seq, const TagConfig& tags,
+                               const std::vector<DroneId>& drones,
+                               const std::vector<UwbRange>& uwb) {
   std::set<std::tuple<int, int, long long>> active;
   {
     std::map<std::pair<DroneId, int>, int> tag_of;
     for (const auto& [id, tag] : tags.tags) tag_of[{tag.drone, tag.antenna}] = id;
-    for (const UwbRange& u : log.uwb) {
+    for (const UwbRange& u : uwb) {
       active.emplace(tag_of[{u.from, u.from_antenna}], tag_of[{u.to, u.to_antenna}],
                      std::llround(u.t * 1e6));
     }
@@ -345,14 +345,11 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
   for (DroneId id : drones) {
     CheckPassive(seq / tags.names.at(id) / "uwb_passive.csv", tags, active, passive, seen);
   }
+  return passive;
+}
 
-  if (o.max_duration_s > 0) CropLog(log, EarliestTime(log) + o.max_duration_s);
-
-  progress(0.7, "synthesizing VIO");
-  VioSynthesisInfo vio_info;
-  log.vio = SynthesizeSwarmVio(log.groundtruth, drones, o.vio, &vio_info);
-
-  LogMeta& meta = log.meta;
+void FillMeta(const MiluvOptions& o, const std::vector<DroneId>& drones, const TagConfig& tags,
+              const VioSynthesisInfo& vio_info, const std::string& sequence, LogMeta& meta) {
   meta.drones = drones;
   for (DroneId id : drones) meta.antennas[id] = tags.arms.at(id);
   const sim::VioDriftOptions drift = DriftOptions(o.vio, vio_info.mean_path_length_m);
@@ -362,7 +359,7 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
   Provenance& p = meta.provenance;
   p.kind = "imported";
   p.dataset = "MiLUV";
-  p.sequence = report.sequence;
+  p.sequence = sequence;
   p.seed = o.vio.seed;
   p.software_version = kVersion;
   std::string ids;
@@ -374,7 +371,12 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
       "Ground truth: mocap.csv. VIO: synthetic, seed {}, k {:.4f} m/sqrt(m), yaw {} deg/sqrt(min).",
       ids, o.raw_range ? "uncalibrated 'range_raw'" : "calibrated 'range'", o.vio.seed,
       drift.pos_drift_m_per_sqrt_m, drift.yaw_drift_deg_per_sqrt_min);
+}
 
+// Drone names (only the imported drones) and the per-stream counts.
+void FillReportStreams(const std::vector<DroneId>& drones, const TagConfig& tags,
+                       const SwarmLog& log, StreamStats gt_stats, StreamStats uwb_stats,
+                       ImportReport& report) {
   report.drone_names = tags.names;
   for (auto it = report.drone_names.begin(); it != report.drone_names.end();) {
     it = std::find(drones.begin(), drones.end(), it->first) == drones.end()
@@ -387,7 +389,11 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
   StreamStats vio_stats{"vio (synthesized)"};
   vio_stats.kept = log.vio.size();
   report.streams.push_back(vio_stats);
+}
 
+// Measured facts: range error against truth, the std column, the passive file.
+void AddNotes(const MiluvOptions& o, const SwarmLog& log, const PassiveCheck& passive,
+              const VioSynthesisInfo& vio_info, ImportReport& report) {
   const TruthTrack truth(log.groundtruth, 0.1);
   std::vector<double> std_col;
   for (const UwbRange& u : log.uwb) {
@@ -412,7 +418,43 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
     report.notes.push_back(
         fmt::format("{} ranges lie outside their sender's VIO time span", outside));
   }
-  progress(1.0, "done");
+}
+
+}  // namespace
+
+ImportResult ImportMiluv(const MiluvOptions& o) {
+  const fs::path seq = SequenceDir(o);
+  const fs::path root = seq.parent_path();
+  const fs::path tags_file =
+      o.tags_file.empty() ? root / "config" / "uwb" / "tags.yaml" : o.tags_file;
+
+  ImportResult result;
+  ImportReport& report = result.report;
+  report.dataset = "MiLUV";
+  report.sequence = seq.filename().string();
+
+  const TagConfig tags = ReadTags(tags_file);
+  const std::set<int> anchors = ReadAnchorIds(root / "config" / "uwb" / "anchors.yaml");
+  const std::vector<DroneId> drones = FindDrones(seq, tags, tags_file);
+
+  SwarmLog& log = result.log;
+  StreamStats gt_stats{"mocap.csv (ground truth)"};
+  StreamStats uwb_stats{"uwb_range.csv"};
+  ReadStreams(o, seq, tags, anchors, drones, log, gt_stats, uwb_stats);
+
+  Progress(o, 0.6, "checking uwb_passive.csv");
+  const PassiveCheck passive = CheckPassiveFiles(seq, tags, drones, log.uwb);
+
+  if (o.max_duration_s > 0) CropLog(log, EarliestTime(log) + o.max_duration_s);
+
+  Progress(o, 0.7, "synthesizing VIO");
+  VioSynthesisInfo vio_info;
+  log.vio = SynthesizeSwarmVio(log.groundtruth, drones, o.vio, &vio_info);
+
+  FillMeta(o, drones, tags, vio_info, report.sequence, log.meta);
+  FillReportStreams(drones, tags, log, gt_stats, uwb_stats, report);
+  AddNotes(o, log, passive, vio_info, report);
+  Progress(o, 1.0, "done");
   return result;
 }
 
