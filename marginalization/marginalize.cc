@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -87,6 +88,39 @@ MarginalizationTransaction Removal(const std::vector<VariableKey>& to_remove) {
   return tx;
 }
 
+namespace {
+
+// The prior on the kept variables. One whose columns of J₀ are at most
+// `column_floor` gets no information: it is left out (and listed in the
+// summary), so that the prior only touches what it must. None when no
+// variable is left.
+std::optional<MarginalPrior> PriorOnInformedKeys(const SquareRootInformation& sqrt_info,
+                                                 const std::vector<VariableKey>& kept,
+                                                 const std::vector<Vector4>& x_bar,
+                                                 double column_floor,
+                                                 MarginalizationSummary& summary) {
+  MarginalPrior prior;
+  std::vector<int> columns;
+  for (size_t i = 0; i < kept.size(); ++i) {
+    if (sqrt_info.J.middleCols<4>(4 * static_cast<int>(i)).norm() <= column_floor) {
+      summary.pruned_keys.push_back(kept[i]);
+      continue;
+    }
+    prior.keys.push_back(kept[i]);
+    prior.x_bar.push_back(x_bar[i]);
+    columns.push_back(4 * static_cast<int>(i));
+  }
+  if (prior.keys.empty()) return std::nullopt;
+  prior.J0.resize(sqrt_info.J.rows(), 4 * static_cast<int>(columns.size()));
+  for (size_t c = 0; c < columns.size(); ++c) {
+    prior.J0.middleCols<4>(4 * static_cast<int>(c)) = sqrt_info.J.middleCols<4>(columns[c]);
+  }
+  prior.r0 = sqrt_info.r;
+  return prior;
+}
+
+}  // namespace
+
 MarginalizationTransaction Marginalize(const std::vector<FactorView>& factors,
                                        const std::vector<VariableKey>& to_remove,
                                        const MarginalizationOptions& options) {
@@ -152,28 +186,9 @@ MarginalizationTransaction Marginalize(const std::vector<FactorView>& factors,
       ComputeSquareRootInformation(schur.H, b_bar, options.eigenvalue_threshold, reference_scale);
   if (sqrt_info.J.rows() == 0) return tx;
 
-  // A kept variable whose columns of J₀ are negligible gets no information:
-  // leave it out so the prior only touches what it must.
-  const double column_floor = options.eigenvalue_threshold * sqrt_info.J.norm();
-  MarginalPrior prior;
-  std::vector<int> columns;
-  for (size_t i = 0; i < kept.size(); ++i) {
-    if (sqrt_info.J.middleCols<4>(4 * static_cast<int>(i)).norm() <= column_floor) {
-      summary.pruned_keys.push_back(kept[i]);
-      continue;
-    }
-    prior.keys.push_back(kept[i]);
-    prior.x_bar.push_back(x_bar[i]);
-    columns.push_back(4 * static_cast<int>(i));
-  }
-  if (prior.keys.empty()) return tx;
-  prior.J0.resize(sqrt_info.J.rows(), 4 * static_cast<int>(columns.size()));
-  for (size_t c = 0; c < columns.size(); ++c) {
-    prior.J0.middleCols<4>(4 * static_cast<int>(c)) = sqrt_info.J.middleCols<4>(columns[c]);
-  }
-  prior.r0 = sqrt_info.r;
-  summary.prior_rank = static_cast<int>(prior.J0.rows());
-  tx.prior = std::move(prior);
+  tx.prior = PriorOnInformedKeys(sqrt_info, kept, x_bar,
+                                 options.eigenvalue_threshold * sqrt_info.J.norm(), summary);
+  if (tx.prior) summary.prior_rank = static_cast<int>(tx.prior->J0.rows());
   return tx;
 }
 

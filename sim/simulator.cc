@@ -48,22 +48,10 @@ GroundTruthSample ToGroundTruth(DroneId id, double t, const DroneState& s) {
   return g;
 }
 
-}  // namespace
-
-SwarmLog Simulate(const Flight& flight, const SensorOptions& so, uint64_t seed,
-                  const std::string& scenario_name, const ProgressCallback& progress_cb) {
-  if (!(so.groundtruth_rate_hz > 0.0)) {
-    throw std::invalid_argument("SensorOptions: groundtruth_rate_hz must be > 0");
-  }
-  const size_t n = flight.size();
-  const std::vector<DroneId>& ids = flight.ids();
-  const double T = flight.duration();
-  UwbModel uwb(so.uwb, seed);
-  DetectionModel det(so.detection, seed);
-  const double vio_rate = so.vio.rate_hz > 0.0 ? so.vio.rate_hz : so.groundtruth_rate_hz;
-
-  SwarmLog log;
-  LogMeta& meta = log.meta;
+// The log's description of the drones and their sensors.
+void FillMeta(const std::vector<DroneId>& ids, const UwbModel& uwb, const DetectionModel& det,
+              const SensorOptions& so, uint64_t seed, const std::string& scenario_name,
+              LogMeta& meta) {
   meta.drones = ids;
   std::sort(meta.drones.begin(), meta.drones.end());
   for (DroneId id : meta.drones) meta.antennas[id] = uwb.Antennas(id);
@@ -82,8 +70,11 @@ SwarmLog Simulate(const Flight& flight, const SensorOptions& so, uint64_t seed,
   meta.provenance.scenario = scenario_name;
   meta.provenance.seed = seed;
   meta.provenance.software_version = kVersion;
+}
 
-  // Pairs in id order; their TDMA slots follow this order.
+// Pairs (indices into ids) in id order; their TDMA slots follow this order.
+std::vector<std::pair<size_t, size_t>> PairsInIdOrder(const std::vector<DroneId>& ids) {
+  const size_t n = ids.size();
   std::vector<std::pair<size_t, size_t>> pairs;
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = i + 1; j < n; ++j) {
@@ -94,33 +85,14 @@ SwarmLog Simulate(const Flight& flight, const SensorOptions& so, uint64_t seed,
     return std::make_pair(ids[a.first], ids[a.second]) <
            std::make_pair(ids[b.first], ids[b.second]);
   });
-  if (so.uwb.enabled) {
-    for (const auto& [i, j] : pairs) {
-      meta.range_calibration[PairKey(ids[i], ids[j])] = uwb.Calibration(ids[i], ids[j]);
-    }
-  }
+  return pairs;
+}
 
-  // Every sensor stops at the last VIO sample, so that each detection has VIO
-  // around it (needed to store it in the camera frame).
-  const int64_t n_vio = SampleCount(T, vio_rate);
-  const double t_end = (n_vio - 1) / vio_rate;
-  const int64_t n_gt = SampleCount(t_end, so.groundtruth_rate_hz);
-  const int64_t n_frames =
-      so.uwb.enabled && !pairs.empty() ? SampleCount(t_end, so.uwb.rate_hz) - 1 : 0;
-  const int64_t n_images =
-      so.detection.enabled && n > 1 ? SampleCount(t_end, so.detection.rate_hz) : 0;
-  Progress progress(progress_cb, static_cast<double>(n_gt + n_vio + n_frames + n_images));
-
-  // Ground truth.
-  log.groundtruth.reserve(n_gt * n);
-  for (int64_t k = 0; k < n_gt; ++k) {
-    const double t = k / so.groundtruth_rate_hz;
-    for (size_t i = 0; i < n; ++i)
-      log.groundtruth.push_back(ToGroundTruth(ids[i], t, flight.State(i, t)));
-    progress.Add(1);
-  }
-
-  // VIO, from the exact states at the VIO rate.
+// VIO, from the exact states at the VIO rate, interleaved by sample.
+void SimulateVio(const Flight& flight, const VioDriftOptions& vio, double vio_rate, int64_t n_vio,
+                 uint64_t seed, Progress& progress, std::vector<VioSample>& out) {
+  const size_t n = flight.size();
+  const std::vector<DroneId>& ids = flight.ids();
   std::vector<VioTrack> tracks(n);
   for (size_t i = 0; i < n; ++i) {
     std::vector<GroundTruthSample> truth(n_vio);
@@ -131,17 +103,22 @@ SwarmLog Simulate(const Flight& flight, const SensorOptions& so, uint64_t seed,
       truth[k] = ToGroundTruth(ids[i], t, s);
       vel[k] = s.v;
     }
-    tracks[i] = SynthesizeVioFromStates(ids[i], truth, vel, so.vio, seed);
+    tracks[i] = SynthesizeVioFromStates(ids[i], truth, vel, vio, seed);
   }
-  log.vio.reserve(n_vio * n);
+  out.reserve(n_vio * n);
   for (int64_t k = 0; k < n_vio; ++k) {
-    for (size_t i = 0; i < n; ++i) log.vio.push_back(tracks[i].samples[k]);
+    for (size_t i = 0; i < n; ++i) out.push_back(tracks[i].samples[k]);
     progress.Add(1);
   }
+}
 
-  // UWB: each frame ranges every pair once, in consecutive TDMA slots. The
-  // initiator alternates between frames; antenna pairs take turns.
-  const double period = 1.0 / so.uwb.rate_hz;
+// UWB: each frame ranges every pair once, in consecutive TDMA slots. The
+// initiator alternates between frames; antenna pairs take turns.
+void SimulateUwb(const Flight& flight, const std::vector<std::pair<size_t, size_t>>& pairs,
+                 const UwbOptions& o, int64_t n_frames, UwbModel& uwb, Progress& progress,
+                 std::vector<UwbRange>& out) {
+  const std::vector<DroneId>& ids = flight.ids();
+  const double period = 1.0 / o.rate_hz;
   for (int64_t f = 0; f < n_frames; ++f) {
     for (size_t p = 0; p < pairs.size(); ++p) {
       const double t = f * period + (p + 0.5) * period / pairs.size();
@@ -161,14 +138,58 @@ SwarmLog Simulate(const Flight& flight, const SensorOptions& so, uint64_t seed,
       r.from = ids[a];
       r.to = ids[b];
       r.range_m = m.range_m;
-      r.std_m = so.uwb.noise_std_m;
+      r.std_m = o.noise_std_m;
       r.power_dbm = m.power_dbm;
       r.from_antenna = ia;
       r.to_antenna = ib;
-      log.uwb.push_back(r);
+      out.push_back(r);
     }
     progress.Add(1);
   }
+}
+
+}  // namespace
+
+SwarmLog Simulate(const Flight& flight, const SensorOptions& so, uint64_t seed,
+                  const std::string& scenario_name, const ProgressCallback& progress_cb) {
+  if (!(so.groundtruth_rate_hz > 0.0)) {
+    throw std::invalid_argument("SensorOptions: groundtruth_rate_hz must be > 0");
+  }
+  const size_t n = flight.size();
+  const std::vector<DroneId>& ids = flight.ids();
+  UwbModel uwb(so.uwb, seed);
+  DetectionModel det(so.detection, seed);
+  const double vio_rate = so.vio.rate_hz > 0.0 ? so.vio.rate_hz : so.groundtruth_rate_hz;
+
+  SwarmLog log;
+  FillMeta(ids, uwb, det, so, seed, scenario_name, log.meta);
+  const std::vector<std::pair<size_t, size_t>> pairs = PairsInIdOrder(ids);
+  if (so.uwb.enabled) {
+    for (const auto& [i, j] : pairs) {
+      log.meta.range_calibration[PairKey(ids[i], ids[j])] = uwb.Calibration(ids[i], ids[j]);
+    }
+  }
+
+  // Every sensor stops at the last VIO sample, so that each detection has VIO
+  // around it (needed to store it in the camera frame).
+  const int64_t n_vio = SampleCount(flight.duration(), vio_rate);
+  const double t_end = (n_vio - 1) / vio_rate;
+  const int64_t n_gt = SampleCount(t_end, so.groundtruth_rate_hz);
+  const int64_t n_frames =
+      so.uwb.enabled && !pairs.empty() ? SampleCount(t_end, so.uwb.rate_hz) - 1 : 0;
+  const int64_t n_images =
+      so.detection.enabled && n > 1 ? SampleCount(t_end, so.detection.rate_hz) : 0;
+  Progress progress(progress_cb, static_cast<double>(n_gt + n_vio + n_frames + n_images));
+
+  log.groundtruth.reserve(n_gt * n);
+  for (int64_t k = 0; k < n_gt; ++k) {
+    const double t = k / so.groundtruth_rate_hz;
+    for (size_t i = 0; i < n; ++i)
+      log.groundtruth.push_back(ToGroundTruth(ids[i], t, flight.State(i, t)));
+    progress.Add(1);
+  }
+  SimulateVio(flight, so.vio, vio_rate, n_vio, seed, progress, log.vio);
+  SimulateUwb(flight, pairs, so.uwb, n_frames, uwb, progress, log.uwb);
 
   // Detections: all drones take an image at the same instants.
   std::vector<DroneState> states(n);
