@@ -60,6 +60,15 @@ bool ParseVector(const std::string& s, Eigen::Vector3d& v) {
   return !in.fail() && !(in >> rest) && v.allFinite();
 }
 
+// A map key's text; a list or map used as a key (`? [a]`) is an error naming
+// the file and line (found by fuzz_import_miluv).
+std::string KeyText(const YAML::Node& key, const std::string& file, const std::string& field) {
+  if (!key.IsScalar()) {
+    throw io::LogError({file, YamlLine(key), field, "expected a name or number as the key"});
+  }
+  return key.as<std::string>();
+}
+
 TagConfig ReadTags(const fs::path& path) {
   const std::string file = path.string();
   if (!fs::exists(path)) throw io::LogError({file, 0, "", "tag file does not exist"});
@@ -72,7 +81,7 @@ TagConfig ReadTags(const fs::path& path) {
   if (!root.IsMap()) throw io::LogError({file, 0, "", "expected a map of drone name → tags"});
   TagConfig c;
   for (const auto& drone : root) {
-    const std::string name = drone.first.as<std::string>();
+    const std::string name = KeyText(drone.first, file, "");
     const std::optional<DroneId> id = DroneIdFromName(name);
     if (!id) {
       throw io::LogError({file, YamlLine(drone.first), name, "expected a drone name like ifo001"});
@@ -82,7 +91,7 @@ TagConfig ReadTags(const fs::path& path) {
     }
     std::map<int, Eigen::Vector3d> by_tag;
     for (const auto& tag : drone.second) {
-      const std::string key = name + "." + tag.first.as<std::string>();
+      const std::string key = name + "." + KeyText(tag.first, file, name);
       int tag_id;
       if (!io::ParseInt(tag.first.as<std::string>(), tag_id)) {
         throw io::LogError({file, YamlLine(tag.first), key, "tag id must be an integer"});
@@ -123,11 +132,14 @@ std::set<int> ReadAnchorIds(const fs::path& path) {
   } catch (const YAML::Exception& e) {
     throw io::LogError({path.string(), e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});
   }
+  if (!root.IsMap()) return ids;
   for (const auto& constellation : root) {
     if (!constellation.second.IsMap()) continue;
     for (const auto& anchor : constellation.second) {
       int id;
-      if (io::ParseInt(anchor.first.as<std::string>(), id)) ids.insert(id);
+      if (anchor.first.IsScalar() && io::ParseInt(anchor.first.as<std::string>(), id)) {
+        ids.insert(id);
+      }
     }
   }
   return ids;
