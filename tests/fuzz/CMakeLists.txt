@@ -21,6 +21,10 @@ endforeach()
 # One executable per target: fuzz_<name>. `fuzz_smoke` tests run each for
 # SWARMFUSE_FUZZ_SMOKE_S seconds from its seed corpus (scripts/dev.sh test).
 set(SWARMFUSE_FUZZ_SMOKE_S 30 CACHE STRING "Seconds each fuzz target runs in the smoke test")
+# A fixed libFuzzer seed: CI's smoke run takes the same mutation path each
+# time (how far it gets depends on the machine's speed); fuzzing campaigns by
+# hand (run_fuzzer.sh) draw a random seed.
+set(SWARMFUSE_FUZZ_SMOKE_SEED 1 CACHE STRING "libFuzzer -seed of the smoke test")
 set(targets log_vio log_uwb log_detections log_groundtruth log_meta scenario_yaml run_config
             experiment_config import_miluv import_murp import_mrclam)
 foreach(t ${targets})
@@ -32,6 +36,6 @@ foreach(t ${targets})
   add_test(NAME fuzz_smoke_${t}
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzzer.sh $<TARGET_FILE:fuzz_${t}>
             ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/${t} ${CMAKE_BINARY_DIR}/fuzz/${t}
-            ${SWARMFUSE_FUZZ_SMOKE_S})
+            ${SWARMFUSE_FUZZ_SMOKE_S} -seed=${SWARMFUSE_FUZZ_SMOKE_SEED})
   set_tests_properties(fuzz_smoke_${t} PROPERTIES LABELS fuzz_smoke TIMEOUT 600)
 endforeach()
