@@ -151,6 +151,22 @@ class MiluvSyntheticTest : public ::testing::Test {
     Write("seq/ifo002/uwb_range.csv", header + shared + "2.2,20,11,\"(20, 11)\",0.2,0.8\n");
   }
   void TearDown() override { fs::remove_all(root_); }
+  // The import is refused with an io::LogError naming this file, line and
+  // column, its message containing `text`.
+  void ExpectImportError(const std::string& file, int line, const std::string& column,
+                         const std::string& text) {
+    MiluvOptions o;
+    o.src = root_ / "seq";
+    try {
+      ImportMiluv(o);
+      FAIL() << "expected a LogError";
+    } catch (const io::LogError& e) {
+      EXPECT_NE(e.issue().file.find(file), std::string::npos) << e.issue().file;
+      EXPECT_EQ(e.issue().line, line);
+      EXPECT_EQ(e.issue().column, column);
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  }
   void Write(const std::string& rel, const std::string& text) {
     std::ofstream(root_ / rel) << text;
   }
@@ -195,50 +211,21 @@ TEST_F(MiluvSyntheticTest, BadNumberNamesFileLineAndColumn) {
         "timestamp,pose.position.x,pose.position.y,pose.position.z,pose.orientation.x,"
         "pose.orientation.y,pose.orientation.z,pose.orientation.w\n0,0,0,0,0,0,0,1\n"
         "0.1,0,zero,0,0,0,0,1\n");
-  MiluvOptions o;
-  o.src = root_ / "seq";
-  try {
-    ImportMiluv(o);
-    FAIL() << "expected a LogError";
-  } catch (const io::LogError& e) {
-    EXPECT_NE(e.issue().file.find("ifo002/mocap.csv"), std::string::npos);
-    EXPECT_EQ(e.issue().line, 3);
-    EXPECT_EQ(e.issue().column, "pose.position.y");
-    EXPECT_NE(std::string(e.what()).find("'zero'"), std::string::npos);
-  }
+  ExpectImportError("ifo002/mocap.csv", 3, "pose.position.y", "'zero'");
 }
 
 TEST_F(MiluvSyntheticTest, ImplausibleLeverArmNamesTagFileAndLine) {
   Write("config/uwb/tags.yaml",
         "ifo001:\n  \"10\": \"[0.1, 0, 0]\"\n  \"11\": \"[-0.1, 0, 0]\"\n"
         "ifo002:\n  \"20\": \"[0.1, 0, 0]\"\n  \"21\": \"[-0.1, 0, -8106]\"\n");
-  MiluvOptions o;
-  o.src = root_ / "seq";
-  try {
-    ImportMiluv(o);
-    FAIL() << "expected a LogError";
-  } catch (const io::LogError& e) {
-    EXPECT_NE(e.issue().file.find("tags.yaml"), std::string::npos);
-    EXPECT_EQ(e.issue().line, 6);
-    EXPECT_EQ(e.issue().column, "ifo002.21");
-    EXPECT_NE(std::string(e.what()).find("beyond ±100 m"), std::string::npos) << e.what();
-  }
+  ExpectImportError("tags.yaml", 6, "ifo002.21", "beyond ±100 m");
 }
 
 TEST_F(MiluvSyntheticTest, ImplausibleRangeNamesFileLineAndColumn) {
   Write("seq/ifo002/uwb_range.csv",
         "range,from_id,to_id,pair,std,timestamp\n2.1,20,10,\"(20, 10)\",0.2,0.3\n"
         "212750,20,11,\"(20, 11)\",0.2,0.8\n");
-  MiluvOptions o;
-  o.src = root_ / "seq";
-  try {
-    ImportMiluv(o);
-    FAIL() << "expected a LogError";
-  } catch (const io::LogError& e) {
-    EXPECT_NE(e.issue().file.find("ifo002/uwb_range.csv"), std::string::npos);
-    EXPECT_EQ(e.issue().line, 3);
-    EXPECT_EQ(e.issue().column, "range");
-  }
+  ExpectImportError("ifo002/uwb_range.csv", 3, "range", "within 100000 m");
 }
 
 }  // namespace
