@@ -180,11 +180,7 @@ struct UwbCounts {
 // Beyond the log format's limits a value is corrupt: refuse it at its line
 // rather than write a log that fails validation (found by fuzz_import_miluv).
 void CheckRangeLimits(const TableReader& r, const UwbRange& u, int crange, int cstd, int cpower) {
-  if (u.range_m > io::kMaxAbsPositionM) {
-    throw r.Error(crange, fmt::format("expected a range within {:g} m, got {:g} (beyond the "
-                                      "plausibility limits of docs/log-format.md)",
-                                      io::kMaxAbsPositionM, u.range_m));
-  }
+  r.RequireRangeWithinLimit(crange, u.range_m);
   if (!std::isnan(u.std_m) && !(u.std_m >= io::kMinSigmaM && u.std_m <= io::kMaxSigmaM)) {
     throw r.Error(cstd, fmt::format("expected a std within [{:g}, {:g}] m, got {:g}",
                                     io::kMinSigmaM, io::kMaxSigmaM, u.std_m));

@@ -160,13 +160,7 @@ struct RangeSink {
 
   void Take(Time t, int from_antenna, int to_antenna, int col, double range_m) {
     ++s.uwb_stats.read;
-    // Beyond the log's limit a range is corrupt: refuse it at its line
-    // rather than write a log that fails validation (found by fuzz_import_murp).
-    if (range_m > io::kMaxAbsPositionM) {
-      throw r.Error(col, fmt::format("expected a range within {:g} m, got {:g} (beyond the "
-                                     "plausibility limits of docs/log-format.md)",
-                                     io::kMaxAbsPositionM, range_m));
-    }
+    r.RequireRangeWithinLimit(col, range_m);  // found by fuzz_import_murp
     if (!keep_ranges) {
       ++s.reverse;
       return;

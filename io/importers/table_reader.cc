@@ -137,6 +137,14 @@ io::LogError TableReader::Error(int col, const std::string& message) const {
                        message});
 }
 
+void TableReader::RequireRangeWithinLimit(int col, double range_m) const {
+  if (range_m > io::kMaxAbsPositionM) {
+    throw Error(col, fmt::format("expected a range within {:g} m, got {:g} (beyond the "
+                                 "plausibility limits of docs/log-format.md)",
+                                 io::kMaxAbsPositionM, range_m));
+  }
+}
+
 double TableReader::Double(int col) const {
   double v;
   if (!io::ParseDouble(fields_[col], v) || !std::isfinite(v)) {

@@ -60,6 +60,9 @@ class TableReader {
 
   // An error at the current row (col -1: the whole line), to throw.
   io::LogError Error(int col, const std::string& message) const;
+  // Throws at (line, col) when a range is beyond the log format's limit:
+  // such a value is corrupt, and a log holding it would fail validation.
+  void RequireRangeWithinLimit(int col, double range_m) const;
 
  private:
   bool NextLine();
