@@ -91,9 +91,10 @@ TagConfig ReadTags(const fs::path& path) {
     }
     std::map<int, Eigen::Vector3d> by_tag;
     for (const auto& tag : drone.second) {
-      const std::string key = name + "." + KeyText(tag.first, file, name);
+      const std::string tag_text = KeyText(tag.first, file, name);
+      const std::string key = name + "." + tag_text;
       int tag_id;
-      if (!io::ParseInt(tag.first.as<std::string>(), tag_id)) {
+      if (!io::ParseInt(tag_text, tag_id)) {
         throw io::LogError({file, YamlLine(tag.first), key, "tag id must be an integer"});
       }
       Eigen::Vector3d arm;
