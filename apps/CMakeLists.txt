@@ -17,6 +17,13 @@ target_link_libraries(swarmfuse_provenance PUBLIC swarmfuse_core nlohmann_json::
   PRIVATE swarmfuse_io OpenSSL::Crypto fmt::fmt)
 swarmfuse_test(provenance_test SOURCES provenance_test.cc LIBS swarmfuse_provenance swarmfuse_io)
 
+# Simulated logs with the visual frontend's detections (rendered images).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(swarmfuse_frontend_sim frontend_detections.cc)
+target_include_directories(swarmfuse_frontend_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarmfuse_frontend_sim PUBLIC swarmfuse_core swarmfuse_sim swarmfuse_frontend
+  PRIVATE swarmfuse_render fmt::fmt ${OpenCV_LIBS})
+
 # Shared by the subcommands, the benchmarks and the integration tests.
 add_library(swarmfuse_app_support
   run_config.cc
@@ -29,7 +36,7 @@ add_library(swarmfuse_app_support
 )
 target_include_directories(swarmfuse_app_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmfuse_app_support PUBLIC swarmfuse_estimator swarmfuse_eval swarmfuse_baselines swarmfuse_sim
-  swarmfuse_io yaml-cpp fmt::fmt)
+  swarmfuse_frontend_sim swarmfuse_io yaml-cpp fmt::fmt)
 
 # One drone's estimator as a process over DDS, and the swarm supervisor.
 add_library(swarmfuse_node

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/frontend_detections.h"
 #include "apps/frontend_scoring.h"
 #include "apps/progress_bar.h"
 #include "core/pose4.h"
@@ -129,13 +130,8 @@ int RunEval(const EvalArgs& a) {
   const uint64_t seed = a.seed.value_or(scenario.seed);
   render::FlightCamera cam(scenario, seed, {});
   const sim::DetectionOptions& det = scenario.sensors.detection;
-  frontend::StereoCamera sc;
-  sc.camera = cam.camera();
-  sc.baseline_m = det.baseline_m;
-  sc.disparity_std_px = det.disparity_std_px;
-  sc.depth_focal_px = det.focal_px;
-  frontend::FrontendOptions opts;
-  opts.detector.model_path = a.model;
+  const frontend::StereoCamera sc = FrontendCamera(det, cam.camera());
+  frontend::FrontendOptions opts = FrontendOptionsFor(det, a.model);
   if (a.detect_every > 0) opts.tracker.detect_every_n = a.detect_every;
   if (a.score_threshold > 0.0) opts.detector.score_threshold = a.score_threshold;
   if (a.start_score > 0.0) opts.tracker.start_score = a.start_score;
@@ -144,7 +140,6 @@ int RunEval(const EvalArgs& a) {
   if (a.contained > 0.0)
     opts.detector.nms_contained = opts.tracker.duplicate_contained = a.contained;
   if (a.ego_rotation) opts.tracker.predict_ego_rotation = true;
-  opts.outlier.drone_width_m = det.drone_width_m;
   std::vector<std::unique_ptr<frontend::Frontend>> fes;
   for (size_t i = 0; i < cam.ids().size(); ++i)
     fes.push_back(std::make_unique<frontend::Frontend>(opts, sc));

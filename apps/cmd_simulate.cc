@@ -1,5 +1,7 @@
-// swarmfuse simulate --scenario <name|file.yaml> --seed N --out DIR: flies a
-// scenario in the simulator and writes the log.
+// swarmfuse simulate --scenario <name|file.yaml> --seed N --out DIR
+// [--detections model|frontend] [--save-images DIR]: flies a scenario in the
+// simulator and writes the log; with the frontend, the detections come from
+// rendered images (apps/frontend_detections.h).
 #include <fmt/core.h>
 
 #include <chrono>
@@ -10,6 +12,7 @@
 #include <string>
 
 #include "apps/commands.h"
+#include "apps/frontend_detections.h"
 #include "apps/progress_bar.h"
 #include "apps/provenance.h"
 #include "io/log_writer.h"
@@ -25,7 +28,7 @@ std::string BuiltinList() {
   return s;
 }
 
-void PrintSummary(const SwarmLog& log, double wall_s) {
+void PrintSummary(const SwarmLog& log, double wall_s, const FrontendSimStats* fe) {
   std::map<DroneId, double> path;
   std::map<DroneId, Eigen::Vector3d> last;
   Time t0 = 0.0, t1 = 0.0;
@@ -46,6 +49,12 @@ void PrintSummary(const SwarmLog& log, double wall_s) {
   fmt::print("uwb         {:>8}\n", log.uwb.size());
   fmt::print("detections  {:>8}{}\n", log.detections.size(),
              anonymous ? fmt::format(" ({} anonymous)", anonymous) : std::string());
+  if (fe) {
+    fmt::print(
+        "  frontend: {} images, {} boxes of no drone, {} rejected by the box-size test; "
+        "render {:.1f} s, frontend {:.1f} s\n",
+        fe->images, fe->clutter, fe->outliers_rejected, fe->render_s, fe->frontend_s);
+  }
   fmt::print("simulated in {:.2f} s\n", wall_s);
 }
 
@@ -56,6 +65,8 @@ void AddSimulateCommand(CLI::App& app, int& exit_code) {
     std::string scenario;
     std::optional<uint64_t> seed;
     std::string out;
+    std::string detections;  // empty: the scenario's own source
+    FrontendSimOptions frontend;
     bool force = false;
     bool quiet = false;
   };
@@ -66,6 +77,14 @@ void AddSimulateCommand(CLI::App& app, int& exit_code) {
       ->required();
   cmd->add_option("--seed", args->seed, "Random seed (default: the scenario's own seed)");
   cmd->add_option("--out", args->out, "Log directory to create")->required();
+  cmd->add_option("--detections", args->detections,
+                  "Detection source: 'model' (geometric, fast) or 'frontend' (rendered images, "
+                  "detector and trackers); default: the scenario's sensors.detection.source")
+      ->check(CLI::IsMember({"model", "frontend"}));
+  cmd->add_option("--save-images", args->frontend.save_images_dir,
+                  "With the frontend: keep every image, with its boxes drawn, in this directory");
+  cmd->add_option("--model", args->frontend.model,
+                  "Detector ONNX model (default: the shipped one)");
   cmd->add_flag("--force", args->force, "Write into --out even if it is not empty");
   cmd->add_flag("--quiet", args->quiet, "No progress bar and no summary");
   cmd->callback([args, &exit_code]() {
@@ -75,18 +94,30 @@ void AddSimulateCommand(CLI::App& app, int& exit_code) {
       return;
     }
     const auto start = std::chrono::steady_clock::now();
-    const sim::Scenario scenario = sim::LoadScenario(args->scenario);
+    sim::Scenario scenario = sim::LoadScenario(args->scenario);
+    sim::DetectionSource& source = scenario.sensors.detection.source;
+    if (!args->detections.empty()) {
+      source = args->detections == "frontend" ? sim::DetectionSource::kFrontend
+                                              : sim::DetectionSource::kModel;
+    }
+    if (!args->frontend.save_images_dir.empty() && source != sim::DetectionSource::kFrontend) {
+      fmt::print(stderr, "simulate: --save-images needs --detections frontend\n");
+      exit_code = 1;
+      return;
+    }
     const uint64_t seed = args->seed.value_or(scenario.seed);
     SwarmLog log;
+    FrontendSimStats fe;
     {
       ProgressBar bar("simulate", !args->quiet);
-      log = sim::Simulate(scenario, seed, [&bar](double f) { bar.Update(f); });
+      log = SimulateScenarioLog(
+          scenario, seed, args->frontend, [&bar](double f) { bar.Update(f); }, &fe);
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     io::WriteLog(log, out);
     if (!args->quiet) {
-      PrintSummary(log, wall);
+      PrintSummary(log, wall, source == sim::DetectionSource::kFrontend ? &fe : nullptr);
       fmt::print("wrote {}\n", args->out);
     }
     exit_code = 0;

@@ -15,6 +15,7 @@
 #include <tuple>
 
 #include "apps/experiment.h"
+#include "apps/frontend_detections.h"
 #include "eval/statistics.h"
 #include "io/atomic_file.h"
 #include "io/csv_reader.h"
@@ -324,8 +325,8 @@ ExperimentResult RunExperiment(const ExperimentConfig& config, const ExperimentO
       {
         std::lock_guard<std::mutex> lock(slot.mu);
         if (!slot.log) {
-          slot.log = std::make_shared<const SwarmLog>(
-              sim::SimulateScenario(config.scenarios[cell.scenario].source, cell.seed));
+          slot.log = std::make_shared<const SwarmLog>(SimulateScenarioLog(
+              sim::LoadScenario(config.scenarios[cell.scenario].source), cell.seed));
         }
         log = slot.log;
       }

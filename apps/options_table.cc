@@ -155,6 +155,9 @@ void AddRunOptions(std::vector<Option>* t) {
   t->push_back(Scalar("oracle.start_alignments", SF_MEMBER(oracle.start_alignments), Any(),
                       "ground truth: each pair's true start alignment (vio_only needs it); "
                       "results mark the rows that use it"));
+  t->push_back(Scalar("oracle.detection_labels", SF_MEMBER(oracle.detection_labels), Any(),
+                      "ground truth: anonymous frontend detections get the drone the renderer "
+                      "drew (detection_truth.csv); results mark the rows that use it"));
   t->push_back(Scalar("comm.enabled", SF_MEMBER(use_comm_model), Any(),
                       "broadcasts go through the link model (sim/comm_model.h); false: every "
                       "message arrives at once"));

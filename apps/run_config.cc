@@ -2,14 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "apps/options_table.h"
 #include "eval/baselines/ground_truth_alignment.h"
 #include "eval/baselines/range_ekf_estimator.h"
 #include "eval/baselines/vio_only_estimator.h"
+#include "io/log_format.h"
 #include "io/yaml_field.h"
 #include "sim/comm_model.h"
 
@@ -40,7 +43,33 @@ std::string OracleLabel(const OracleInputs& inputs) {
   std::string out;
   if (inputs.start_heights) out = "start heights";
   if (inputs.start_alignments) out += std::string(out.empty() ? "" : " + ") + "start alignments";
+  if (inputs.detection_labels) out += std::string(out.empty() ? "" : " + ") + "detection labels";
   return out.empty() ? "–" : out;
+}
+
+void ApplyTrueLabels(SwarmLog* log) {
+  std::map<std::tuple<int64_t, DroneId, int>, DroneId> drawn;
+  for (const DetectionTruth& d : log->detection_truth) {
+    drawn[{std::llround(d.t * 1e6), d.observer, d.track_id}] = d.drone;
+  }
+  std::vector<Detection> labelled;
+  for (Detection& d : log->detections) {
+    if (d.target != kAnonymousDrone) {
+      labelled.push_back(std::move(d));
+      continue;
+    }
+    const auto it = drawn.find({std::llround(d.t * 1e6), d.observer, d.track_id});
+    if (it == drawn.end()) {
+      throw ConfigError(fmt::format(
+          "oracle.detection_labels: the detection of drone {} at t = {} (track {}) has no row "
+          "in {}; only logs simulated with the frontend carry it",
+          d.observer, d.t, d.track_id, io::kDetectionTruthFile));
+    }
+    if (it->second == kAnonymousDrone) continue;
+    d.target = it->second;
+    labelled.push_back(std::move(d));
+  }
+  log->detections = std::move(labelled);
 }
 
 Oracle MakeOracle(const SwarmLog& log, const OracleInputs& inputs) {
@@ -208,12 +237,12 @@ eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
     };
   }
   const eval::EstimatorFactory factory = MakeEstimatorFactory(log, config);
-  if (config.method != "ekf" || log.meta.range_calibration.empty()) {
-    return eval::Replay(log, factory, ro);
-  }
-  SwarmLog corrected = log;
-  CalibrateRangesForMethod(config, &corrected);
-  return eval::Replay(corrected, factory, ro);
+  const bool calibrate = config.method == "ekf" && !log.meta.range_calibration.empty();
+  if (!calibrate && !config.oracle.detection_labels) return eval::Replay(log, factory, ro);
+  SwarmLog changed = log;
+  CalibrateRangesForMethod(config, &changed);
+  if (config.oracle.detection_labels) ApplyTrueLabels(&changed);
+  return eval::Replay(changed, factory, ro);
 }
 
 }  // namespace swarmfuse::apps

@@ -26,10 +26,14 @@ namespace swarmfuse::apps {
 struct OracleInputs {
   bool start_heights = false;     // each drone's true height at the start (o_d)
   bool start_alignments = false;  // each pair's true VIO-frame alignment at the start
-  bool any() const { return start_heights || start_alignments; }
+  // Anonymous frontend detections labelled with the drone the renderer drew
+  // (SwarmLog::detection_truth), boxes of no drone dropped: perception
+  // without the labelling's errors.
+  bool detection_labels = false;
+  bool any() const { return start_heights || start_alignments || detection_labels; }
 };
 
-// "start heights", "start alignments", both joined by " + ", or "–" (none).
+// The oracle inputs' names joined by " + ", or "–" (none).
 std::string OracleLabel(const OracleInputs& inputs);
 
 // The ground truth itself, taken from a log at its first common VIO time.
@@ -38,6 +42,10 @@ struct Oracle {
   std::map<DroneId, std::map<DroneId, Pose4>> start_alignments;  // [observer][target]
 };
 Oracle MakeOracle(const SwarmLog& log, const OracleInputs& inputs);
+// The detection_labels oracle: each anonymous detection gets its true drone
+// or is dropped. Throws ConfigError if the log has anonymous detections but
+// no detection truth.
+void ApplyTrueLabels(SwarmLog* log);
 
 struct RunConfig {
   // "swarmfuse" (proposed), "paper" (the original configuration),

@@ -46,6 +46,8 @@ struct BoundingBox {
 
 // The position of drone `target` measured by drone `observer`, expressed in
 // the observer's yaw-aligned body frame (z up, x along the heading).
+inline constexpr int kNoTrack = -1;
+
 struct Detection {
   Time t = 0.0;
   DroneId observer = 0;
@@ -53,6 +55,19 @@ struct Detection {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();               // m
   Eigen::Matrix3d cov = Eigen::Matrix3d::Identity() * 1e-2;  // m²
   std::optional<BoundingBox> bbox;
+  // The frontend's track the detection came from (kNoTrack: none, e.g. the
+  // geometric model). An observer keeps a track's label while it lasts.
+  int track_id = kNoTrack;
+};
+
+// Which drone the renderer drew in a frontend detection's box: ground truth,
+// kept apart from the detections (an estimator sees it only as an oracle).
+// drone = kAnonymousDrone: the box holds no drone (clutter).
+struct DetectionTruth {
+  Time t = 0.0;
+  DroneId observer = 0;
+  int track_id = 0;
+  DroneId drone = kAnonymousDrone;
 };
 
 // Ground-truth pose of a drone in the shared world frame.

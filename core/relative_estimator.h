@@ -59,6 +59,19 @@ struct SolveStats {
   int keyframes = 0;
 };
 
+// How the estimator of `estimator` labelled one anonymous detection (a
+// frontend track's box): the drone it matched, or kAnonymousDrone when it
+// refused it (no drone within the gate). Scored against the renderer's
+// truth for the wrong-label rate (eval/labels.h).
+struct DetectionLabel {
+  DroneId estimator = 0;
+  Time t = 0.0;
+  DroneId observer = 0;
+  int track_id = -1;
+  DroneId label = kAnonymousDrone;
+  bool kept = false;  // the track's earlier label, still within the gate
+};
+
 class RelativeEstimatorInterface {
  public:
   virtual ~RelativeEstimatorInterface() = default;
@@ -75,6 +88,7 @@ class RelativeEstimatorInterface {
   virtual std::vector<SolveStats> TakeSolveStats() { return {}; }
   // Faults the estimator noticed (VIO jumps, silent streams, clocks).
   virtual std::vector<HealthEvent> TakeHealthEvents() { return {}; }
+  virtual std::vector<DetectionLabel> TakeDetectionLabels() { return {}; }
   virtual std::string name() const = 0;
 };
 

@@ -71,6 +71,8 @@ struct SwarmLog {
   std::vector<VioSample> vio;
   std::vector<UwbRange> uwb;
   std::vector<Detection> detections;
+  // Frontend detections' true drones (ground truth like `groundtruth`).
+  std::vector<DetectionTruth> detection_truth;
 };
 
 }  // namespace swarmfuse

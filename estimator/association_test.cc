@@ -40,7 +40,7 @@ struct Swarm {
 
 TEST(AssociationTest, MatchesEachAnonymousDetectionToTheNearestPrediction) {
   const Swarm s;
-  const Association a(AssociationOptions{});
+  Association a(AssociationOptions{});
   Detection known = Anonymous(0, {1, 1, 1});
   known.target = 2;
   const auto out =
@@ -54,7 +54,7 @@ TEST(AssociationTest, MatchesEachAnonymousDetectionToTheNearestPrediction) {
 
 TEST(AssociationTest, OneToOneUnderTheGateAndUninitializedDronesAreNoCandidates) {
   const Swarm s;
-  const Association a(AssociationOptions{0.6});
+  Association a(AssociationOptions{0.6});
   const auto out = a.Resolve({Anonymous(0, {3.1, 0, 0}), Anonymous(0, {2.8, 0, 0}),
                               Anonymous(0, {-3, 0, 0}), Anonymous(0, {5, 5, 5})},
                              s.vio, s.drones);
@@ -65,7 +65,7 @@ TEST(AssociationTest, OneToOneUnderTheGateAndUninitializedDronesAreNoCandidates)
 
 TEST(AssociationTest, AnUninitializedObserverCannotPlaceItsDetections) {
   const Swarm s;
-  const Association a(AssociationOptions{});
+  Association a(AssociationOptions{});
   EXPECT_TRUE(a.Resolve({Anonymous(3, {6, 0, 0})}, s.vio, s.drones).empty());
 }
 

@@ -50,6 +50,12 @@ std::pair<Time, Time> SwarmEstimator::WindowTimes() const {
   return {window_.front().t, window_.back().t};
 }
 
+std::vector<DetectionLabel> SwarmEstimator::TakeDetectionLabels() {
+  std::vector<DetectionLabel> labels = association_.TakeLabels();
+  for (DetectionLabel& l : labels) l.estimator = options_.self;
+  return labels;
+}
+
 void SwarmEstimator::OnMessage(const BroadcastMessage& msg) {
   frames_.OnMessage(msg);
   if (msg.sender != options_.self) arrivals_.emplace_back(msg.sender, msg.t);

@@ -59,6 +59,8 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   std::vector<InitEvent> TakeInitEvents() override { return telemetry_.TakeInitEvents(); }
   std::vector<SolveStats> TakeSolveStats() override { return telemetry_.TakeSolveStats(); }
   std::vector<HealthEvent> TakeHealthEvents() override { return telemetry_.TakeHealthEvents(); }
+  std::vector<DetectionLabel> TakeDetectionLabels() override;
+  const AssociationCounters& association_counters() const { return association_.counters(); }
 
   // Introspection for tests and benchmarks.
   bool IsInitialized(DroneId drone) const { return drones_.IsInitialized(drone); }

@@ -6,6 +6,7 @@ add_library(swarmfuse_eval
   error_detail.cc
   export.cc
   statistics.cc
+  labels.cc
 )
 target_include_directories(swarmfuse_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmfuse_eval PUBLIC swarmfuse_core swarmfuse_io fmt::fmt

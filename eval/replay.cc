@@ -90,6 +90,8 @@ void Append(std::vector<ReplayResult>& per, ReplayResult& result) {
     result.solves.insert(result.solves.end(), r.solves.begin(), r.solves.end());
     result.health_events.insert(result.health_events.end(), r.health_events.begin(),
                                 r.health_events.end());
+    result.detection_labels.insert(result.detection_labels.end(), r.detection_labels.begin(),
+                                   r.detection_labels.end());
   }
 }
 
@@ -160,6 +162,7 @@ ReplayResult Replay(const SwarmLog& log, const EstimatorFactory& make,
       for (auto& e : est->TakeInitEvents()) r.init_events.push_back(e);
       for (auto& s : est->TakeSolveStats()) r.solves.push_back(s);
       for (auto& e : est->TakeHealthEvents()) r.health_events.push_back(std::move(e));
+      r.detection_labels = est->TakeDetectionLabels();
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(mu);
       if (!error) error.emplace(observers[o], t, e.what());

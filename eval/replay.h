@@ -45,6 +45,7 @@ struct ReplayResult {
   std::vector<InitEvent> init_events;
   std::vector<HealthEvent> health_events;  // faults the estimators noticed
   std::vector<SolveStats> solves;
+  std::vector<DetectionLabel> detection_labels;  // anonymous detections' labels
   double wall_s = 0.0;
   double log_duration_s = 0.0;
   size_t messages_sent = 0;

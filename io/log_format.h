@@ -13,6 +13,7 @@ inline constexpr int kFormatVersion = 1;
 
 inline constexpr const char* kMetaFile = "meta.yaml";
 inline constexpr const char* kGroundTruthFile = "groundtruth.csv";
+inline constexpr const char* kDetectionTruthFile = "detection_truth.csv";
 inline constexpr const char* kVioFile = "vio.csv";
 inline constexpr const char* kUwbFile = "uwb.csv";
 inline constexpr const char* kDetectionsFile = "detections.csv";

@@ -180,6 +180,37 @@ std::vector<GroundTruthSample> ReadGroundTruth(Context& ctx) {
   return out;
 }
 
+// A frontend track id: >= 0, or an empty field (none).
+bool GetTrack(CsvReader& r, int col, int& track) {
+  if (col < 0 || r.Field(col).empty()) return true;
+  if (!r.GetInt(col, track)) return false;
+  if (track < 0) {
+    r.Error(col, fmt::format("track id must be >= 0 (or empty), got {}", track));
+    return false;
+  }
+  return true;
+}
+
+// The renderer's truth of frontend detections (optional, like groundtruth.csv).
+std::vector<DetectionTruth> ReadDetectionTruth(Context& ctx) {
+  std::vector<DetectionTruth> out;
+  std::optional<CsvReader> r = OpenCsv(ctx, kDetectionTruthFile, /*required=*/false);
+  if (!r) return out;
+  r->WarnUnknownColumns({"t", "observer", "track", "drone"});
+  int c[4];
+  if (!RequireAll(*r, {"t", "observer", "track", "drone"}, c)) return out;
+  while (r->Next()) {
+    DetectionTruth d;
+    if (r->GetDouble(c[0], d.t, kMaxAbsTimeS) && r->GetInt(c[1], d.observer) &&
+        ctx.CheckDrone(*r, c[1], d.observer) && r->GetInt(c[2], d.track_id) &&
+        GetTrack(*r, c[2], d.track_id) && r->GetInt(c[3], d.drone) &&
+        ctx.CheckDrone(*r, c[3], d.drone, /*allow_anonymous=*/true)) {
+      out.push_back(d);
+    }
+  }
+  return out;
+}
+
 std::vector<VioSample> ReadVio(Context& ctx) {
   std::vector<VioSample> out;
   std::optional<CsvReader> r = OpenCsv(ctx, kVioFile, /*required=*/true);
@@ -266,6 +297,7 @@ struct DetectionColumns {
   bool sigmas = false;
   int box[4];
   bool any_box = false;
+  int track = -1;  // optional
 };
 
 // Finds the columns; reports and returns false when the header is unusable.
@@ -296,6 +328,7 @@ bool FindDetectionColumns(CsvReader& r, DetectionColumns& dc) {
   // Bounding box: all four columns or none.
   dc.any_box = r.Find("u") >= 0 || r.Find("v") >= 0 || r.Find("w") >= 0 || r.Find("h") >= 0;
   if (dc.any_box) ok = RequireAll(r, {"u", "v", "w", "h"}, dc.box) && ok;
+  dc.track = r.Find("track");
   return ok;
 }
 
@@ -405,7 +438,8 @@ std::vector<Detection> ReadDetections(Context& ctx, const std::vector<VioSample>
   std::optional<CsvReader> r = OpenCsv(ctx, kDetectionsFile, /*required=*/false);
   if (!r) return out;
   r->WarnUnknownColumns({"t", "observer", "target", "x", "y", "z", "c_xx", "c_xy", "c_xz", "c_yy",
-                         "c_yz", "c_zz", "sigma_depth_m", "sigma_bearing_rad", "u", "v", "w", "h"});
+                         "c_yz", "c_zz", "sigma_depth_m", "sigma_bearing_rad", "u", "v", "w", "h",
+                         "track"});
   DetectionColumns dc;
   if (!FindDetectionColumns(*r, dc)) return out;
   const int* c = dc.c;
@@ -436,7 +470,7 @@ std::vector<Detection> ReadDetections(Context& ctx, const std::vector<VioSample>
       continue;
     }
     if (!GetDetectionCovariance(*r, dc, d) || !GetBoundingBox(*r, dc, d) ||
-        !order.Check(*r, c[0], d.observer, d.t)) {
+        !GetTrack(*r, dc.track, d.track_id) || !order.Check(*r, c[0], d.observer, d.t)) {
       continue;
     }
     if (camera_frame && ctx.meta->camera && !ToYawAligned(ctx, *r, c[0], *attitude, d)) continue;
@@ -522,7 +556,10 @@ SwarmLog LoadLog(const fs::path& dir, const ReadOptions& options, IssueSink& sin
                     : "required file is missing"});
   }
 
-  if (options.load_groundtruth) log.groundtruth = ReadGroundTruth(ctx);
+  if (options.load_groundtruth) {
+    log.groundtruth = ReadGroundTruth(ctx);
+    log.detection_truth = ReadDetectionTruth(ctx);
+  }
   log.vio = ReadVio(ctx);
   log.uwb = ReadUwb(ctx);
   log.detections = ReadDetections(ctx, log.vio);

@@ -164,14 +164,17 @@ std::string FormatDetections(const SwarmLog& log, const std::set<DroneId>& drone
   }
   std::optional<AttitudeTrack> attitude;
   if (camera_frame) attitude.emplace(log.vio);
-  bool has_bbox = false;
-  for (const Detection& d : dets) has_bbox = has_bbox || d.bbox.has_value();
+  bool has_bbox = false, has_track = false;
+  for (const Detection& d : dets) {
+    has_bbox = has_bbox || d.bbox.has_value();
+    has_track = has_track || d.track_id != kNoTrack;
+  }
 
   fmt::memory_buffer buf;
   buf.reserve(dets.size() * 330 + 128);
   fmt::format_to(std::back_inserter(buf),
-                 "t,observer,target,x,y,z,c_xx,c_xy,c_xz,c_yy,c_yz,c_zz{}\n",
-                 has_bbox ? ",u,v,w,h" : "");
+                 "t,observer,target,x,y,z,c_xx,c_xy,c_xz,c_yy,c_yz,c_zz{}{}\n",
+                 has_bbox ? ",u,v,w,h" : "", has_track ? ",track" : "");
   const auto order = SortedOrder(
       dets, [](const Detection& d) { return std::make_tuple(d.t, d.observer, d.target); });
   int line = 1;
@@ -202,6 +205,26 @@ std::string FormatDetections(const SwarmLog& log, const std::set<DroneId>& drone
         l.Empty().Empty().Empty().Empty();
       }
     }
+    if (has_track && d.track_id == kNoTrack) l.Empty();
+    if (has_track && d.track_id != kNoTrack) l.Int(d.track_id);
+  }
+  return fmt::to_string(buf);
+}
+
+std::string FormatDetectionTruth(const std::vector<DetectionTruth>& truth,
+                                 const std::set<DroneId>& drones) {
+  fmt::memory_buffer buf;
+  fmt::format_to(std::back_inserter(buf), "t,observer,track,drone\n");
+  const auto order = SortedOrder(
+      truth, [](const DetectionTruth& d) { return std::make_tuple(d.t, d.observer, d.track_id); });
+  int line = 1;
+  for (size_t i : order) {
+    const DetectionTruth& d = truth[i];
+    Line(buf, kDetectionTruthFile, ++line, drones)
+        .Num("t", d.t)
+        .Id("observer", d.observer)
+        .Int(d.track_id)
+        .Id("drone", d.drone, /*allow_anonymous=*/true);
   }
   return fmt::to_string(buf);
 }
@@ -210,7 +233,7 @@ std::string FormatDetections(const SwarmLog& log, const std::set<DroneId>& drone
 
 void WriteLog(const SwarmLog& log, const fs::path& dir) {
   // Format everything first so a bad log leaves no half-written directory.
-  std::string meta, vio, uwb, dets, gt;
+  std::string meta, vio, uwb, dets, gt, det_truth;
   try {
     const std::set<DroneId> drones(log.meta.drones.begin(), log.meta.drones.end());
     meta = FormatMetaYaml(log.meta);
@@ -218,6 +241,7 @@ void WriteLog(const SwarmLog& log, const fs::path& dir) {
     uwb = FormatUwb(log.uwb, drones);
     dets = FormatDetections(log, drones);
     if (!log.groundtruth.empty()) gt = FormatGroundTruth(log.groundtruth, drones);
+    if (!log.detection_truth.empty()) det_truth = FormatDetectionTruth(log.detection_truth, drones);
   } catch (const LogError& e) {
     LogIssue issue = e.issue();
     issue.file = (dir / issue.file).string();
@@ -233,12 +257,16 @@ void WriteLog(const SwarmLog& log, const fs::path& dir) {
   WriteFileAtomic(dir / kVioFile, vio);
   WriteFileAtomic(dir / kUwbFile, uwb);
   WriteFileAtomic(dir / kDetectionsFile, dets);
-  if (!gt.empty()) {
-    WriteFileAtomic(dir / kGroundTruthFile, gt);
-  } else {
-    // A stale ground truth from an earlier write would pass for this log's.
-    fs::remove(dir / kGroundTruthFile);
-  }
+  // A stale ground truth from an earlier write would pass for this log's.
+  const auto write_or_remove = [&dir](const char* file, const std::string& text) {
+    if (text.empty()) {
+      fs::remove(dir / file);
+    } else {
+      WriteFileAtomic(dir / file, text);
+    }
+  };
+  write_or_remove(kGroundTruthFile, gt);
+  write_or_remove(kDetectionTruthFile, det_truth);
   WriteFileAtomic(dir / kMetaFile, meta);
 }
 

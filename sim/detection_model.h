@@ -15,6 +15,8 @@
 
 namespace swarmfuse::sim {
 
+enum class DetectionSource { kModel, kFrontend };
+
 struct DetectionOptions {
   bool enabled = true;
   double rate_hz = 20.0;  // images per drone per second
@@ -33,6 +35,10 @@ struct DetectionOptions {
   double false_positive_rate = 0.01;  // spurious detections per image
   // Targets are reported with id -1 (the detector cannot tell drones apart).
   bool anonymous = false;
+  // Where detections come from: this geometric model, or the visual
+  // frontend on rendered images (apps/frontend_detections.h; always
+  // anonymous, with track ids). The simulator itself runs the model only.
+  DetectionSource source = DetectionSource::kModel;
   // Occlusion: a nearer drone hides a farther one within its angular radius.
   double drone_radius_m = 0.2;
   // Physical size that sets the bounding box.

@@ -272,10 +272,13 @@ void ParseUwb(const Field& f, UwbOptions& o) {
 }
 
 void ParseDetection(const Field& f, DetectionOptions& o) {
-  f.ExpectMap({"enabled", "rate_hz", "fov_horizontal_deg", "fov_vertical_deg", "focal_px",
-               "min_range_m", "max_range_m", "baseline_m", "disparity_std_px", "bearing_std_px",
-               "miss_rate", "false_positive_rate", "anonymous", "drone_radius_m", "drone_width_m",
-               "drone_height_m", "camera_position_body", "camera_pitch_deg", "output_frame"});
+  f.ExpectMap({"enabled",          "rate_hz",        "fov_horizontal_deg",
+               "fov_vertical_deg", "focal_px",       "min_range_m",
+               "max_range_m",      "baseline_m",     "disparity_std_px",
+               "bearing_std_px",   "miss_rate",      "false_positive_rate",
+               "anonymous",        "source",         "drone_radius_m",
+               "drone_width_m",    "drone_height_m", "camera_position_body",
+               "camera_pitch_deg", "output_frame"});
   Get(f, "enabled", o.enabled);
   Get(f, "rate_hz", o.rate_hz, Range::kPositive);
   Get(f, "fov_horizontal_deg", o.fov_horizontal_deg, Range::kPositive);
@@ -293,6 +296,16 @@ void ParseDetection(const Field& f, DetectionOptions& o) {
   Get(f, "miss_rate", o.miss_rate, Range::kProbability);
   Get(f, "false_positive_rate", o.false_positive_rate, Range::kProbability);
   Get(f, "anonymous", o.anonymous);
+  if (f.Has("source")) {
+    const std::string s = f["source"].String();
+    if (s == "model") {
+      o.source = DetectionSource::kModel;
+    } else if (s == "frontend") {
+      o.source = DetectionSource::kFrontend;
+    } else {
+      f["source"].Fail("expected 'model' or 'frontend', got '" + s + "'");
+    }
+  }
   Get(f, "drone_radius_m", o.drone_radius_m, Range::kNonNegative);
   Get(f, "drone_width_m", o.drone_width_m, Range::kPositive);
   Get(f, "drone_height_m", o.drone_height_m, Range::kPositive);

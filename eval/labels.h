@@ -1,0 +1,34 @@
+// The wrong-label rate of the estimators' ID matching (estimator/
+// association.h), scored against the renderer's truth of each frontend
+// detection (SwarmLog::detection_truth).
+#ifndef SWARMFUSE_EVAL_LABELS_H_
+#define SWARMFUSE_EVAL_LABELS_H_
+
+#include <vector>
+
+#include "core/measurements.h"
+#include "core/relative_estimator.h"
+
+namespace swarmfuse::eval {
+
+struct LabelScore {
+  size_t labelled = 0;          // detections of a drone given a label
+  size_t wrong = 0;             // ... given another drone's
+  size_t clutter_labelled = 0;  // boxes of no drone given a label
+  size_t refused_drone = 0;     // boxes of a drone refused (no drone within the gate)
+  size_t refused_clutter = 0;   // boxes of no drone refused
+  size_t without_truth = 0;     // labels whose detection has no truth row
+  // Wrong-label episodes of one track in one estimator: how many, how many
+  // were corrected (the track later labelled right), and how long that took.
+  size_t wrong_episodes = 0, corrected_episodes = 0;
+  std::vector<double> correction_s;
+  double wrong_rate() const { return labelled ? double(wrong) / labelled : 0.0; }
+};
+
+// Labels after `from_t` only (0: all).
+LabelScore ScoreLabels(const std::vector<DetectionLabel>& labels,
+                       const std::vector<DetectionTruth>& truth, double from_t = 0.0);
+
+}  // namespace swarmfuse::eval
+
+#endif  // SWARMFUSE_EVAL_LABELS_H_
