@@ -6,6 +6,7 @@
 #include "apps/commands.h"
 #include "apps/provenance.h"
 #include "eval/error_detail.h"
+#include "eval/labels.h"
 #include "eval/metrics.h"
 #include "eval/results_io.h"
 #include "eval/samples.h"
@@ -45,9 +46,15 @@ void AddEvalCommand(CLI::App& app, int& exit_code) {
     const eval::EvalDetail detail = eval::EvaluateDetail(samples, log.meta.drones, *rpe_delta);
     fmt::print("{}", eval::FormatReport(report));
     fmt::print("{}", eval::FormatDetail(detail));
+    // The wrong-label rate, when the log has the renderer's truth.
+    const bool labels = !log.detection_truth.empty() && !r.detection_labels.empty();
+    const eval::LabelScore label_score =
+        labels ? eval::ScoreLabels(r.detection_labels, log.detection_truth) : eval::LabelScore{};
+    if (labels) fmt::print("{}", eval::FormatLabelScore(label_score));
     if (!json->empty()) {
       nlohmann::json j = eval::ToJson(report);
       eval::AddDetailToJson(detail, j);
+      if (labels) j["labels"] = eval::ToJson(label_score);
       // What produced the results (written by run, demo, experiment, swarm).
       const std::filesystem::path prov = std::filesystem::path(*results) / kProvenanceFile;
       if (std::filesystem::exists(prov)) j["provenance"] = prov.string();

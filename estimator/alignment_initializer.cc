@@ -4,7 +4,9 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
+#include <tuple>
 
 #include "factors/detection_factor.h"
 #include "factors/uwb_range_factor.h"
@@ -32,6 +34,9 @@ struct AlignmentHeightPrior {
   double z, sigma;
 };
 
+// χ²(3) at 99%: a sighting within it of a trial is explained by it.
+constexpr double kSightingInlierChi2 = 11.34;
+
 // Largest distance between two of the poses' positions.
 double PositionSpan(const std::vector<Pose4>& poses) {
   double span = 0;
@@ -53,6 +58,11 @@ struct AlignmentInitializer::Constraints {
   const Keyframe* ref = nullptr;                    // the newest keyframe with the drone
   std::optional<Eigen::Vector3d> det_anchor_world;  // a detection's position of `drone`
   std::optional<Pose4> det_anchor_vio;
+  // costs[first_sighting..] are sightings; their positions of `drone` by k
+  // (world, with the drone's VIO pose then) seed translation starts.
+  size_t first_sighting = 0;
+  std::vector<size_t> sighting_index;  // of each sighting cost, into the sightings
+  std::vector<std::pair<Eigen::Vector3d, Pose4>> sighting_starts;
 };
 
 AlignmentInitializer::AlignmentInitializer(DroneId self, InitializationOptions options,
@@ -102,6 +112,44 @@ void AlignmentInitializer::GatherDetections(DroneId drone, const Keyframe& kf, c
       c->det_anchor_vio = V_det;
     }
   }
+}
+
+void AlignmentInitializer::GatherSightings(DroneId drone,
+                                           const std::vector<CandidateSighting>& sightings,
+                                           Constraints* c) const {
+  c->first_sighting = c->costs.size();
+  if (!options_.use_sightings) return;
+  for (size_t k = 0; k < sightings.size(); ++k) {
+    const CandidateSighting& s = sightings[k];
+    const auto self = s.vio.find(self_), other = s.vio.find(drone);
+    if (self == s.vio.end() || other == s.vio.end()) continue;
+    const bool by_self = s.observer == self_;
+    if (!by_self && s.observer != drone) continue;
+    // By k: the drone is the target (block 1); by the drone: its observer.
+    c->costs.push_back(std::make_unique<AlignmentCost>(
+        std::make_unique<DetectionFactor>(s.z, s.cov, Eigen::Vector3d::Zero()), by_self ? 1 : 0,
+        other->second, self->second));
+    c->sighting_index.push_back(k);
+    if (by_self) c->sighting_starts.emplace_back(self->second.TransformFrom(s.z), other->second);
+  }
+}
+
+std::pair<std::vector<size_t>, double> AlignmentInitializer::SightingInliers(
+    const Constraints& c, const Pose4& T) const {
+  double x[4];
+  T.ToArray(x);
+  const double* params[1] = {x};
+  std::vector<size_t> inliers;
+  double cost = 0.0;
+  for (size_t i = c.first_sighting; i < c.costs.size(); ++i) {
+    double r[3];
+    if (!c.costs[i]->Evaluate(params, r, nullptr)) continue;
+    const double s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    if (s > kSightingInlierChi2) continue;
+    inliers.push_back(c.sighting_index[i - c.first_sighting]);
+    cost += 0.5 * kTrialCauchyScale * std::log1p(s / kTrialCauchyScale);  // as in the trials
+  }
+  return {inliers, cost};
 }
 
 AlignmentInitializer::Constraints AlignmentInitializer::Gather(DroneId drone, const Window& window,
@@ -155,12 +203,15 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
   for (int h = 0; h < n_yaw; ++h) {
     const double yaw0 = io.small_yaw_assumption ? 0.0 : -M_PI + (h + 0.5) * 2.0 * M_PI / n_yaw;
     const int n_trans = c.det_anchor_world ? 1 : std::max(1, io.translation_trials);
+    const size_t n_seen = c.sighting_starts.size();
     for (int k = 0; k < n_trans; ++k) {
       Eigen::Vector3d p_start;
       Pose4 V0 = V_ref;
       if (c.det_anchor_world) {
         p_start = *c.det_anchor_world;
         V0 = *c.det_anchor_vio;
+      } else if (n_seen > 0) {  // spread over the sightings
+        std::tie(p_start, V0) = c.sighting_starts[(k * n_seen) / n_trans];
       } else {
         Eigen::Vector3d u(unit(rng_), unit(rng_), 0.3 * unit(rng_));
         p_start = P_self_ref.p() + ref_range * u.normalized();
@@ -178,17 +229,26 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
       ceres::Problem::Options po;
       po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
       ceres::Problem problem(po);
-      for (auto& cost : c.costs) {
-        problem.AddResidualBlock(cost.get(), new ceres::CauchyLoss(kTrialCauchyScale), x);
+      std::vector<ceres::ResidualBlockId> base_blocks;
+      for (size_t i = 0; i < c.costs.size(); ++i) {
+        const ceres::ResidualBlockId id = problem.AddResidualBlock(
+            c.costs[i].get(), new ceres::CauchyLoss(kTrialCauchyScale), x);
+        if (i < c.first_sighting) base_blocks.push_back(id);
       }
-      if (height_prior) problem.AddResidualBlock(height_prior.get(), nullptr, x);
+      if (height_prior) base_blocks.push_back(problem.AddResidualBlock(height_prior.get(), nullptr, x));
       ceres::Solver::Options so;
       so.linear_solver_type = ceres::DENSE_QR;  // 4 unknowns: dense is exact and fastest
       so.max_num_iterations = kTrialMaxIterations;
       so.logging_type = ceres::SILENT;
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
-      trials.push_back({Pose4(x[0], x[1], x[2], x[3]), summary.final_cost});
+      double base_cost = summary.final_cost;
+      if (c.first_sighting < c.costs.size()) {
+        ceres::Problem::EvaluateOptions eo;
+        eo.residual_blocks = base_blocks;
+        problem.Evaluate(eo, &base_cost, nullptr, nullptr, nullptr);
+      }
+      trials.push_back({Pose4(x[0], x[1], x[2], x[3]), summary.final_cost, base_cost});
     }
   }
   std::sort(trials.begin(), trials.end(),
@@ -196,39 +256,43 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
   return trials;
 }
 
-bool AlignmentInitializer::Ambiguous(DroneId drone, const std::vector<Trial>& trials,
-                                     const Window& window) const {
+std::vector<size_t> AlignmentInitializer::Hypotheses(DroneId drone,
+                                                     const std::vector<Trial>& trials,
+                                                     const Window& window) const {
   // Compare where two alignments put the drone over its keyframes, not the
   // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
-  const Trial& best = trials.front();
   std::vector<Pose4> V_window;
   for (const auto& kf : window) {
     auto v = kf.var.find(drone);
     if (v != kf.var.end()) V_window.push_back(ToPose4(window.anchor(v->second).vio));
   }
   const bool yaw_counts = PositionSpan(V_window) >= options_.yaw_free_below_m;
-  for (size_t i = 1; i < trials.size(); ++i) {
+  const auto distinct = [&](const Trial& a, const Trial& b) {
     double pd = 0;
-    for (const Pose4& V : V_window) {
-      pd = std::max(pd, ((trials[i].T * V).p() - (best.T * V).p()).norm());
-    }
-    const double yaw_d = std::abs(WrapAngle(trials[i].T.yaw() - best.T.yaw()));
-    if (pd > options_.distinct_position_m || (yaw_counts && yaw_d > options_.distinct_yaw_rad)) {
-      return trials[i].cost < options_.ambiguity_ratio * best.cost;
-    }
+    for (const Pose4& V : V_window) pd = std::max(pd, ((a.T * V).p() - (b.T * V).p()).norm());
+    const double yaw_d = std::abs(WrapAngle(a.T.yaw() - b.T.yaw()));
+    return pd > options_.distinct_position_m || (yaw_counts && yaw_d > options_.distinct_yaw_rad);
+  };
+  std::vector<size_t> out = {0};
+  for (size_t i = 1; i < trials.size(); ++i) {
+    if (!(trials[i].cost < options_.ambiguity_ratio * trials[0].cost)) break;
+    bool is_new = true;
+    for (size_t h : out) is_new = is_new && distinct(trials[i], trials[h]);
+    if (is_new) out.push_back(i);
   }
-  return false;
+  return out;
 }
 
 std::optional<InitResult> AlignmentInitializer::TryAlignment(DroneId drone, Time t,
                                                              const Window& window,
                                                              const SlidingWindowGraph& graph,
-                                                             const DroneStates& drones) {
+                                                             const DroneStates& drones,
+                                                             const std::vector<CandidateSighting>& sightings) {
   auto last = last_attempt_.find(drone);
   if (last != last_attempt_.end() && t - last->second < options_.retry_interval_s) {
     return std::nullopt;
   }
-  const Constraints c = Gather(drone, window, graph, drones);
+  Constraints c = Gather(drone, window, graph, drones);
   const auto& io = options_;
   const bool enough_ranges =
       c.n_ranges >= io.min_ranges && c.motion_self + c.motion_drone >= io.min_motion_m;
@@ -237,14 +301,27 @@ std::optional<InitResult> AlignmentInitializer::TryAlignment(DroneId drone, Time
   if (!enough_ranges && !enough_dets) return std::nullopt;
   last_attempt_[drone] = t;
 
+  GatherSightings(drone, sightings, &c);
   const std::vector<Trial> trials = RunTrials(drone, c, window);
   int residuals = 0;
-  for (const auto& cost : c.costs) residuals += cost->num_residuals();
+  for (size_t i = 0; i < c.first_sighting; ++i) residuals += c.costs[i]->num_residuals();
   if (KnownZ(drone)) ++residuals;  // the height prior
-  const double normalized = 2.0 * trials.front().cost / std::max(1, residuals);
+  double cost = trials.front().base_cost;
+  std::vector<size_t> explained;
+  const size_t n_sightings = c.costs.size() - c.first_sighting;
+  if (n_sightings > 0) {
+    // The sightings the best trial explains count like detections; most of
+    // them must be explained.
+    double inlier_cost = 0.0;
+    std::tie(explained, inlier_cost) = SightingInliers(c, trials.front().T);
+    if (explained.size() < io.min_sighting_inlier_share * n_sightings) return std::nullopt;
+    cost += inlier_cost;
+    residuals += 3 * static_cast<int>(explained.size());
+  }
+  const double normalized = 2.0 * cost / std::max(1, residuals);
   if (normalized > io.max_normalized_cost) return std::nullopt;
-  if (Ambiguous(drone, trials, window)) return std::nullopt;
-  return InitResult{trials.front().T, normalized};
+  if (Hypotheses(drone, trials, window).size() > 1) return std::nullopt;  // ambiguous
+  return InitResult{trials.front().T, normalized, std::move(explained)};
 }
 
 }  // namespace swarmfuse

@@ -61,6 +61,26 @@ struct InitializationOptions {
   // ambiguity (i above or below k) that ranges cannot resolve.
   std::map<DroneId, double> height_offsets;
   double height_sigma_m = 0.1;
+  // Anonymous detections that no placed drone explains (CandidateSighting)
+  // join the trials with the robust loss, when they can only be of the
+  // drone being placed: they seed translation starts and break the
+  // ambiguities ranges leave (a mirror, a yaw). They do not count in the
+  // normalized cost (boxes of no drone are in them).
+  bool use_sightings = true;
+  // Then the best trial must explain this share of them (χ² 99%), and the
+  // ones it explains count in the normalized cost.
+  double min_sighting_inlier_share = 0.5;
+};
+
+// An anonymous detection that no initialized drone explains: maybe a
+// sighting of a drone not yet initialized (estimator/association.h), with
+// every drone's VIO pose at its time.
+struct CandidateSighting {
+  Time t = 0.0;
+  DroneId observer = 0;
+  Eigen::Vector3d z = Eigen::Vector3d::Zero();  // in the observer's yaw-aligned frame
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();
+  std::map<DroneId, Pose4> vio;
 };
 
 // Which measurements the estimator uses at all.
@@ -72,6 +92,9 @@ struct InitSensors {
 struct InitResult {
   Pose4 alignment;
   double normalized_cost = 0.0;
+  // Indices of the sightings the alignment explains: now detections of the
+  // drone, which the estimator puts on their keyframes.
+  std::vector<size_t> explained;
 };
 
 class AlignmentInitializer {
@@ -81,9 +104,10 @@ class AlignmentInitializer {
   // The alignment of `drone` from the window's measurements between it and
   // drones already placed (their values in `graph`), or nullopt: too early
   // after a rejected attempt, too few constraints, too costly or ambiguous.
+  // `sightings`: only ones that can be of nothing but `drone` or clutter.
   std::optional<InitResult> TryAlignment(DroneId drone, Time t, const Window& window,
-                                         const SlidingWindowGraph& graph,
-                                         const DroneStates& drones);
+                                         const SlidingWindowGraph& graph, const DroneStates& drones,
+                                         const std::vector<CandidateSighting>& sightings = {});
 
   const InitializationOptions& options() const { return options_; }
 
@@ -91,7 +115,8 @@ class AlignmentInitializer {
   struct Constraints;
   struct Trial {
     Pose4 T;
-    double cost;
+    double cost;       // with the sightings: ranks the trials
+    double base_cost;  // without them: the normalized cost
   };
 
   Constraints Gather(DroneId drone, const Window& window, const SlidingWindowGraph& graph,
@@ -102,10 +127,18 @@ class AlignmentInitializer {
   void GatherDetections(DroneId drone, const Keyframe& kf, const Pose4& V,
                         const SlidingWindowGraph& graph, const DroneStates& drones,
                         Constraints* c) const;
+  void GatherSightings(DroneId drone, const std::vector<CandidateSighting>& sightings,
+                       Constraints* c) const;
+  // How many sightings T explains, and their (robust) cost.
+  std::pair<std::vector<size_t>, double> SightingInliers(const Constraints& c,
+                                                         const Pose4& T) const;
   std::vector<Trial> RunTrials(DroneId drone, const Constraints& c, const Window& window);
   // T.z from the height reference, when both k and `drone` have one.
   std::optional<double> KnownZ(DroneId drone) const;
-  bool Ambiguous(DroneId drone, const std::vector<Trial>& trials, const Window& window) const;
+  // The best trial and each trial distinct from those before it with a cost
+  // within ambiguity_ratio of the best: more than one means ambiguous.
+  std::vector<size_t> Hypotheses(DroneId drone, const std::vector<Trial>& trials,
+                                 const Window& window) const;
 
   DroneId self_;
   InitializationOptions options_;

@@ -11,7 +11,8 @@ namespace swarmfuse {
 
 std::vector<Detection> Association::Resolve(const std::vector<Detection>& detections,
                                             const std::map<DroneId, VioSample>& vio,
-                                            const DroneStates& drones) {
+                                            const DroneStates& drones,
+                                            std::vector<Detection>* unresolved) {
   std::vector<Detection> out;
   std::map<DroneId, std::vector<Detection>> anon;
   for (const auto& d : detections) {
@@ -30,6 +31,7 @@ std::vector<Detection> Association::Resolve(const std::vector<Detection>& detect
     const auto p_obs = predicted(obs);
     if (!p_obs) {  // before initialization anonymous detections are ignored
       counters_.unplaced += list.size();
+      if (unresolved) unresolved->insert(unresolved->end(), list.begin(), list.end());
       continue;
     }
     std::map<DroneId, Eigen::Vector3d> candidates;
@@ -37,14 +39,15 @@ std::vector<Detection> Association::Resolve(const std::vector<Detection>& detect
       if (cand == obs) continue;
       if (const auto p = predicted(cand)) candidates[cand] = p_obs->TransformTo(p->p());
     }
-    ResolveObserver(obs, list, candidates, &out);
+    ResolveObserver(obs, list, candidates, &out, unresolved);
   }
   return out;
 }
 
 void Association::ResolveObserver(DroneId obs, const std::vector<Detection>& list,
                                   const std::map<DroneId, Eigen::Vector3d>& candidates,
-                                  std::vector<Detection>* out) {
+                                  std::vector<Detection>* out,
+                                  std::vector<Detection>* unresolved) {
   struct Pair {
     double disparity;
     size_t det;
@@ -88,7 +91,9 @@ void Association::ResolveObserver(DroneId obs, const std::vector<Detection>& lis
     }
   }
   for (size_t i = 0; i < list.size(); ++i) {
-    if (!used_det[i]) Record(list[i], kAnonymousDrone, false);
+    if (used_det[i]) continue;
+    Record(list[i], kAnonymousDrone, false);
+    if (unresolved) unresolved->push_back(list[i]);
   }
   // Forget the labels of tracks that ended.
   const Time now = list.empty() ? 0.0 : list.back().t;

@@ -45,10 +45,11 @@ class Association {
   explicit Association(AssociationOptions options) : options_(options) {}
 
   // Identified detections pass through; anonymous ones come out with the
-  // matched target, or not at all.
+  // matched target, or not at all: then in `unresolved` (when given), as
+  // candidate sightings of drones not yet initialized.
   std::vector<Detection> Resolve(const std::vector<Detection>& detections,
-                                 const std::map<DroneId, VioSample>& vio,
-                                 const DroneStates& drones);
+                                 const std::map<DroneId, VioSample>& vio, const DroneStates& drones,
+                                 std::vector<Detection>* unresolved = nullptr);
 
   const AssociationOptions& options() const { return options_; }
   const AssociationCounters& counters() const { return counters_; }
@@ -64,7 +65,7 @@ class Association {
   // position in the observer's yaw-aligned frame).
   void ResolveObserver(DroneId observer, const std::vector<Detection>& list,
                        const std::map<DroneId, Eigen::Vector3d>& predicted,
-                       std::vector<Detection>* out);
+                       std::vector<Detection>* out, std::vector<Detection>* unresolved);
   void Record(const Detection& d, DroneId label, bool kept);
 
   AssociationOptions options_;

@@ -144,6 +144,21 @@ DetectionObservation FactorBuilder::MovedOnto(const Keyframe& kf, const Detectio
   return m;
 }
 
+void FactorBuilder::MoveLateDetectionOnto(Keyframe& kf, const Detection& d,
+                                          const Pose4& observer_vio, const Pose4& target_vio) {
+  DetectionObservation m;
+  m.id = next_measurement_++;
+  m.observer = d.observer;
+  m.target = d.target;
+  const Pose4 dobs = Between(ToPose4(window_.anchor(kf.var.at(d.observer)).vio), observer_vio);
+  m.target_delta =
+      Between(ToPose4(window_.anchor(kf.var.at(d.target)).vio), target_vio).p();
+  const Eigen::Matrix3d R = dobs.R();
+  m.z = dobs.p() + R * d.p;
+  m.covariance = R * d.cov * R.transpose();
+  kf.detections.push_back(m);
+}
+
 void FactorBuilder::MoveOnto(Keyframe& kf, const std::vector<UwbRange>& ranges,
                              const std::vector<Detection>& detections) {
   // Blocks these measurements would make without pruning: one per

@@ -96,6 +96,11 @@ class FactorBuilder {
   void MoveOnto(Keyframe& kf, const std::vector<UwbRange>& ranges,
                 const std::vector<Detection>& detections);
 
+  // A detection labelled late (by the initialization) onto keyframe `kf`,
+  // with the observer's and target's VIO poses at its time.
+  void MoveLateDetectionOnto(Keyframe& kf, const Detection& d, const Pose4& observer_vio,
+                             const Pose4& target_vio);
+
   // Adds whatever factors of keyframe `kf` can go in (both drones ready),
   // gated against the current estimate when `gate`.
   void AddFactors(Keyframe& kf, bool gate);

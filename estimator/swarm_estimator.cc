@@ -75,7 +75,9 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
   std::optional<Frame> frame = frames_.Build(tf);
   if (!frame) return;
   if (!options_.factors.use_detections) frame->detections.clear();
-  frame->detections = association_.Resolve(frame->detections, frame->vio, drones_);
+  std::vector<Detection> unresolved;
+  frame->detections = association_.Resolve(frame->detections, frame->vio, drones_, &unresolved);
+  KeepSightings(*frame, unresolved);
   factors_.Collect(*frame);
   KeepRecent(*frame);
   CheckStreams(tf);
@@ -154,11 +156,56 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
   factors_.AddFactors(window_.back(), /*gate=*/true);
 }
 
+void SwarmEstimator::KeepSightings(const Frame& frame, const std::vector<Detection>& unresolved) {
+  const Time oldest = window_.empty() ? frame.t : window_.front().t;
+  sightings_.erase(std::remove_if(sightings_.begin(), sightings_.end(),
+                                  [&](const CandidateSighting& s) { return s.t < oldest; }),
+                   sightings_.end());
+  for (const Detection& d : unresolved) {
+    if (d.observer != options_.self && drones_.IsInitialized(d.observer)) continue;
+    CandidateSighting s{d.t, d.observer, d.p, d.cov, {}};
+    // Every drone's VIO pose at the detection, a frame period from the frame.
+    for (const auto& [id, v] : frame.vio) {
+      const Pose4 p = ToPose4(v);
+      s.vio[id] = Pose4(p.p() + v.v * (d.t - v.t), p.yaw());
+    }
+    sightings_.push_back(std::move(s));
+  }
+}
+
+void SwarmEstimator::AttachSightings(DroneId drone, const std::vector<size_t>& explained) {
+  for (size_t i : explained) {
+    const CandidateSighting& s = sightings_[i];
+    const DroneId other = s.observer == options_.self ? drone : options_.self;
+    // The newest keyframe at or before the sighting with both drones.
+    Keyframe* kf = nullptr;
+    for (auto& k : window_.keyframes()) {
+      if (k.t <= s.t + 1e-9 && k.var.count(s.observer) && k.var.count(other)) kf = &k;
+    }
+    if (!kf) continue;
+    Detection d;
+    d.t = s.t;
+    d.observer = s.observer;
+    d.target = other;
+    d.p = s.z;
+    d.cov = s.cov;
+    factors_.MoveLateDetectionOnto(*kf, d, s.vio.at(s.observer), s.vio.at(other));
+  }
+}
+
 void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   DroneState& state = drones_[drone];
-  const std::optional<InitResult> r = initializer_.TryAlignment(drone, t, window_, graph_, drones_);
+  // Anonymous sightings can only be of `drone` when every other drone is
+  // placed (else, in a symmetric swarm, another drone's sightings support a
+  // wrong alignment as well as the drone's own support the right one).
+  bool others_placed = true;
+  for (DroneId d : seen_) others_placed = others_placed && (d == drone || IsInitialized(d));
+  static const std::vector<CandidateSighting> kNone;
+  const std::optional<InitResult> r = initializer_.TryAlignment(
+      drone, t, window_, graph_, drones_, others_placed ? sightings_ : kNone);
   if (!r) return;
   const bool reinit = state.reinit_pending;
+  if (others_placed) AttachSightings(drone, r->explained);
   InstallDrone(drone, r->alignment);
   telemetry_.RecordInit(t, drone, reinit, r->normalized_cost);
 }

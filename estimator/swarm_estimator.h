@@ -88,6 +88,11 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   // when it hovers. Counts the variables and VIO factors pruning saves.
   void AssignVariables(Keyframe& kf);
   void TryInitialize(DroneId drone, Time t);
+  // Anonymous detections no initialized drone explains, kept over the
+  // window for the initialization (CandidateSighting).
+  void KeepSightings(const Frame& frame, const std::vector<Detection>& unresolved);
+  // The sightings an initialization explained, as detections on their keyframes.
+  void AttachSightings(DroneId drone, const std::vector<size_t>& explained);
   void InstallDrone(DroneId drone, const Pose4& alignment);
   void UninstallDrone(DroneId drone);
   // Marginalizes the oldest keyframe out of the window (or drops it).
@@ -122,6 +127,7 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   HealthMonitor health_;
   Telemetry telemetry_;
   std::set<DroneId> seen_;  // drones ever in the window
+  std::vector<CandidateSighting> sightings_;
   KeyframeId next_keyframe_id_ = 0;
   std::map<DroneId, Time> examined_until_;  // the last VIO step tested, per drone
   std::deque<UwbRange> recent_ranges_;

@@ -1,9 +1,14 @@
 #include "eval/labels.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <tuple>
+
+#include "eval/statistics.h"
 
 namespace swarmfuse::eval {
 namespace {
@@ -54,6 +59,36 @@ LabelScore ScoreLabels(const std::vector<DetectionLabel>& labels,
     }
   }
   return s;
+}
+
+std::string FormatLabelScore(const LabelScore& s) {
+  std::string out = fmt::format(
+      "ID matching: {} detections of drones labelled, {} wrong ({:.2f}%); refused: {} of "
+      "drones, {} of no drone; {} of no drone labelled\n",
+      s.labelled, s.wrong, 100.0 * s.wrong_rate(), s.refused_drone, s.refused_clutter,
+      s.clutter_labelled);
+  out += fmt::format("wrong-label episodes: {}, corrected {}", s.wrong_episodes,
+                     s.corrected_episodes);
+  if (!s.correction_s.empty()) {
+    out += fmt::format(" (median {:.2f} s, max {:.2f} s)", Median(s.correction_s),
+                       *std::max_element(s.correction_s.begin(), s.correction_s.end()));
+  }
+  return out + "\n";
+}
+
+nlohmann::json ToJson(const LabelScore& s) {
+  nlohmann::json j;
+  j["labelled"] = s.labelled;
+  j["wrong"] = s.wrong;
+  j["wrong_rate"] = s.wrong_rate();
+  j["refused_drone"] = s.refused_drone;
+  j["refused_clutter"] = s.refused_clutter;
+  j["clutter_labelled"] = s.clutter_labelled;
+  j["wrong_episodes"] = s.wrong_episodes;
+  j["corrected_episodes"] = s.corrected_episodes;
+  j["correction_median_s"] = s.correction_s.empty() ? nlohmann::json(nullptr)
+                                                    : nlohmann::json(Median(s.correction_s));
+  return j;
 }
 
 }  // namespace swarmfuse::eval

@@ -4,6 +4,8 @@
 #ifndef SWARMFUSE_EVAL_LABELS_H_
 #define SWARMFUSE_EVAL_LABELS_H_
 
+#include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "core/measurements.h"
@@ -28,6 +30,10 @@ struct LabelScore {
 // Labels after `from_t` only (0: all).
 LabelScore ScoreLabels(const std::vector<DetectionLabel>& labels,
                        const std::vector<DetectionTruth>& truth, double from_t = 0.0);
+
+// A few lines for `swarmfuse eval`, and the same figures as JSON.
+std::string FormatLabelScore(const LabelScore& s);
+nlohmann::json ToJson(const LabelScore& s);
 
 }  // namespace swarmfuse::eval
 

@@ -27,6 +27,8 @@ constexpr const char* kSolvesHeader =
     "variables_before_pruning,variables,keyframes\n";
 constexpr const char* kInitEventsHeader = "t,observer,target,reinit,normalized_cost\n";
 constexpr const char* kHealthEventsHeader = "t,observer,drone,kind,value,message\n";
+constexpr const char* kLabelsFile = "detection_labels.csv";
+constexpr const char* kLabelsHeader = "estimator,t,observer,track,label,kept\n";
 
 // The upper triangle of an estimate's covariance, row by row, as columns of
 // estimates_<observer>.csv when the run has covariances.
@@ -69,6 +71,10 @@ std::string HealthEventRow(const HealthEvent& e) {
   std::replace(message.begin(), message.end(), '"', '\'');
   std::replace(message.begin(), message.end(), ',', ';');
   return fmt::format("{},{},{},{},{},\"{}\"\n", e.t, e.observer, e.drone, e.kind, e.value, message);
+}
+std::string LabelRow(const DetectionLabel& l) {
+  return fmt::format("{},{},{},{},{},{}\n", l.estimator, l.t, l.observer, l.track_id, l.label,
+                     l.kept ? 1 : 0);
 }
 fs::path EstimatesFile(const fs::path& dir, DroneId observer) {
   return dir / fmt::format("estimates_{}.csv", observer);
@@ -132,6 +138,14 @@ void WriteResults(const ReplayResult& result, const std::string& method, const f
     io::AtomicFile f(dir / "health_events.csv");
     f.out().print("{}", kHealthEventsHeader);
     for (const auto& e : result.health_events) f.out().print("{}", HealthEventRow(e));
+    f.Commit();
+  }
+  if (result.detection_labels.empty()) {
+    fs::remove(dir / kLabelsFile);  // a stale one would pass for this run's
+  } else {
+    io::AtomicFile f(dir / kLabelsFile);
+    f.out().print("{}", kLabelsHeader);
+    for (const auto& l : result.detection_labels) f.out().print("{}", LabelRow(l));
     f.Commit();
   }
   nlohmann::json j;
@@ -305,6 +319,22 @@ void ReadHealthEvents(const fs::path& path, io::IssueSink& sink, ReplayResult* r
   }
 }
 
+void ReadLabels(const fs::path& path, io::IssueSink& sink, ReplayResult* r) {
+  io::CsvReader csv(path.string(), Text(path), sink);
+  if (!csv.ReadHeader()) return;
+  const int ce = csv.Require("estimator"), ct = csv.Require("t"), co = csv.Require("observer"),
+            ck = csv.Require("track"), cl = csv.Require("label"), cp = csv.Require("kept");
+  while (csv.Next()) {
+    DetectionLabel l;
+    int kept = 0;
+    if (csv.GetInt(ce, l.estimator) && csv.GetDouble(ct, l.t) && csv.GetInt(co, l.observer) &&
+        csv.GetInt(ck, l.track_id) && csv.GetInt(cl, l.label) && csv.GetInt(cp, kept)) {
+      l.kept = kept != 0;
+      r->detection_labels.push_back(l);
+    }
+  }
+}
+
 }  // namespace
 
 ReplayResult ReadResults(const fs::path& dir, ResultsCompleteness need) {
@@ -335,6 +365,7 @@ ReplayResult ReadResults(const fs::path& dir, ResultsCompleteness need) {
   if (fs::exists(dir / "health_events.csv")) {
     ReadHealthEvents(dir / "health_events.csv", sink, &r);
   }
+  if (fs::exists(dir / kLabelsFile)) ReadLabels(dir / kLabelsFile, sink, &r);
   return r;
 }
 

@@ -8,6 +8,8 @@
 //   init_events.csv           t,observer,target,reinit,normalized_cost
 //   health_events.csv         t,observer,drone,kind,value,message  (faults noticed:
 //                             vio_jump, silent, back, clock_ahead, clock_offset)
+//   detection_labels.csv      estimator,t,observer,track,label,kept  (the ID matching
+//                             of anonymous detections; only when there were any)
 //   run.json                  method, wall time, log duration, message counts
 #ifndef SWARMFUSE_EVAL_RESULTS_IO_H_
 #define SWARMFUSE_EVAL_RESULTS_IO_H_
