@@ -134,8 +134,8 @@ void AlignmentInitializer::GatherSightings(DroneId drone,
   }
 }
 
-std::pair<std::vector<size_t>, double> AlignmentInitializer::SightingInliers(
-    const Constraints& c, const Pose4& T) const {
+std::pair<std::vector<size_t>, double> AlignmentInitializer::SightingInliers(const Constraints& c,
+                                                                             const Pose4& T) const {
   double x[4];
   T.ToArray(x);
   const double* params[1] = {x};
@@ -231,11 +231,12 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
       ceres::Problem problem(po);
       std::vector<ceres::ResidualBlockId> base_blocks;
       for (size_t i = 0; i < c.costs.size(); ++i) {
-        const ceres::ResidualBlockId id = problem.AddResidualBlock(
-            c.costs[i].get(), new ceres::CauchyLoss(kTrialCauchyScale), x);
+        const ceres::ResidualBlockId id =
+            problem.AddResidualBlock(c.costs[i].get(), new ceres::CauchyLoss(kTrialCauchyScale), x);
         if (i < c.first_sighting) base_blocks.push_back(id);
       }
-      if (height_prior) base_blocks.push_back(problem.AddResidualBlock(height_prior.get(), nullptr, x));
+      if (height_prior)
+        base_blocks.push_back(problem.AddResidualBlock(height_prior.get(), nullptr, x));
       ceres::Solver::Options so;
       so.linear_solver_type = ceres::DENSE_QR;  // 4 unknowns: dense is exact and fastest
       so.max_num_iterations = kTrialMaxIterations;
@@ -283,11 +284,9 @@ std::vector<size_t> AlignmentInitializer::Hypotheses(DroneId drone,
   return out;
 }
 
-std::optional<InitResult> AlignmentInitializer::TryAlignment(DroneId drone, Time t,
-                                                             const Window& window,
-                                                             const SlidingWindowGraph& graph,
-                                                             const DroneStates& drones,
-                                                             const std::vector<CandidateSighting>& sightings) {
+std::optional<InitResult> AlignmentInitializer::TryAlignment(
+    DroneId drone, Time t, const Window& window, const SlidingWindowGraph& graph,
+    const DroneStates& drones, const std::vector<CandidateSighting>& sightings) {
   auto last = last_attempt_.find(drone);
   if (last != last_attempt_.end() && t - last->second < options_.retry_interval_s) {
     return std::nullopt;

@@ -46,8 +46,7 @@ std::vector<Detection> Association::Resolve(const std::vector<Detection>& detect
 
 void Association::ResolveObserver(DroneId obs, const std::vector<Detection>& list,
                                   const std::map<DroneId, Eigen::Vector3d>& candidates,
-                                  std::vector<Detection>* out,
-                                  std::vector<Detection>* unresolved) {
+                                  std::vector<Detection>* out, std::vector<Detection>* unresolved) {
   struct Pair {
     double disparity;
     size_t det;

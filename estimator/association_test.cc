@@ -69,5 +69,60 @@ TEST(AssociationTest, AnUninitializedObserverCannotPlaceItsDetections) {
   EXPECT_TRUE(a.Resolve({Anonymous(3, {6, 0, 0})}, s.vio, s.drones).empty());
 }
 
+Detection Tracked(DroneId observer, const Eigen::Vector3d& p, int track, Time t) {
+  Detection d = Anonymous(observer, p);
+  d.track_id = track;
+  d.t = t;
+  return d;
+}
+
+TEST(AssociationTest, ATrackKeepsItsLabelWhileItsDroneStaysNearest) {
+  Swarm s;
+  s.vio[2] = At(2, {3, 0.4, 0});  // drones 1 and 2 0.4 m apart
+  Association a(AssociationOptions{});
+  auto out = a.Resolve({Tracked(0, {3.0, 0.05, 0}, 7, 0.0)}, s.vio, s.drones);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].target, 1);
+  // Now nearer drone 2, but by less than relabel_margin_m: the label holds.
+  out = a.Resolve({Tracked(0, {3.0, 0.25, 0}, 7, 0.05)}, s.vio, s.drones);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].target, 1);
+  EXPECT_EQ(a.counters().kept, 1u);
+  // A new track at the same place is matched by least disparity.
+  out = a.Resolve({Tracked(0, {3.0, 0.25, 0}, 8, 0.1)}, s.vio, s.drones);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].target, 2);
+}
+
+TEST(AssociationTest, ASwappedTrackIsRelabelledAndRecorded) {
+  Swarm s;
+  Association a(AssociationOptions{});
+  a.Resolve({Tracked(0, {3.0, 0, 0}, 4, 0.0)}, s.vio, s.drones);
+  // The tracker jumped onto drone 2 (0.05 m from it, 4.2 m from drone 1).
+  const auto out = a.Resolve({Tracked(0, {0.05, 3.0, 0}, 4, 0.05)}, s.vio, s.drones);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].target, 2);
+  EXPECT_EQ(a.counters().relabelled, 1u);
+  const std::vector<DetectionLabel> labels = a.TakeLabels();
+  ASSERT_EQ(labels.size(), 2u);
+  EXPECT_EQ(labels[0].label, 1);
+  EXPECT_EQ(labels[1].label, 2);
+  EXPECT_EQ(labels[1].track_id, 4);
+  EXPECT_FALSE(labels[1].kept);
+  EXPECT_TRUE(a.TakeLabels().empty());
+}
+
+TEST(AssociationTest, RefusedAndUnplacedDetectionsAreCountedAndHandedBack) {
+  const Swarm s;
+  Association a(AssociationOptions{});
+  std::vector<Detection> unresolved;
+  const auto out =
+      a.Resolve({Anonymous(0, {5, 5, 5}), Anonymous(3, {6, 0, 0})}, s.vio, s.drones, &unresolved);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(a.counters().refused, 1u) << "no drone within the gate";
+  EXPECT_EQ(a.counters().unplaced, 1u) << "observer 3 is not initialized";
+  EXPECT_EQ(unresolved.size(), 2u);
+}
+
 }  // namespace
 }  // namespace swarmfuse

@@ -151,8 +151,7 @@ void FactorBuilder::MoveLateDetectionOnto(Keyframe& kf, const Detection& d,
   m.observer = d.observer;
   m.target = d.target;
   const Pose4 dobs = Between(ToPose4(window_.anchor(kf.var.at(d.observer)).vio), observer_vio);
-  m.target_delta =
-      Between(ToPose4(window_.anchor(kf.var.at(d.target)).vio), target_vio).p();
+  m.target_delta = Between(ToPose4(window_.anchor(kf.var.at(d.target)).vio), target_vio).p();
   const Eigen::Matrix3d R = dobs.R();
   m.z = dobs.p() + R * d.p;
   m.covariance = R * d.cov * R.transpose();

@@ -201,8 +201,8 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   bool others_placed = true;
   for (DroneId d : seen_) others_placed = others_placed && (d == drone || IsInitialized(d));
   static const std::vector<CandidateSighting> kNone;
-  const std::optional<InitResult> r = initializer_.TryAlignment(
-      drone, t, window_, graph_, drones_, others_placed ? sightings_ : kNone);
+  const std::optional<InitResult> r = initializer_.TryAlignment(drone, t, window_, graph_, drones_,
+                                                                others_placed ? sightings_ : kNone);
   if (!r) return;
   const bool reinit = state.reinit_pending;
   if (others_placed) AttachSightings(drone, r->explained);

@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <tuple>
@@ -67,8 +67,8 @@ std::string FormatLabelScore(const LabelScore& s) {
       "drones, {} of no drone; {} of no drone labelled\n",
       s.labelled, s.wrong, 100.0 * s.wrong_rate(), s.refused_drone, s.refused_clutter,
       s.clutter_labelled);
-  out += fmt::format("wrong-label episodes: {}, corrected {}", s.wrong_episodes,
-                     s.corrected_episodes);
+  out +=
+      fmt::format("wrong-label episodes: {}, corrected {}", s.wrong_episodes, s.corrected_episodes);
   if (!s.correction_s.empty()) {
     out += fmt::format(" (median {:.2f} s, max {:.2f} s)", Median(s.correction_s),
                        *std::max_element(s.correction_s.begin(), s.correction_s.end()));
@@ -86,8 +86,8 @@ nlohmann::json ToJson(const LabelScore& s) {
   j["clutter_labelled"] = s.clutter_labelled;
   j["wrong_episodes"] = s.wrong_episodes;
   j["corrected_episodes"] = s.corrected_episodes;
-  j["correction_median_s"] = s.correction_s.empty() ? nlohmann::json(nullptr)
-                                                    : nlohmann::json(Median(s.correction_s));
+  j["correction_median_s"] =
+      s.correction_s.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(s.correction_s));
   return j;
 }
 

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "io/atomic_file.h"
 #include "io/csv_reader.h"
 #include "io/log_reader.h"
 #include "io/testing_log.h"
@@ -172,6 +173,43 @@ TEST(LogWriterTest, OptionalColumnsAndFilesOnlyWhenUsed) {
   EXPECT_TRUE(back.groundtruth.empty());
   EXPECT_TRUE(back.detections.empty());
   EXPECT_EQ(back.uwb.size(), log.uwb.size());
+}
+
+TEST(LogWriterTest, TrackIdsAndDetectionTruthRoundTrip) {
+  SwarmLog log = MakeFullLog();
+  ASSERT_GE(log.detections.size(), 2u);
+  log.detections[0].track_id = 5;
+  log.detections[0].target = kAnonymousDrone;
+  log.detection_truth = {
+      {log.detections[0].t, log.detections[0].observer, 5, kAnonymousDrone},
+      {log.detections[0].t, log.detections[0].observer, 6, log.meta.drones.back()}};
+  const fs::path dir = FreshDir("tracks");
+  WriteLog(log, dir);
+  const SwarmLog back = ReadLog(dir);
+  ASSERT_EQ(back.detections.size(), log.detections.size());
+  int tracked = 0;
+  for (const Detection& d : back.detections) tracked += d.track_id == 5;
+  EXPECT_EQ(tracked, 1);
+  for (const Detection& d : back.detections) EXPECT_TRUE(d.track_id == 5 || d.track_id == kNoTrack);
+  ASSERT_EQ(back.detection_truth.size(), 2u);
+  EXPECT_EQ(back.detection_truth[0].drone, kAnonymousDrone);
+  EXPECT_EQ(back.detection_truth[1].track_id, 6);
+  // A negative track id is refused at its file, line and column.
+  std::string text = *ReadFileText(dir / "detection_truth.csv");
+  text.replace(text.find(",5,"), 3, ",-5,");
+  WriteFileAtomic(dir / "detection_truth.csv", text);
+  try {
+    ReadLog(dir);
+    FAIL() << "expected LogError";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("detection_truth.csv:2: column 'track'"),
+              std::string::npos)
+        << e.what();
+  }
+  // Without truth rows the file goes (a stale one would pass for this log's).
+  log.detection_truth.clear();
+  WriteLog(log, dir);
+  EXPECT_FALSE(fs::exists(dir / "detection_truth.csv"));
 }
 
 TEST(LogWriterTest, CameraFrameLogReadsBackToTheSameYawAlignedDetections) {
