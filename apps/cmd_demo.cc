@@ -12,11 +12,13 @@
 #include <map>
 
 #include "apps/commands.h"
+#include "apps/frontend_detections.h"
 #include "apps/options_table.h"
 #include "apps/progress_bar.h"
 #include "apps/provenance.h"
 #include "apps/run_config.h"
 #include "eval/error_detail.h"
+#include "eval/labels.h"
 #include "eval/metrics.h"
 #include "eval/results_io.h"
 #include "eval/samples.h"
@@ -30,11 +32,16 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Column {
-  std::string preset, title;
+  std::string id, preset, title;
+  bool true_labels = false;  // the oracle.detection_labels row
 };
-const std::vector<Column>& Columns() {
-  static const std::vector<Column> c = {
-      {"proposed", "Proposed"}, {"no_uwb", "Without UWB"}, {"no_detection", "Without Detection"}};
+// With the frontend, one more row: its detections with the renderer's true
+// labels, which separates the cost of perception from that of labelling.
+std::vector<Column> Columns(bool frontend) {
+  std::vector<Column> c = {{"proposed", "proposed", "Proposed"},
+                           {"no_uwb", "no_uwb", "Without UWB"},
+                           {"no_detection", "no_detection", "Without Detection"}};
+  if (frontend) c.push_back({"true_labels", "proposed", "True labels (oracle)", true});
   return c;
 }
 
@@ -87,7 +94,42 @@ eval::EvalReport WriteScored(const SwarmLog& log, const eval::ReplayResult& r,
 
 using Reports = std::map<std::pair<std::string, std::string>, eval::EvalReport>;
 
-void PrintTables(const std::vector<std::string>& scenarios, const Reports& reports, uint64_t seed) {
+SwarmLog SimulateForDemo(const std::string& scenario, uint64_t seed, bool frontend) {
+  sim::Scenario s = sim::LoadScenario(scenario);
+  if (frontend) s.sensors.detection.source = sim::DetectionSource::kFrontend;
+  ProgressBar bar(std::string(frontend ? "render + frontend " : "simulate ") + scenario);
+  SwarmLog log = SimulateScenarioLog(s, seed, {}, [&](double f) { bar.Update(f); });
+  bar.Finish();
+  return log;
+}
+
+// One column on one scenario: replays, scores, and writes its results
+// under scenario_dir/<column id>; prints the ID matching's score.
+eval::ReplayResult RunColumn(const SwarmLog& log, const Column& col, uint64_t seed,
+                             const fs::path& log_dir, const fs::path& scenario_dir,
+                             eval::EvalReport* report, nlohmann::json* metrics) {
+  RunConfig config = PresetConfig(col.preset);
+  config.comm_seed = seed;
+  config.estimator.output_covariance = col.id == "proposed";
+  config.oracle.detection_labels = col.true_labels;
+  ProgressBar bar(fmt::format("{} / {}", log.meta.provenance.scenario, col.id));
+  eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
+  bar.Finish();
+  const fs::path res_dir = scenario_dir / col.id;
+  WriteProvenance(res_dir, {"demo", log_dir, &log.meta, config.method, col.preset, "",
+                            OptionsYaml(config)});
+  *report = WriteScored(log, r, config.method, res_dir, metrics);
+  if (!log.detection_truth.empty() && !r.detection_labels.empty()) {
+    const eval::LabelScore ls = eval::ScoreLabels(r.detection_labels, log.detection_truth);
+    (*metrics)["labels"] = eval::ToJson(ls);
+    io::WriteFileAtomic(res_dir / "metrics.json", metrics->dump(2) + "\n");
+    if (col.id == "proposed") fmt::print("{}: {}", col.title, eval::FormatLabelScore(ls));
+  }
+  return r;
+}
+
+void PrintTables(const std::vector<std::string>& scenarios, const Reports& reports, uint64_t seed,
+                 bool frontend) {
   fmt::print("\nTABLE I: trajectory length [m] (simulated, seed {})\n", seed);
   for (const auto& sc : scenarios) {
     const auto& rep = reports.at({sc, "proposed"});
@@ -96,12 +138,14 @@ void PrintTables(const std::vector<std::string>& scenarios, const Reports& repor
       row += fmt::format("  drone {}: {:5.1f}", d, len);
     fmt::print("{}   total {:.1f}\n", row, rep.total_traj_length_m);
   }
-  fmt::print("\nTABLE II: RMSE of the real-time relative estimates ^{{b_k}}P_i, all pairs\n");
+  fmt::print("\nTABLE II: RMSE of the real-time relative estimates ^{{b_k}}P_i, all pairs ({})\n",
+             frontend ? "frontend detections, anonymous, ID matching"
+                      : "geometric detection model, identified");
   fmt::print("{:<22} {:<18} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10}\n", "scenario", "config", "x [m]",
              "y [m]", "z [m]", "yaw [°]", "pos [m]", "solve ms");
   for (const auto& sc : scenarios) {
-    for (const auto& col : Columns()) {
-      const auto& r = reports.at({sc, col.preset});
+    for (const auto& col : Columns(frontend)) {
+      const auto& r = reports.at({sc, col.id});
       fmt::print("{:<22} {:<18} {:8.3f} {:8.3f} {:8.3f} {:9.2f} {:9.3f} {:10.2f}\n", sc, col.title,
                  r.realtime.rmse_x_m, r.realtime.rmse_y_m, r.realtime.rmse_z_m,
                  r.realtime.rmse_yaw_deg, r.realtime.rmse_pos_m, r.solve_ms_median);
@@ -131,10 +175,16 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
   auto out = std::make_shared<std::string>("out/demo");
   auto seed = std::make_shared<uint64_t>(2026);
   auto plots = std::make_shared<bool>(true);
+  auto detections = std::make_shared<std::string>("model");
   cmd->add_option("--out", *out, "Output directory")->capture_default_str();
   cmd->add_option("--seed", *seed, "Simulation seed (not one the defaults were tuned on)")
       ->capture_default_str();
   cmd->add_flag("!--no-plots", *plots, "Skip the PNG plots");
+  cmd->add_option("--detections", *detections,
+                  "Detections from the geometric model (identified) or the visual frontend on "
+                  "rendered images (anonymous, labelled by the estimators' ID matching)")
+      ->check(CLI::IsMember({"model", "frontend"}))
+      ->capture_default_str();
   cmd->callback([=, &exit_code]() {
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<std::string> scenarios = {"two_drone_aggressive", "three_drone",
@@ -144,29 +194,18 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
     eval::ReplayResult five_proposed;
     nlohmann::json all = nlohmann::json::object();
     for (const auto& sc : scenarios) {
-      ProgressBar sim_bar("simulate " + sc);
-      SwarmLog log = sim::SimulateScenario(sc, *seed, [&](double f) { sim_bar.Update(f); });
-      sim_bar.Finish();
+      SwarmLog log = SimulateForDemo(sc, *seed, *detections == "frontend");
       const fs::path log_dir = fs::path(*out) / sc / "log";
       io::WriteLog(log, log_dir);
-      for (const auto& col : Columns()) {
-        RunConfig config = PresetConfig(col.preset);
-        config.comm_seed = *seed;
-        config.estimator.output_covariance = col.preset == "proposed";
-        ProgressBar bar(fmt::format("{} / {}", sc, col.preset));
-        eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
-        bar.Finish();
-        const fs::path res_dir = fs::path(*out) / sc / col.preset;
-        WriteProvenance(res_dir, {"demo", log_dir, &log.meta, config.method, col.preset, "",
-                                  OptionsYaml(config)});
-        reports[{sc, col.preset}] =
-            WriteScored(log, r, config.method, res_dir, &all[sc][col.preset]);
-        if (sc == "five_drone_formation" && col.preset == "proposed") five_proposed = std::move(r);
+      for (const auto& col : Columns(*detections == "frontend")) {
+        eval::ReplayResult r = RunColumn(log, col, *seed, log_dir, *out / fs::path(sc),
+                                         &reports[{sc, col.id}], &all[sc][col.id]);
+        if (sc == "five_drone_formation" && col.id == "proposed") five_proposed = std::move(r);
       }
       logs[sc] = std::move(log);
     }
 
-    PrintTables(scenarios, reports, *seed);
+    PrintTables(scenarios, reports, *seed, *detections == "frontend");
     PrintNees(scenarios, reports);
     PrintConsistency(logs["five_drone_formation"], five_proposed);
     io::WriteFileAtomic(fs::path(*out) / "metrics.json", all.dump(2) + "\n");

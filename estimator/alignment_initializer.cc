@@ -119,7 +119,16 @@ void AlignmentInitializer::GatherSightings(DroneId drone,
                                            Constraints* c) const {
   c->first_sighting = c->costs.size();
   if (!options_.use_sightings) return;
+  std::vector<size_t> usable;
   for (size_t k = 0; k < sightings.size(); ++k) {
+    const CandidateSighting& s = sightings[k];
+    if ((s.observer == self_ || s.observer == drone) && s.vio.count(self_) && s.vio.count(drone)) {
+      usable.push_back(k);
+    }
+  }
+  const size_t n = std::min<size_t>(usable.size(), std::max(0, options_.max_sightings));
+  for (size_t j = 0; j < n; ++j) {
+    const size_t k = usable[j * usable.size() / n];
     const CandidateSighting& s = sightings[k];
     const auto self = s.vio.find(self_), other = s.vio.find(drone);
     if (self == s.vio.end() || other == s.vio.end()) continue;
@@ -150,6 +159,28 @@ std::pair<std::vector<size_t>, double> AlignmentInitializer::SightingInliers(con
     cost += 0.5 * kTrialCauchyScale * std::log1p(s / kTrialCauchyScale);  // as in the trials
   }
   return {inliers, cost};
+}
+
+std::vector<size_t> AlignmentInitializer::ExplainedSightings(
+    DroneId drone, const Pose4& T, const std::vector<CandidateSighting>& sightings) const {
+  std::vector<size_t> out;
+  for (size_t k = 0; k < sightings.size(); ++k) {
+    const CandidateSighting& s = sightings[k];
+    const auto self = s.vio.find(self_), other = s.vio.find(drone);
+    if (self == s.vio.end() || other == s.vio.end()) continue;
+    const Pose4 P_other = T * other->second;
+    Eigen::Vector3d predicted;
+    if (s.observer == self_) {
+      predicted = self->second.TransformTo(P_other.p());
+    } else if (s.observer == drone) {
+      predicted = P_other.TransformTo(self->second.p());
+    } else {
+      continue;
+    }
+    const Eigen::Vector3d e = predicted - s.z;
+    if (e.dot(s.cov.ldlt().solve(e)) <= kSightingInlierChi2) out.push_back(k);
+  }
+  return out;
 }
 
 AlignmentInitializer::Constraints AlignmentInitializer::Gather(DroneId drone, const Window& window,
@@ -320,6 +351,8 @@ std::optional<InitResult> AlignmentInitializer::TryAlignment(
   const double normalized = 2.0 * cost / std::max(1, residuals);
   if (normalized > io.max_normalized_cost) return std::nullopt;
   if (Hypotheses(drone, trials, window).size() > 1) return std::nullopt;  // ambiguous
+  // Every sighting the alignment explains, not only the subsample tried.
+  if (!explained.empty()) explained = ExplainedSightings(drone, trials.front().T, sightings);
   return InitResult{trials.front().T, normalized, std::move(explained)};
 }
 

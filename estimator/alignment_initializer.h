@@ -70,6 +70,9 @@ struct InitializationOptions {
   // Then the best trial must explain this share of them (χ² 99%), and the
   // ones it explains count in the normalized cost.
   double min_sighting_inlier_share = 0.5;
+  // At most this many, evenly spread over the window (each is a residual of
+  // every trial).
+  int max_sightings = 80;
 };
 
 // An anonymous detection that no initialized drone explains: maybe a
@@ -129,6 +132,9 @@ class AlignmentInitializer {
                         Constraints* c) const;
   void GatherSightings(DroneId drone, const std::vector<CandidateSighting>& sightings,
                        Constraints* c) const;
+  // The sightings T explains (χ² 99%), by index.
+  std::vector<size_t> ExplainedSightings(DroneId drone, const Pose4& T,
+                                         const std::vector<CandidateSighting>& sightings) const;
   // How many sightings T explains, and their (robust) cost.
   std::pair<std::vector<size_t>, double> SightingInliers(const Constraints& c,
                                                          const Pose4& T) const;

@@ -95,6 +95,14 @@ void Append(std::vector<ReplayResult>& per, ReplayResult& result) {
   }
 }
 
+// What an estimator keeps until the end of the replay.
+void TakeOutputs(RelativeEstimatorInterface& est, ReplayResult& r) {
+  r.init_events = est.TakeInitEvents();
+  r.solves = est.TakeSolveStats();
+  r.health_events = est.TakeHealthEvents();
+  r.detection_labels = est.TakeDetectionLabels();
+}
+
 }  // namespace
 
 ReplayError::ReplayError(DroneId observer, Time t, const std::string& what)
@@ -159,10 +167,7 @@ ReplayResult Replay(const SwarmLog& log, const EstimatorFactory& make,
           options.progress(std::min(1.0, static_cast<double>(d) / total));
         }
       }
-      for (auto& e : est->TakeInitEvents()) r.init_events.push_back(e);
-      for (auto& s : est->TakeSolveStats()) r.solves.push_back(s);
-      for (auto& e : est->TakeHealthEvents()) r.health_events.push_back(std::move(e));
-      r.detection_labels = est->TakeDetectionLabels();
+      TakeOutputs(*est, r);
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(mu);
       if (!error) error.emplace(observers[o], t, e.what());
