@@ -141,17 +141,21 @@ void PrintTables(const std::vector<std::string>& scenarios, const Reports& repor
   fmt::print("\nTABLE II: RMSE of the real-time relative estimates ^{{b_k}}P_i, all pairs ({})\n",
              frontend ? "frontend detections, anonymous, ID matching"
                       : "geometric detection model, identified");
-  fmt::print("{:<22} {:<18} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10}\n", "scenario", "config", "x [m]",
-             "y [m]", "z [m]", "yaw [°]", "pos [m]", "solve ms");
+  fmt::print("{:<22} {:<21} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10} {:>8} {:>7} {:>7}\n", "scenario",
+             "config", "x [m]", "y [m]", "z [m]", "yaw [°]", "pos [m]", "solve ms", "init s",
+             "never", "scored");
   for (const auto& sc : scenarios) {
     for (const auto& col : Columns(frontend)) {
       const auto& r = reports.at({sc, col.id});
-      fmt::print("{:<22} {:<18} {:8.3f} {:8.3f} {:8.3f} {:9.2f} {:9.3f} {:10.2f}\n", sc, col.title,
-                 r.realtime.rmse_x_m, r.realtime.rmse_y_m, r.realtime.rmse_z_m,
-                 r.realtime.rmse_yaw_deg, r.realtime.rmse_pos_m, r.solve_ms_median);
+      fmt::print("{:<22} {:<21} {:8.3f} {:8.3f} {:8.3f} {:9.2f} {:9.3f} {:10.2f} {:8.1f} {:7} {:6.0f}%\n",
+                 sc, col.title, r.realtime.rmse_x_m, r.realtime.rmse_y_m, r.realtime.rmse_z_m,
+                 r.realtime.rmse_yaw_deg, r.realtime.rmse_pos_m, r.solve_ms_median, r.init_time_s,
+                 r.uninitialized_pairs, 100.0 * r.scored_fraction);
     }
   }
   fmt::print(
+      "init s: the last pair's first initialization; never: pairs never initialized; scored: "
+      "share of the flight with an estimate, mean over pairs (the RMSE is over that share).\n"
       "Paper (real flights): 2 drones 0.029/0.058/0.022 m, 2.1°; 3 drones "
       "0.046/0.052/0.013 m, 1.0°.\n");
 }
