@@ -148,7 +148,7 @@ def main():
     ap.add_argument("--batch", type=int, default=32)
     ap.add_argument("--lr", type=float, default=3e-3)
     ap.add_argument("--seed", type=int, default=12)
-    ap.add_argument("--max-minutes", type=float, default=30.0,
+    ap.add_argument("--max-minutes", type=float, default=60.0,
                     help="stop early (at an epoch end) to keep training under this")
     a = ap.parse_args()
     torch.set_num_threads(2)
