@@ -116,8 +116,8 @@ eval::ReplayResult RunColumn(const SwarmLog& log, const Column& col, uint64_t se
   eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
   bar.Finish();
   const fs::path res_dir = scenario_dir / col.id;
-  WriteProvenance(res_dir, {"demo", log_dir, &log.meta, config.method, col.preset, "",
-                            OptionsYaml(config)});
+  WriteProvenance(res_dir,
+                  {"demo", log_dir, &log.meta, config.method, col.preset, "", OptionsYaml(config)});
   *report = WriteScored(log, r, config.method, res_dir, metrics);
   if (!log.detection_truth.empty() && !r.detection_labels.empty()) {
     const eval::LabelScore ls = eval::ScoreLabels(r.detection_labels, log.detection_truth);
@@ -147,10 +147,11 @@ void PrintTables(const std::vector<std::string>& scenarios, const Reports& repor
   for (const auto& sc : scenarios) {
     for (const auto& col : Columns(frontend)) {
       const auto& r = reports.at({sc, col.id});
-      fmt::print("{:<22} {:<21} {:8.3f} {:8.3f} {:8.3f} {:9.2f} {:9.3f} {:10.2f} {:8.1f} {:7} {:6.0f}%\n",
-                 sc, col.title, r.realtime.rmse_x_m, r.realtime.rmse_y_m, r.realtime.rmse_z_m,
-                 r.realtime.rmse_yaw_deg, r.realtime.rmse_pos_m, r.solve_ms_median, r.init_time_s,
-                 r.uninitialized_pairs, 100.0 * r.scored_fraction);
+      fmt::print(
+          "{:<22} {:<21} {:8.3f} {:8.3f} {:8.3f} {:9.2f} {:9.3f} {:10.2f} {:8.1f} {:7} {:6.0f}%\n",
+          sc, col.title, r.realtime.rmse_x_m, r.realtime.rmse_y_m, r.realtime.rmse_z_m,
+          r.realtime.rmse_yaw_deg, r.realtime.rmse_pos_m, r.solve_ms_median, r.init_time_s,
+          r.uninitialized_pairs, 100.0 * r.scored_fraction);
     }
   }
   fmt::print(

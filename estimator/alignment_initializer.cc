@@ -332,6 +332,21 @@ std::optional<InitResult> AlignmentInitializer::TryAlignment(
   last_attempt_[drone] = t;
 
   GatherSightings(drone, sightings, &c);
+  if (c.costs.size() > c.first_sighting) {
+    if (auto r = Accept(drone, c, window, sightings)) return r;
+    // The sightings do not back it: the ranges and detections alone decide,
+    // as without sightings.
+    c.costs.resize(c.first_sighting);
+    c.sighting_index.clear();
+    c.sighting_starts.clear();
+  }
+  return Accept(drone, c, window, sightings);
+}
+
+std::optional<InitResult> AlignmentInitializer::Accept(
+    DroneId drone, const Constraints& c, const Window& window,
+    const std::vector<CandidateSighting>& sightings) {
+  const auto& io = options_;
   const std::vector<Trial> trials = RunTrials(drone, c, window);
   int residuals = 0;
   for (size_t i = 0; i < c.first_sighting; ++i) residuals += c.costs[i]->num_residuals();

@@ -139,6 +139,9 @@ class AlignmentInitializer {
   std::pair<std::vector<size_t>, double> SightingInliers(const Constraints& c,
                                                          const Pose4& T) const;
   std::vector<Trial> RunTrials(DroneId drone, const Constraints& c, const Window& window);
+  // Runs the trials on `c` and returns the best one if it passes every test.
+  std::optional<InitResult> Accept(DroneId drone, const Constraints& c, const Window& window,
+                                   const std::vector<CandidateSighting>& sightings);
   // T.z from the height reference, when both k and `drone` have one.
   std::optional<double> KnownZ(DroneId drone) const;
   // The best trial and each trial distinct from those before it with a cost
