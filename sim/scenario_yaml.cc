@@ -271,6 +271,24 @@ void ParseUwb(const Field& f, UwbOptions& o) {
   }
 }
 
+// An optional string field naming one of `choices`; anything else fails
+// with the names allowed.
+template <typename Enum>
+void GetChoice(const Field& f, const char* key,
+               const std::vector<std::pair<std::string, Enum>>& choices, Enum& out) {
+  if (!f.Has(key)) return;
+  const std::string s = f[key].String();
+  std::string names;
+  for (const auto& [name, value] : choices) {
+    if (s == name) {
+      out = value;
+      return;
+    }
+    names += (names.empty() ? "'" : " or '") + name + "'";
+  }
+  f[key].Fail("expected " + names + ", got '" + s + "'");
+}
+
 void ParseDetection(const Field& f, DetectionOptions& o) {
   f.ExpectMap({"enabled",          "rate_hz",        "fov_horizontal_deg",
                "fov_vertical_deg", "focal_px",       "min_range_m",
@@ -296,31 +314,17 @@ void ParseDetection(const Field& f, DetectionOptions& o) {
   Get(f, "miss_rate", o.miss_rate, Range::kProbability);
   Get(f, "false_positive_rate", o.false_positive_rate, Range::kProbability);
   Get(f, "anonymous", o.anonymous);
-  if (f.Has("source")) {
-    const std::string s = f["source"].String();
-    if (s == "model") {
-      o.source = DetectionSource::kModel;
-    } else if (s == "frontend") {
-      o.source = DetectionSource::kFrontend;
-    } else {
-      f["source"].Fail("expected 'model' or 'frontend', got '" + s + "'");
-    }
-  }
+  GetChoice(f, "source",
+            {{"model", DetectionSource::kModel}, {"frontend", DetectionSource::kFrontend}},
+            o.source);
   Get(f, "drone_radius_m", o.drone_radius_m, Range::kNonNegative);
   Get(f, "drone_width_m", o.drone_width_m, Range::kPositive);
   Get(f, "drone_height_m", o.drone_height_m, Range::kPositive);
   Get(f, "camera_position_body", o.camera_position_body);
   Get(f, "camera_pitch_deg", o.camera_pitch_deg);
-  if (f.Has("output_frame")) {
-    const std::string s = f["output_frame"].String();
-    if (s == "camera") {
-      o.output_frame = DetectionFrame::kCamera;
-    } else if (s == "yaw_aligned") {
-      o.output_frame = DetectionFrame::kYawAlignedBody;
-    } else {
-      f["output_frame"].Fail("expected 'camera' or 'yaw_aligned', got '" + s + "'");
-    }
-  }
+  GetChoice(f, "output_frame",
+            {{"camera", DetectionFrame::kCamera}, {"yaw_aligned", DetectionFrame::kYawAlignedBody}},
+            o.output_frame);
 }
 
 void ParseSensors(const Field& f, SensorOptions& o) {
