@@ -19,10 +19,10 @@ swarmfuse_test(provenance_test SOURCES provenance_test.cc LIBS swarmfuse_provena
 
 # Simulated logs with the visual frontend's detections (rendered images).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-add_library(swarmfuse_frontend_sim frontend_detections.cc)
+add_library(swarmfuse_frontend_sim frontend_detections.cc frontend_scoring.cc)
 target_include_directories(swarmfuse_frontend_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmfuse_frontend_sim PUBLIC swarmfuse_core swarmfuse_sim swarmfuse_frontend
-  PRIVATE swarmfuse_render fmt::fmt ${OpenCV_LIBS})
+  swarmfuse_render PRIVATE fmt::fmt ${OpenCV_LIBS})
 
 # Shared by the subcommands, the benchmarks and the integration tests.
 add_library(swarmfuse_app_support
@@ -66,7 +66,6 @@ add_executable(swarmfuse
   cmd_render.cc
   cmd_detect.cc
   cmd_frontend_eval.cc
-  frontend_scoring.cc
 )
 # The visual frontend's files (camera.yaml, images.csv): docs/frontend.md.
 add_library(swarmfuse_frontend_files frontend_files.cc)

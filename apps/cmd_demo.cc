@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "apps/commands.h"
 #include "apps/frontend_detections.h"
@@ -77,16 +78,18 @@ void PrintConsistency(const SwarmLog& log, const eval::ReplayResult& r) {
 }
 
 // One configuration's results, errors.csv (for the error-over-time plots)
-// and metrics.json (with the distributions) in `res_dir`.
+// and metrics.json (with the distributions, and the ID matching's score
+// when there is one) in `res_dir`.
 eval::EvalReport WriteScored(const SwarmLog& log, const eval::ReplayResult& r,
                              const std::string& method, const fs::path& res_dir,
-                             nlohmann::json* metrics) {
+                             const eval::LabelScore* labels, nlohmann::json* metrics) {
   eval::WriteResults(r, method, res_dir);
   const eval::EvalReport rep = eval::Evaluate(log, r);
   const auto samples = eval::ScoredSamples(log, r);
   eval::WriteErrorsCsv(samples, res_dir / "errors.csv");
   *metrics = eval::ToJson(rep);
   eval::AddDetailToJson(eval::EvaluateDetail(samples, log.meta.drones, 1.0), *metrics);
+  if (labels) (*metrics)["labels"] = eval::ToJson(*labels);
   (*metrics)["provenance"] = (res_dir / kProvenanceFile).string();
   io::WriteFileAtomic(res_dir / "metrics.json", metrics->dump(2) + "\n");
   return rep;
@@ -118,12 +121,13 @@ eval::ReplayResult RunColumn(const SwarmLog& log, const Column& col, uint64_t se
   const fs::path res_dir = scenario_dir / col.id;
   WriteProvenance(res_dir,
                   {"demo", log_dir, &log.meta, config.method, col.preset, "", OptionsYaml(config)});
-  *report = WriteScored(log, r, config.method, res_dir, metrics);
+  std::optional<eval::LabelScore> labels;
   if (!log.detection_truth.empty() && !r.detection_labels.empty()) {
-    const eval::LabelScore ls = eval::ScoreLabels(r.detection_labels, log.detection_truth);
-    (*metrics)["labels"] = eval::ToJson(ls);
-    io::WriteFileAtomic(res_dir / "metrics.json", metrics->dump(2) + "\n");
-    if (col.id == "proposed") fmt::print("{}: {}", col.title, eval::FormatLabelScore(ls));
+    labels = eval::ScoreLabels(r.detection_labels, log.detection_truth);
+  }
+  *report = WriteScored(log, r, config.method, res_dir, labels ? &*labels : nullptr, metrics);
+  if (labels && col.id == "proposed") {
+    fmt::print("{}: {}", col.title, eval::FormatLabelScore(*labels));
   }
   return r;
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/frontend_detections.h"
 #include "apps/frontend_files.h"
 #include "apps/progress_bar.h"
 #include "apps/provenance.h"
@@ -54,13 +55,8 @@ int RunRender(const RenderArgs& a) {
   const uint64_t seed = a.seed.value_or(scenario.seed);
   render::FlightCamera cam(scenario, seed, {});
   std::filesystem::create_directories(out);
-  FrontendCameraFile file;
-  file.camera = cam.camera();
-  const sim::DetectionOptions& det = scenario.sensors.detection;
-  file.baseline_m = det.baseline_m;
-  file.disparity_std_px = det.disparity_std_px;
-  file.depth_focal_px = det.focal_px;
-  io::WriteFileAtomic(out / "camera.yaml", CameraYamlText(file));
+  io::WriteFileAtomic(out / "camera.yaml",
+                      CameraYamlText(FrontendCamera(scenario.sensors.detection, cam.camera())));
   const std::vector<DroneId>& ids = cam.ids();
   std::vector<std::string> images(ids.size()), boxes(ids.size());
   for (size_t i = 0; i < ids.size(); ++i) {

@@ -9,9 +9,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
-#include <tuple>
 #include <vector>
 
+#include "apps/frontend_scoring.h"
 #include "frontend/frontend.h"
 #include "render/flight_camera.h"
 #include "sim/detection_model.h"
@@ -23,30 +23,6 @@ namespace fs = std::filesystem;
 
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// Which drone (index into the rendered poses) each detection's box holds:
-// greedy by IoU, one-to-one, at least min_iou; -1 for none.
-std::vector<int> TrueDrones(const std::vector<render::TrueBox>& boxes,
-                            const std::vector<frontend::FrontendDetection>& dets, double min_iou) {
-  std::vector<std::tuple<double, size_t, size_t>> pairs;
-  for (size_t b = 0; b < boxes.size(); ++b) {
-    if (boxes[b].visible_fraction <= 0.0) continue;
-    for (size_t d = 0; d < dets.size(); ++d) {
-      const double iou = frontend::Iou(boxes[b].box, dets[d].box);
-      if (iou >= min_iou) pairs.emplace_back(iou, b, d);
-    }
-  }
-  std::sort(pairs.begin(), pairs.end(),
-            [](const auto& x, const auto& y) { return std::get<0>(x) > std::get<0>(y); });
-  std::vector<int> drone(dets.size(), -1);
-  std::vector<bool> box_used(boxes.size(), false);
-  for (const auto& [iou, b, d] : pairs) {
-    if (box_used[b] || drone[d] >= 0) continue;
-    box_used[b] = true;
-    drone[d] = static_cast<int>(boxes[b].drone);
-  }
-  return drone;
 }
 
 void SaveImage(const fs::path& dir, size_t frame, const cv::Mat& color,
@@ -132,10 +108,13 @@ FrontendSimStats DetectWithFrontend(const sim::Scenario& scenario, uint64_t seed
       const std::vector<frontend::FrontendDetection> dets =
           fes[i]->Process(img.color, img.depth, poses[i].q);
       st.frontend_s += SecondsSince(t0);
-      const std::vector<int> truth = TrueDrones(img.boxes, dets, options.truth_iou);
+      std::vector<DroneId> drawn_in(dets.size(), kAnonymousDrone);
+      for (const auto& [b, d] : MatchTrueBoxes(img.boxes, dets, options.truth_iou)) {
+        drawn_in[d] = ids[img.boxes[b].drone];
+      }
       for (size_t d = 0; d < dets.size(); ++d) {
         log->detections.push_back(ToLogDetection(t, ids[i], dets[d]));
-        const DroneId drawn = truth[d] >= 0 ? ids[truth[d]] : kAnonymousDrone;
+        const DroneId drawn = drawn_in[d];
         log->detection_truth.push_back({t, ids[i], dets[d].track_id, drawn});
         st.clutter += drawn == kAnonymousDrone;
       }

@@ -4,6 +4,7 @@
 #define SWARMFUSE_APPS_FRONTEND_SCORING_H_
 
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "frontend/frontend.h"
@@ -33,6 +34,13 @@ struct FrontendScore {
   // Per range bin [k, k+1) m, k = 0..5, of scored boxes: found, total.
   size_t bin_found[6] = {}, bin_total[6] = {};
 };
+
+// Detections matched to true boxes: greedy by IoU (highest first),
+// one-to-one, at least min_iou, among boxes of visible drones; the
+// (box, detection) index pairs in the order matched.
+std::vector<std::pair<size_t, size_t>> MatchTrueBoxes(
+    const std::vector<render::TrueBox>& boxes, const std::vector<frontend::FrontendDetection>& dets,
+    double min_iou);
 
 // Scores one image. A scored box is a drone 0.5–5 m away, at least 20 px
 // wide, mostly visible and inside the image; other drones are "ignore":

@@ -2,16 +2,16 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
-#include <tuple>
 
 #include "apps/options_table.h"
 #include "eval/baselines/ground_truth_alignment.h"
 #include "eval/baselines/range_ekf_estimator.h"
 #include "eval/baselines/vio_only_estimator.h"
+#include "eval/labels.h"
 #include "io/log_format.h"
 #include "io/yaml_field.h"
 #include "sim/comm_model.h"
@@ -48,25 +48,22 @@ std::string OracleLabel(const OracleInputs& inputs) {
 }
 
 void ApplyTrueLabels(SwarmLog* log) {
-  std::map<std::tuple<int64_t, DroneId, int>, DroneId> drawn;
-  for (const DetectionTruth& d : log->detection_truth) {
-    drawn[{std::llround(d.t * 1e6), d.observer, d.track_id}] = d.drone;
-  }
+  const eval::DetectionTruthIndex drawn(log->detection_truth);
   std::vector<Detection> labelled;
   for (Detection& d : log->detections) {
     if (d.target != kAnonymousDrone) {
       labelled.push_back(std::move(d));
       continue;
     }
-    const auto it = drawn.find({std::llround(d.t * 1e6), d.observer, d.track_id});
-    if (it == drawn.end()) {
+    const std::optional<DroneId> drone = drawn.Drawn(d.t, d.observer, d.track_id);
+    if (!drone) {
       throw ConfigError(fmt::format(
           "oracle.detection_labels: the detection of drone {} at t = {} (track {}) has no row "
           "in {}; only logs simulated with the frontend carry it",
           d.observer, d.t, d.track_id, io::kDetectionTruthFile));
     }
-    if (it->second == kAnonymousDrone) continue;
-    d.target = it->second;
+    if (*drone == kAnonymousDrone) continue;
+    d.target = *drone;
     labelled.push_back(std::move(d));
   }
   log->detections = std::move(labelled);

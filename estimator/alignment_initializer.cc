@@ -114,6 +114,25 @@ void AlignmentInitializer::GatherDetections(DroneId drone, const Keyframe& kf, c
   }
 }
 
+bool AlignmentInitializer::Connects(const CandidateSighting& s, DroneId drone) const {
+  return (s.observer == self_ || s.observer == drone) && s.vio.count(self_) && s.vio.count(drone);
+}
+
+std::optional<double> AlignmentInitializer::SightingChi2(const CandidateSighting& s,
+                                                        DroneId drone, const Pose4& T) const {
+  if (!Connects(s, drone)) return std::nullopt;
+  // The trials' own residual: the detection factor, whitened.
+  double observer[4], target[4];
+  const Pose4 P_drone = T * s.vio.at(drone);
+  (s.observer == self_ ? s.vio.at(self_) : P_drone).ToArray(observer);
+  (s.observer == self_ ? P_drone : s.vio.at(self_)).ToArray(target);
+  const double* params[2] = {observer, target};
+  double r[3];
+  const DetectionFactor factor(s.z, s.cov, Eigen::Vector3d::Zero());
+  if (!factor.Evaluate(params, r, nullptr)) return std::nullopt;
+  return r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+}
+
 void AlignmentInitializer::GatherSightings(DroneId drone,
                                            const std::vector<CandidateSighting>& sightings,
                                            Constraints* c) const {
@@ -121,42 +140,34 @@ void AlignmentInitializer::GatherSightings(DroneId drone,
   if (!options_.use_sightings) return;
   std::vector<size_t> usable;
   for (size_t k = 0; k < sightings.size(); ++k) {
-    const CandidateSighting& s = sightings[k];
-    if ((s.observer == self_ || s.observer == drone) && s.vio.count(self_) && s.vio.count(drone)) {
-      usable.push_back(k);
-    }
+    if (Connects(sightings[k], drone)) usable.push_back(k);
   }
   const size_t n = std::min<size_t>(usable.size(), std::max(0, options_.max_sightings));
   for (size_t j = 0; j < n; ++j) {
     const size_t k = usable[j * usable.size() / n];
     const CandidateSighting& s = sightings[k];
-    const auto self = s.vio.find(self_), other = s.vio.find(drone);
-    if (self == s.vio.end() || other == s.vio.end()) continue;
+    const Pose4& self = s.vio.at(self_);
+    const Pose4& other = s.vio.at(drone);
     const bool by_self = s.observer == self_;
-    if (!by_self && s.observer != drone) continue;
     // By k: the drone is the target (block 1); by the drone: its observer.
     c->costs.push_back(std::make_unique<AlignmentCost>(
         std::make_unique<DetectionFactor>(s.z, s.cov, Eigen::Vector3d::Zero()), by_self ? 1 : 0,
-        other->second, self->second));
+        other, self));
     c->sighting_index.push_back(k);
-    if (by_self) c->sighting_starts.emplace_back(self->second.TransformFrom(s.z), other->second);
+    if (by_self) c->sighting_starts.emplace_back(self.TransformFrom(s.z), other);
   }
 }
 
-std::pair<std::vector<size_t>, double> AlignmentInitializer::SightingInliers(const Constraints& c,
-                                                                             const Pose4& T) const {
-  double x[4];
-  T.ToArray(x);
-  const double* params[1] = {x};
+std::pair<std::vector<size_t>, double> AlignmentInitializer::SightingInliers(
+    DroneId drone, const Constraints& c, const Pose4& T,
+    const std::vector<CandidateSighting>& sightings) const {
   std::vector<size_t> inliers;
   double cost = 0.0;
-  for (size_t i = c.first_sighting; i < c.costs.size(); ++i) {
-    double r[3];
-    if (!c.costs[i]->Evaluate(params, r, nullptr)) continue;
-    const double s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    if (s > kSightingInlierChi2) continue;
-    inliers.push_back(c.sighting_index[i - c.first_sighting]);
-    cost += 0.5 * kTrialCauchyScale * std::log1p(s / kTrialCauchyScale);  // as in the trials
+  for (size_t k : c.sighting_index) {
+    const std::optional<double> chi2 = SightingChi2(sightings[k], drone, T);
+    if (!chi2 || *chi2 > kSightingInlierChi2) continue;
+    inliers.push_back(k);
+    cost += 0.5 * kTrialCauchyScale * std::log1p(*chi2 / kTrialCauchyScale);  // as in the trials
   }
   return {inliers, cost};
 }
@@ -165,20 +176,8 @@ std::vector<size_t> AlignmentInitializer::ExplainedSightings(
     DroneId drone, const Pose4& T, const std::vector<CandidateSighting>& sightings) const {
   std::vector<size_t> out;
   for (size_t k = 0; k < sightings.size(); ++k) {
-    const CandidateSighting& s = sightings[k];
-    const auto self = s.vio.find(self_), other = s.vio.find(drone);
-    if (self == s.vio.end() || other == s.vio.end()) continue;
-    const Pose4 P_other = T * other->second;
-    Eigen::Vector3d predicted;
-    if (s.observer == self_) {
-      predicted = self->second.TransformTo(P_other.p());
-    } else if (s.observer == drone) {
-      predicted = P_other.TransformTo(self->second.p());
-    } else {
-      continue;
-    }
-    const Eigen::Vector3d e = predicted - s.z;
-    if (e.dot(s.cov.ldlt().solve(e)) <= kSightingInlierChi2) out.push_back(k);
+    const std::optional<double> chi2 = SightingChi2(sightings[k], drone, T);
+    if (chi2 && *chi2 <= kSightingInlierChi2) out.push_back(k);
   }
   return out;
 }
@@ -358,7 +357,7 @@ std::optional<InitResult> AlignmentInitializer::Accept(
     // The sightings the best trial explains count like detections; most of
     // them must be explained.
     double inlier_cost = 0.0;
-    std::tie(explained, inlier_cost) = SightingInliers(c, trials.front().T);
+    std::tie(explained, inlier_cost) = SightingInliers(drone, c, trials.front().T, sightings);
     if (explained.size() < io.min_sighting_inlier_share * n_sightings) return std::nullopt;
     cost += inlier_cost;
     residuals += 3 * static_cast<int>(explained.size());

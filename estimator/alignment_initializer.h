@@ -132,12 +132,21 @@ class AlignmentInitializer {
                         Constraints* c) const;
   void GatherSightings(DroneId drone, const std::vector<CandidateSighting>& sightings,
                        Constraints* c) const;
+  // Whether sighting `s` is one between k and `drone` (by either), with
+  // both drones' VIO.
+  bool Connects(const CandidateSighting& s, DroneId drone) const;
+  // The χ² of sighting `s` of `drone` under alignment T; nullopt unless
+  // Connects(s, drone).
+  std::optional<double> SightingChi2(const CandidateSighting& s, DroneId drone,
+                                     const Pose4& T) const;
   // The sightings T explains (χ² 99%), by index.
   std::vector<size_t> ExplainedSightings(DroneId drone, const Pose4& T,
                                          const std::vector<CandidateSighting>& sightings) const;
-  // How many sightings T explains, and their (robust) cost.
-  std::pair<std::vector<size_t>, double> SightingInliers(const Constraints& c,
-                                                         const Pose4& T) const;
+  // The sightings of the subsample in `c` that T explains, and their
+  // (robust) cost.
+  std::pair<std::vector<size_t>, double> SightingInliers(
+      DroneId drone, const Constraints& c, const Pose4& T,
+      const std::vector<CandidateSighting>& sightings) const;
   std::vector<Trial> RunTrials(DroneId drone, const Constraints& c, const Window& window);
   // Runs the trials on `c` and returns the best one if it passes every test.
   std::optional<InitResult> Accept(DroneId drone, const Constraints& c, const Window& window,

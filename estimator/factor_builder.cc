@@ -131,11 +131,15 @@ RangeObservation FactorBuilder::Calibrated(const Keyframe& kf, const UwbRange& r
 }
 
 DetectionObservation FactorBuilder::MovedOnto(const Keyframe& kf, const Detection& d) const {
+  return MovedBy(d, MotionTo(kf, d.observer, d.t).first, MotionTo(kf, d.target, d.t).first.p());
+}
+
+DetectionObservation FactorBuilder::MovedBy(const Detection& d, const Pose4& dobs,
+                                            const Eigen::Vector3d& target_delta) {
   DetectionObservation m;
   m.observer = d.observer;
   m.target = d.target;
-  const Pose4 dobs = MotionTo(kf, d.observer, d.t).first;
-  m.target_delta = MotionTo(kf, d.target, d.t).first.p();
+  m.target_delta = target_delta;
   // Observer at t, in its variable's yaw frame: z' = δp + R(δψ)·z.
   const Eigen::Matrix3d R = dobs.R();
   m.z = dobs.p() + R * d.p;
@@ -146,15 +150,12 @@ DetectionObservation FactorBuilder::MovedOnto(const Keyframe& kf, const Detectio
 
 void FactorBuilder::MoveLateDetectionOnto(Keyframe& kf, const Detection& d,
                                           const Pose4& observer_vio, const Pose4& target_vio) {
-  DetectionObservation m;
+  const auto motion = [&](DroneId drone, const Pose4& vio) {
+    return Between(ToPose4(window_.anchor(kf.var.at(drone)).vio), vio);
+  };
+  DetectionObservation m =
+      MovedBy(d, motion(d.observer, observer_vio), motion(d.target, target_vio).p());
   m.id = next_measurement_++;
-  m.observer = d.observer;
-  m.target = d.target;
-  const Pose4 dobs = Between(ToPose4(window_.anchor(kf.var.at(d.observer)).vio), observer_vio);
-  m.target_delta = Between(ToPose4(window_.anchor(kf.var.at(d.target)).vio), target_vio).p();
-  const Eigen::Matrix3d R = dobs.R();
-  m.z = dobs.p() + R * d.p;
-  m.covariance = R * d.cov * R.transpose();
   kf.detections.push_back(m);
 }
 

@@ -155,6 +155,10 @@ class FactorBuilder {
   std::pair<Pose4, Eigen::Matrix3d> MotionTo(const Keyframe& kf, DroneId d, Time t) const;
   RangeObservation Calibrated(const Keyframe& kf, const UwbRange& r) const;
   DetectionObservation MovedOnto(const Keyframe& kf, const Detection& d) const;
+  // `d` moved by the observer's VIO motion `dobs` from its variable to the
+  // detection, with the target's motion `target_delta`.
+  static DetectionObservation MovedBy(const Detection& d, const Pose4& dobs,
+                                      const Eigen::Vector3d& target_delta);
   Eigen::Vector3d DetectionZ(const DetectionObservation& m, const Pose4& observer,
                              const Pose4& target) const;
   Eigen::Vector3d Antenna(DroneId d, int index) const;

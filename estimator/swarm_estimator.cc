@@ -157,6 +157,7 @@ void SwarmEstimator::AddKeyframe(Time tf, std::map<DroneId, VioSample> vio,
 }
 
 void SwarmEstimator::KeepSightings(const Frame& frame, const std::vector<Detection>& unresolved) {
+  if (!options_.init.use_sightings) return;
   const Time oldest = window_.empty() ? frame.t : window_.front().t;
   sightings_.erase(std::remove_if(sightings_.begin(), sightings_.end(),
                                   [&](const CandidateSighting& s) { return s.t < oldest; }),
@@ -205,7 +206,7 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
                                                                 others_placed ? sightings_ : kNone);
   if (!r) return;
   const bool reinit = state.reinit_pending;
-  if (others_placed) AttachSightings(drone, r->explained);
+  AttachSightings(drone, r->explained);  // none unless others_placed
   InstallDrone(drone, r->alignment);
   telemetry_.RecordInit(t, drone, reinit, r->normalized_cost);
 }

@@ -11,31 +11,35 @@
 #include "eval/statistics.h"
 
 namespace swarmfuse::eval {
-namespace {
 
-using TruthKey = std::tuple<int64_t, DroneId, int>;  // µs, observer, track
-
-TruthKey KeyOf(Time t, DroneId observer, int track) {
-  return {std::llround(t * 1e6), observer, track};
+DetectionTruthIndex::DetectionTruthIndex(const std::vector<DetectionTruth>& truth) {
+  for (const DetectionTruth& d : truth) drawn_[KeyOf(d.t, d.observer, d.track_id)] = d.drone;
 }
 
-}  // namespace
+DetectionTruthIndex::Key DetectionTruthIndex::KeyOf(Time t, DroneId observer, int track_id) {
+  return {std::llround(t * 1e6), observer, track_id};
+}
+
+std::optional<DroneId> DetectionTruthIndex::Drawn(Time t, DroneId observer, int track_id) const {
+  const auto it = drawn_.find(KeyOf(t, observer, track_id));
+  if (it == drawn_.end()) return std::nullopt;
+  return it->second;
+}
 
 LabelScore ScoreLabels(const std::vector<DetectionLabel>& labels,
                        const std::vector<DetectionTruth>& truth, double from_t) {
-  std::map<TruthKey, DroneId> drawn;
-  for (const DetectionTruth& d : truth) drawn[KeyOf(d.t, d.observer, d.track_id)] = d.drone;
+  const DetectionTruthIndex drawn(truth);
   LabelScore s;
   // The start of the open wrong episode of each (estimator, observer, track).
   std::map<std::tuple<DroneId, DroneId, int>, std::optional<Time>> open;
   for (const DetectionLabel& l : labels) {
     if (l.t < from_t) continue;
-    const auto it = drawn.find(KeyOf(l.t, l.observer, l.track_id));
-    if (it == drawn.end()) {
+    const std::optional<DroneId> truth_drone_or = drawn.Drawn(l.t, l.observer, l.track_id);
+    if (!truth_drone_or) {
       ++s.without_truth;
       continue;
     }
-    const DroneId truth_drone = it->second;
+    const DroneId truth_drone = *truth_drone_or;
     if (l.label == kAnonymousDrone) {
       ++(truth_drone == kAnonymousDrone ? s.refused_clutter : s.refused_drone);
       continue;

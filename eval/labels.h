@@ -4,14 +4,33 @@
 #ifndef SWARMFUSE_EVAL_LABELS_H_
 #define SWARMFUSE_EVAL_LABELS_H_
 
+#include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/measurements.h"
 #include "core/relative_estimator.h"
 
 namespace swarmfuse::eval {
+
+// SwarmLog::detection_truth by detection: (t, observer, track) → the drone
+// drawn (kAnonymousDrone: none). One detection per track and image, so the
+// key is unique; t is matched to the microsecond.
+class DetectionTruthIndex {
+ public:
+  explicit DetectionTruthIndex(const std::vector<DetectionTruth>& truth);
+  // nullopt: the detection has no truth row.
+  std::optional<DroneId> Drawn(Time t, DroneId observer, int track_id) const;
+
+ private:
+  using Key = std::tuple<int64_t, DroneId, int>;  // µs, observer, track
+  static Key KeyOf(Time t, DroneId observer, int track_id);
+  std::map<Key, DroneId> drawn_;
+};
 
 struct LabelScore {
   size_t labelled = 0;          // detections of a drone given a label
