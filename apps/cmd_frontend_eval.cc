@@ -5,9 +5,13 @@
 #include <fmt/core.h>
 
 #include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -31,11 +35,13 @@ struct EvalArgs {
   std::optional<uint64_t> seed;
   double max_duration_s = 0.0;
   int detect_every = 0;
-  double score_threshold = 0.0, start_score = 0.0, max_size_ratio = 0.0;
-  int redetect_on_lost = -1;
+  double score_threshold = 0.0, start_score = 0.0, max_size_ratio = 0.0, reseed_score = -1.0;
+  int redetect_on_lost = -1, confirm_runs = -1;
   double contained = 0.0;
   bool ego_rotation = false;
+  int grow_narrow = -1;
   bool quiet = false;
+  std::string boxes_csv;  // per scored box: found or not, and why (diagnosis)
 };
 
 struct Timings {
@@ -125,6 +131,87 @@ nlohmann::json Report(const EvalArgs& a, uint64_t seed, size_t frames, const Fro
   return j;
 }
 
+// --boxes-csv: one row per scored box, with what a miss needs explained:
+// the best IoU of the frontend's boxes and its source, whether the detector
+// ran, and the raw detector's best score on the drone (a second detector at a
+// low threshold, run on every image).
+class BoxDiagnosis {
+ public:
+  BoxDiagnosis(const std::string& path, const frontend::DetectorOptions& det) : out_(path) {
+    if (!out_) throw std::runtime_error("cannot write " + path);
+    frontend::DetectorOptions low = det;
+    low.score_threshold = 0.02;
+    raw_ = std::make_unique<frontend::DroneDetector>(low);
+    out_ << "frame,observer,drone,distance_m,x,y,w,h,visible,inside,found,best_iou,best_source,"
+            "detector_ran,raw_score,raw_iou,rot_deg,box_motion_px,track_iou,track_verdict,raw_x,"
+            "raw_y,raw_w,raw_h\n";
+  }
+  void Add(size_t k, size_t i, const render::RenderedImage& img, const frontend::Frontend& fe,
+           const std::vector<frontend::FrontendDetection>& dets, bool detector_ran,
+           const Eigen::Quaterniond& q) {
+    const std::vector<frontend::TrackedBox> tracks = fe.track_boxes();
+    const std::vector<frontend::ScoredBox> raw = raw_->Detect(img.color);
+    std::vector<bool> found(img.boxes.size(), false);
+    for (const auto& [b, d] : MatchTrueBoxes(img.boxes, dets, 0.5)) found[b] = true;
+    const double rot = prev_q_.count(i) ? prev_q_[i].angularDistance(q) * 180.0 / M_PI : 0.0;
+    prev_q_[i] = q;
+    const FrontendScoreOptions so;
+    for (size_t b = 0; b < img.boxes.size(); ++b) {
+      const render::TrueBox& t = img.boxes[b];
+      const cv::Point2d c(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height);
+      const auto key = std::make_pair(i, t.drone);
+      const double motion =
+          prev_c_.count(key) ? std::hypot(c.x - prev_c_[key].x, c.y - prev_c_[key].y) : -1.0;
+      prev_c_[key] = c;
+      const bool scored = t.distance_m >= so.min_range_m && t.distance_m <= so.max_range_m &&
+                          t.box.width >= so.min_box_px && t.visible_fraction >= so.min_visible &&
+                          t.box.area() >= so.min_inside_share * t.unclipped_area_px;
+      if (!scored) continue;
+      double best = 0.0, raw_score = 0.0, raw_iou = 0.0;
+      cv::Rect2d raw_box;
+      const char* src = "none";
+      for (const auto& d : dets) {
+        const double iou = frontend::Iou(t.box, d.box);
+        if (iou > best)
+          best = iou, src = d.source == frontend::BoxSource::kDetector ? "det" : "trk";
+      }
+      // The best track box before the depth and size tests, and their verdict.
+      double track_iou = 0.0;
+      const char* verdict = "-";
+      for (const auto& tb : tracks) {
+        const double iou = frontend::Iou(t.box, tb.box);
+        if (iou <= track_iou) continue;
+        track_iou = iou;
+        const frontend::BoxDepth bd =
+            frontend::ReadBoxDepth(img.depth, tb.box, fe.camera(), fe.options().depth, &scratch_);
+        verdict =
+            !bd.valid ? "no_depth"
+            : !frontend::BoxSizePlausible(tb.box, bd.z_m, fe.camera().camera, fe.options().outlier)
+                ? "outlier"
+                : "ok";
+      }
+      for (const auto& r : raw) {
+        const double iou = frontend::Iou(t.box, r.rect);
+        if (iou >= 0.3 && r.score > raw_score) raw_score = r.score, raw_iou = iou, raw_box = r.rect;
+      }
+      out_ << fmt::format(
+          "{},{},{},{:.3f},{:.1f},{:.1f},{:.1f},{:.1f},{:.3f},{:.3f},{},{:.3f},{},"
+          "{},{:.3f},{:.3f},{:.2f},{:.1f},{:.3f},{},{:.1f},{:.1f},{:.1f},{:.1f}\n",
+          k, i, t.drone, t.distance_m, t.box.x, t.box.y, t.box.width, t.box.height,
+          t.visible_fraction, t.box.area() / t.unclipped_area_px, int(found[b]), best, src,
+          int(detector_ran), raw_score, raw_iou, rot, motion, track_iou, verdict, raw_box.x,
+          raw_box.y, raw_box.width, raw_box.height);
+    }
+  }
+
+ private:
+  std::ofstream out_;
+  std::unique_ptr<frontend::DroneDetector> raw_;
+  std::map<size_t, Eigen::Quaterniond> prev_q_;
+  std::map<std::pair<size_t, size_t>, cv::Point2d> prev_c_;
+  std::vector<float> scratch_;
+};
+
 int RunEval(const EvalArgs& a) {
   const sim::Scenario scenario = sim::LoadScenario(a.scenario);
   const uint64_t seed = a.seed.value_or(scenario.seed);
@@ -135,11 +222,14 @@ int RunEval(const EvalArgs& a) {
   if (a.detect_every > 0) opts.tracker.detect_every_n = a.detect_every;
   if (a.score_threshold > 0.0) opts.detector.score_threshold = a.score_threshold;
   if (a.start_score > 0.0) opts.tracker.start_score = a.start_score;
+  if (a.reseed_score >= 0.0) opts.tracker.reseed_score = a.reseed_score;
+  if (a.confirm_runs >= 0) opts.tracker.confirm_runs = a.confirm_runs;
   if (a.max_size_ratio > 0.0) opts.outlier.max_size_ratio = a.max_size_ratio;
   if (a.redetect_on_lost >= 0) opts.tracker.redetect_on_lost_after = a.redetect_on_lost;
   if (a.contained > 0.0)
     opts.detector.nms_contained = opts.tracker.duplicate_contained = a.contained;
   if (a.ego_rotation) opts.tracker.predict_ego_rotation = true;
+  if (a.grow_narrow >= 0) opts.outlier.grow_narrow_boxes = a.grow_narrow > 0;
   std::vector<std::unique_ptr<frontend::Frontend>> fes;
   for (size_t i = 0; i < cam.ids().size(); ++i)
     fes.push_back(std::make_unique<frontend::Frontend>(opts, sc));
@@ -149,6 +239,8 @@ int RunEval(const EvalArgs& a) {
   t.frontend.resize(fes.size());
   t.detect_every = opts.tracker.detect_every_n;
   render::RenderedImage img;
+  std::unique_ptr<BoxDiagnosis> diag;
+  if (!a.boxes_csv.empty()) diag = std::make_unique<BoxDiagnosis>(a.boxes_csv, opts.detector);
   ProgressBar bar("frontend-eval", !a.quiet);
   for (size_t k = 0; k < frames; ++k) {
     const std::vector<render::DronePose> poses = cam.Poses(k);
@@ -168,6 +260,7 @@ int RunEval(const EvalArgs& a) {
                         (poses[b.drone].p - poses[i].p));
       }
       ScoreImage(img.boxes, truth, dets, FrontendScoreOptions{}, &score);
+      if (diag) diag->Add(k, i, img, *fes[i], dets, ft.detector_ms > 0.0, poses[i].q);
     }
     bar.Update(static_cast<double>(k + 1) / frames);
   }
@@ -201,6 +294,12 @@ void AddFrontendEvalCommand(CLI::App& app, int& exit_code) {
                   "Detector objectness threshold (default: the frontend's)");
   cmd->add_option("--start-score", args->start_score,
                   "Detector score a box needs to start a track (default: the frontend's)");
+  cmd->add_option("--reseed-score", args->reseed_score,
+                  "A detector box must score this much to re-seed a track; weaker ones only keep "
+                  "it alive (0: every box re-seeds; default: the frontend's)");
+  cmd->add_option("--confirm-runs", args->confirm_runs,
+                  "A weak box also starts a track after this many detector runs in a row at its "
+                  "place (0: off; default: the frontend's)");
   cmd->add_option("--max-size-ratio", args->max_size_ratio,
                   "Outlier test: box width at its depth off by more than this factor (default: "
                   "the frontend's)");
@@ -211,7 +310,13 @@ void AddFrontendEvalCommand(CLI::App& app, int& exit_code) {
                   "A box (or track) this much inside a better one is a duplicate (1: off)");
   cmd->add_flag("--ego-rotation", args->ego_rotation,
                 "Predict the boxes' motion from the observer's rotation too");
+  cmd->add_option("--grow-narrow-boxes", args->grow_narrow,
+                  "1: grow boxes narrower than a side-on drone at their depth to its width, 0: "
+                  "do not (default: the frontend's)");
   cmd->add_flag("--quiet", args->quiet, "No progress bar and no printout");
+  cmd->add_option(
+      "--boxes-csv", args->boxes_csv,
+      "Write every scored box (found or not, best IoU, raw detector score) to this CSV");
   // An exception reaches main(), which prints it and exits 1.
   cmd->callback([args, &exit_code]() { exit_code = RunEval(*args); });
 }

@@ -29,6 +29,15 @@ bool DetectorDue(size_t image_index, int images_since_detection, size_t tracks_l
          images_since_detection >= o.redetect_on_lost_after;
 }
 
+namespace {
+
+bool CutByBorder(const cv::Rect2d& box, const CameraModel& cam) {
+  return box.x <= 0.5 || box.y <= 0.5 || box.x + box.width >= cam.width - 1.5 ||
+         box.y + box.height >= cam.height - 1.5;
+}
+
+}  // namespace
+
 bool BoxSizePlausible(const cv::Rect2d& box, double z_m, const CameraModel& cam,
                       const OutlierOptions& opts) {
   const double width_m = box.width * z_m / cam.fx;
@@ -36,9 +45,19 @@ bool BoxSizePlausible(const cv::Rect2d& box, double z_m, const CameraModel& cam,
   const double expected = 0.5 * (1.0 + std::sqrt(2.0)) * opts.drone_width_m;
   const double ratio = width_m / expected;
   if (ratio > opts.max_size_ratio) return false;
-  const bool cut = box.x <= 0.5 || box.y <= 0.5 || box.x + box.width >= cam.width - 1.5 ||
-                   box.y + box.height >= cam.height - 1.5;
-  return cut || ratio >= 1.0 / opts.max_size_ratio;
+  return CutByBorder(box, cam) || ratio >= 1.0 / opts.max_size_ratio;
+}
+
+cv::Rect2d GrowNarrowBox(const cv::Rect2d& box, double z_m, const CameraModel& cam,
+                         const OutlierOptions& opts) {
+  const double width_m = box.width * z_m / cam.fx;
+  if (!opts.grow_narrow_boxes || width_m >= opts.drone_width_m ||
+      width_m * opts.max_size_ratio < opts.drone_width_m || CutByBorder(box, cam)) {
+    return box;
+  }
+  const double s = opts.drone_width_m / width_m;
+  const double cx = box.x + 0.5 * box.width, cy = box.y + 0.5 * box.height;
+  return {cx - 0.5 * s * box.width, cy - 0.5 * s * box.height, s * box.width, s * box.height};
 }
 
 void BackProject(double u, double v, double z, double pixel_std, double depth_std,
@@ -140,7 +159,8 @@ bool Frontend::ToDetection(const TrackedBox& t, const cv::Mat& depth_mm,
     return false;
   }
   const CameraModel& c = cam_.camera;
-  if (!BoxSizePlausible(t.box, bd.z_m, c, opts_.outlier)) {
+  const cv::Rect2d box = GrowNarrowBox(t.box, bd.z_m, c, opts_.outlier);
+  if (!BoxSizePlausible(box, bd.z_m, c, opts_.outlier)) {
     ++counters_.outliers_rejected;
     return false;
   }
@@ -150,7 +170,7 @@ bool Frontend::ToDetection(const TrackedBox& t, const cv::Mat& depth_mm,
   Eigen::Matrix3d cov_c;
   BackProject(u, v, z, opts_.pixel_std_px, StereoDepthStd(cam_, z), c, &out->p_camera, &cov_c);
   out->track_id = t.track_id;
-  out->box = t.box;
+  out->box = box;
   out->source = t.source;
   out->depth_m = bd.z_m;
   out->p = R_ya_body * c.p_body_camera + R_ya_cam * out->p_camera +

@@ -68,6 +68,11 @@ bool DetectorDue(size_t image_index, int images_since_detection, size_t tracks_l
 bool BoxSizePlausible(const cv::Rect2d& box, double z_m, const CameraModel& cam,
                       const OutlierOptions& opts);
 
+// The box grown to a side-on drone's width at depth z (centre and aspect
+// kept) when OutlierOptions::grow_narrow_boxes says so; else `box`.
+cv::Rect2d GrowNarrowBox(const cv::Rect2d& box, double z_m, const CameraModel& cam,
+                         const OutlierOptions& opts);
+
 // A box centre (u, v) at depth z to the camera frame, with its covariance.
 void BackProject(double u, double v, double z, double pixel_std, double depth_std,
                  const CameraModel& cam, Eigen::Vector3d* p, Eigen::Matrix3d* cov);
@@ -85,8 +90,11 @@ class Frontend {
 
   const FrontendCounters& counters() const { return counters_; }
   const TrackCounters& track_counters() const { return tracks_.counters(); }
+  // The tracks' boxes of the last image, before the depth and size tests.
+  std::vector<TrackedBox> track_boxes() const { return tracks_.Boxes(); }
   const FrontendTiming& last_timing() const { return timing_; }
   const FrontendOptions& options() const { return opts_; }
+  const StereoCamera& camera() const { return cam_; }
 
  private:
   bool ToDetection(const TrackedBox& t, const cv::Mat& depth_mm, const Eigen::Matrix3d& R_ya_cam,

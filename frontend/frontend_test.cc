@@ -43,6 +43,30 @@ TEST(OutlierTest, RejectsInjectedBoxesOfTheWrongSize) {
   EXPECT_FALSE(BoxSizePlausible(cv::Rect2d(0, 80, fx * 1.2 / z, 10), z, cam.camera, opts));
 }
 
+// A box narrower than a side-on drone at its depth (by at most the outlier
+// ratio) is grown to it about its centre; a third of a drone, a cut box or
+// the option off leave it as it is.
+TEST(OutlierTest, GrowsANarrowBoxToASideOnDrone) {
+  const StereoCamera cam = TestCamera();
+  OutlierOptions opts;
+  opts.grow_narrow_boxes = true;
+  const double z = 2.9, fx = cam.camera.fx, side = fx * opts.drone_width_m / z;
+  const cv::Rect2d part(150, 90, 0.75 * side, 6);
+  const cv::Rect2d grown = GrowNarrowBox(part, z, cam.camera, opts);
+  EXPECT_NEAR(grown.width, side, 1e-9);
+  EXPECT_NEAR(grown.height, 6 / 0.75, 1e-9);
+  EXPECT_NEAR(grown.x + 0.5 * grown.width, part.x + 0.5 * part.width, 1e-9);
+  EXPECT_NEAR(grown.y + 0.5 * grown.height, part.y + 0.5 * part.height, 1e-9);
+  EXPECT_TRUE(BoxSizePlausible(grown, z, cam.camera, opts));
+  const cv::Rect2d third(150, 90, side / 3, 4), cut(0, 90, 0.75 * side, 6);
+  EXPECT_EQ(GrowNarrowBox(third, z, cam.camera, opts), third);
+  EXPECT_EQ(GrowNarrowBox(cut, z, cam.camera, opts), cut);
+  const cv::Rect2d whole(150, 90, 1.2 * side, 8);
+  EXPECT_EQ(GrowNarrowBox(whole, z, cam.camera, opts), whole);
+  opts.grow_narrow_boxes = false;
+  EXPECT_EQ(GrowNarrowBox(part, z, cam.camera, opts), part);
+}
+
 TEST(DepthTest, SurvivesABackgroundCentrePixel) {
   const StereoCamera cam = TestCamera();
   // Wall at 4 m; a drone at 2 m whose box centre sees the wall through the
@@ -160,6 +184,44 @@ TEST(TrackerTest, LowScoreBoxesReseedButDoNotStart) {
   ASSERT_EQ(tracks.size(), 1u);
   EXPECT_EQ(tracks.counters().reseeded, 1u);
   EXPECT_EQ(tracks.Boxes()[0].source, BoxSource::kDetector);
+}
+
+// A weak box (below start_score) starts a track only after confirm_runs
+// detector runs in a row put one at the same place.
+TEST(TrackerTest, WeakBoxesInARowStartATrack) {
+  TrackerOptions opts;
+  opts.start_score = 0.5;
+  opts.confirm_runs = 3;
+  TrackSet tracks(opts);
+  const cv::Rect2d box(85, 84, 30, 12), moved(86, 84, 30, 12), elsewhere(200, 40, 30, 12);
+  tracks.Fuse(Textured(0), {{box, 0.4}});
+  tracks.Fuse(Textured(0), {{elsewhere, 0.4}});  // the row is broken
+  tracks.Fuse(Textured(0), {{box, 0.4}});
+  tracks.Fuse(Textured(0), {{moved, 0.4}});
+  EXPECT_EQ(tracks.size(), 0u);
+  tracks.Fuse(Textured(0), {{box, 0.4}});
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_EQ(tracks.counters().confirmed, 1u);
+  EXPECT_EQ(tracks.Boxes()[0].box, box);
+}
+
+// A box below reseed_score keeps its track alive but does not move it.
+TEST(TrackerTest, WeakBoxesKeepATrackWithoutReseeding) {
+  TrackerOptions opts;
+  opts.max_images_without_detection = 3;
+  opts.reseed_score = 0.3;
+  TrackSet tracks(opts);
+  const cv::Rect2d box(80, 80, 40, 20);
+  tracks.Fuse(Textured(0), {{box, 0.9}});
+  for (int run = 0; run < 3; ++run) {
+    for (int k = 0; k < 3; ++k) tracks.Update(Textured(0));
+    tracks.Fuse(Textured(0), {{cv::Rect2d(83, 82, 40, 20), 0.2}});
+  }
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_EQ(tracks.counters().kept_alive, 3u);
+  EXPECT_EQ(tracks.counters().reseeded, 0u);
+  EXPECT_NEAR(tracks.Boxes()[0].box.x, box.x, 1.0);
+  EXPECT_EQ(tracks.Boxes()[0].source, BoxSource::kTracker);
 }
 
 // A near drone gets a box of the whole and one of a part: the part's track

@@ -19,9 +19,11 @@ struct StereoCamera {
 
 struct DetectorOptions {
   std::string model_path;  // ONNX file (frontend/model/drone_detector.onnx)
-  // Objectness (after the sigmoid) of the boxes returned: they may re-seed
-  // a track; only boxes of at least TrackerOptions::start_score start one.
-  double score_threshold = 0.3;
+  // Objectness (after the sigmoid) of the boxes returned: they may keep a
+  // track alive (below TrackerOptions::reseed_score) or re-seed it; only
+  // boxes of at least TrackerOptions::start_score start one (or weaker ones
+  // seen TrackerOptions::confirm_runs times in a row).
+  double score_threshold = 0.15;
   double nms_iou = 0.4;  // boxes overlapping more are one drone
   // A box lying this much (intersection over its own area) inside a
   // higher-scoring box is a part of the same drone (near drones get a box
@@ -46,6 +48,17 @@ struct TrackerOptions {
   // A detector box must score this much to start a track (the detector's
   // score_threshold, lower, is enough to re-seed one).
   double start_score = 0.5;
+  // A detector box scoring below this (but at least the detector's
+  // score_threshold) that overlaps a track keeps the track alive without
+  // re-seeding it: the tracker's box stays (weak boxes of small drones are
+  // poorly placed). 0: every box re-seeds.
+  double reseed_score = 0.3;
+  // A weaker box (below start_score, at least reseed_score) also starts a
+  // track once such boxes at the same place (IoU >= confirm_iou) have come
+  // from this many detector runs in a row: small, far drones often score
+  // 0.3-0.5 for seconds. 0: off.
+  int confirm_runs = 4;
+  double confirm_iou = 0.5;
   // Predict each box's motion from the observer's rotation between images
   // (pixel motion of a distant point, K·R·K⁻¹) plus the track's own
   // velocity, and centre MOSSE's search there.
@@ -87,6 +100,12 @@ struct OutlierOptions {
   // factor (either way). Boxes cut by the image border are only tested for
   // being too big.
   double max_size_ratio = 1.6;
+  // A box narrower at its depth than a drone seen side-on (drone_width_m,
+  // the narrowest a whole drone looks), by at most max_size_ratio, is grown
+  // about its centre, keeping its aspect, to that width before the test:
+  // the detector often boxes only part of a small, far drone. Boxes cut by
+  // the image border are not grown.
+  bool grow_narrow_boxes = true;
 };
 
 struct FrontendOptions {

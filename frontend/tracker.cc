@@ -116,17 +116,29 @@ void TrackSet::Fuse(const cv::Mat& gray, const std::vector<ScoredBox>& boxes) {
   for (const auto& [iou, b, t] : pairs) {
     if (box_used[b] || track_used[t]) continue;
     box_used[b] = track_used[t] = true;
+    if (boxes[b].score < opts_.reseed_score) {
+      tracks_[t].images_without_detection = 0;  // weak evidence: kept, not moved
+      ++counters_.kept_alive;
+      continue;
+    }
     Seed(gray, boxes[b].rect, &tracks_[t]);
     ++counters_.reseeded;
   }
+  next_candidates_.clear();
   for (size_t b = 0; b < boxes.size(); ++b) {
-    if (box_used[b] || boxes[b].score < opts_.start_score) continue;
+    if (box_used[b]) continue;
+    if (boxes[b].score < opts_.start_score) {
+      // Keep-alive boxes (below reseed_score) never count towards a start.
+      if (boxes[b].score < opts_.reseed_score || !Confirmed(boxes[b].rect)) continue;
+      ++counters_.confirmed;
+    }
     Track t;
     t.id = next_id_++;
     Seed(gray, boxes[b].rect, &t);
     tracks_.push_back(std::move(t));
     ++counters_.started;
   }
+  candidates_.swap(next_candidates_);
   // Tracks without detections for too long end; of two tracks on the same
   // drone, the younger (higher id) ends.
   std::vector<Track> kept;
@@ -148,6 +160,17 @@ void TrackSet::Fuse(const cv::Mat& gray, const std::vector<ScoredBox>& boxes) {
     kept.push_back(std::move(t));
   }
   tracks_ = std::move(kept);
+}
+
+bool TrackSet::Confirmed(const cv::Rect2d& b) {
+  if (opts_.confirm_runs <= 0) return false;
+  Candidate c{b, 1};
+  for (const Candidate& k : candidates_) {
+    if (Iou(k.box, b) >= opts_.confirm_iou) c.runs = std::max(c.runs, k.runs + 1);
+  }
+  if (c.runs >= opts_.confirm_runs) return true;
+  next_candidates_.push_back(c);
+  return false;
 }
 
 std::vector<TrackedBox> TrackSet::Boxes() const {

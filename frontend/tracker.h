@@ -25,8 +25,10 @@ struct TrackedBox {
 
 struct TrackCounters {
   size_t started = 0, ended = 0, reseeded = 0, duplicates = 0;
-  size_t updates = 0;  // MOSSE updates
-  size_t lost = 0;     // of which found no clear peak (the box took its prediction)
+  size_t kept_alive = 0;  // tracks a weak detector box kept without re-seeding
+  size_t confirmed = 0;   // of the started, by confirm_runs weak boxes in a row
+  size_t updates = 0;     // MOSSE updates
+  size_t lost = 0;        // of which found no clear peak (the box took its prediction)
 };
 
 class TrackSet {
@@ -73,7 +75,16 @@ class TrackSet {
     // cut by the image border).
     cv::Point2d box_from_window{0.0, 0.0};
   };
+  // A weak box not on a track, and in how many detector runs in a row one
+  // was at its place.
+  struct Candidate {
+    cv::Rect2d box;
+    int runs = 0;
+  };
   void Seed(const cv::Mat& gray, const cv::Rect2d& box, Track* t);
+  // Whether the weak, unused box `b` has now been seen confirm_runs times
+  // in a row (updates next_candidates_).
+  bool Confirmed(const cv::Rect2d& b);
   // One track's MOSSE update around the predicted centre; false: no peak.
   bool UpdateOne(const cv::Point2d& predicted, Track* t);
 
@@ -82,6 +93,7 @@ class TrackSet {
   int next_id_ = 1;
   TrackCounters counters_;
   size_t lost_now_ = 0;
+  std::vector<Candidate> candidates_, next_candidates_;
   cv::Rect2d image_;  // the last image's extent
   cv::Mat padded_;    // the image with a replicated border of kPad px
 };
