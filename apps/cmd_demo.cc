@@ -35,14 +35,20 @@ namespace fs = std::filesystem;
 struct Column {
   std::string id, preset, title;
   bool true_labels = false;  // the oracle.detection_labels row
+  bool model_log = false;    // on the geometric model's log (identified)
 };
-// With the frontend, one more row: its detections with the renderer's true
-// labels, which separates the cost of perception from that of labelling.
+// With the frontend, two more rows: its detections with the renderer's true
+// labels, which separates the cost of perception from that of labelling,
+// and the geometric detection model (identified, the factor's own noise),
+// the ablation that separates the frontend's cost.
 std::vector<Column> Columns(bool frontend) {
   std::vector<Column> c = {{"proposed", "proposed", "Proposed"},
                            {"no_uwb", "no_uwb", "Without UWB"},
                            {"no_detection", "no_detection", "Without Detection"}};
-  if (frontend) c.push_back({"true_labels", "proposed", "True labels (oracle)", true});
+  if (frontend) {
+    c.push_back({"true_labels", "proposed", "True labels (oracle)", true});
+    c.push_back({"model", "proposed", "Geometric model", false, true});
+  }
   return c;
 }
 
@@ -143,7 +149,8 @@ void PrintTables(const std::vector<std::string>& scenarios, const Reports& repor
     fmt::print("{}   total {:.1f}\n", row, rep.total_traj_length_m);
   }
   fmt::print("\nTABLE II: RMSE of the real-time relative estimates ^{{b_k}}P_i, all pairs ({})\n",
-             frontend ? "frontend detections, anonymous, ID matching"
+             frontend ? "frontend detections, anonymous, ID matching; the last row: the "
+                        "geometric detection model, identified"
                       : "geometric detection model, identified");
   fmt::print("{:<22} {:<21} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10} {:>8} {:>7} {:>7}\n", "scenario",
              "config", "x [m]", "y [m]", "z [m]", "yaw [°]", "pos [m]", "solve ms", "init s",
@@ -184,7 +191,7 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
   auto out = std::make_shared<std::string>("out/demo");
   auto seed = std::make_shared<uint64_t>(2026);
   auto plots = std::make_shared<bool>(true);
-  auto detections = std::make_shared<std::string>("model");
+  auto detections = std::make_shared<std::string>("frontend");
   cmd->add_option("--out", *out, "Output directory")->capture_default_str();
   cmd->add_option("--seed", *seed, "Simulation seed (not one the defaults were tuned on)")
       ->capture_default_str();
@@ -202,19 +209,25 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
     Reports reports;
     eval::ReplayResult five_proposed;
     nlohmann::json all = nlohmann::json::object();
+    const bool frontend = *detections == "frontend";
     for (const auto& sc : scenarios) {
-      SwarmLog log = SimulateForDemo(sc, *seed, *detections == "frontend");
+      SwarmLog log = SimulateForDemo(sc, *seed, frontend);
       const fs::path log_dir = fs::path(*out) / sc / "log";
       io::WriteLog(log, log_dir);
-      for (const auto& col : Columns(*detections == "frontend")) {
-        eval::ReplayResult r = RunColumn(log, col, *seed, log_dir, *out / fs::path(sc),
+      // The model row's log: the same flight and seed, detections from the model.
+      SwarmLog model_log = frontend ? SimulateForDemo(sc, *seed, false) : SwarmLog{};
+      const fs::path model_dir = fs::path(*out) / sc / "model_log";
+      if (frontend) io::WriteLog(model_log, model_dir);
+      for (const auto& col : Columns(frontend)) {
+        eval::ReplayResult r = RunColumn(col.model_log ? model_log : log, col, *seed,
+                                         col.model_log ? model_dir : log_dir, *out / fs::path(sc),
                                          &reports[{sc, col.id}], &all[sc][col.id]);
         if (sc == "five_drone_formation" && col.id == "proposed") five_proposed = std::move(r);
       }
       logs[sc] = std::move(log);
     }
 
-    PrintTables(scenarios, reports, *seed, *detections == "frontend");
+    PrintTables(scenarios, reports, *seed, frontend);
     PrintNees(scenarios, reports);
     PrintConsistency(logs["five_drone_formation"], five_proposed);
     io::WriteFileAtomic(fs::path(*out) / "metrics.json", all.dump(2) + "\n");

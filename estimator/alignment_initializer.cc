@@ -118,8 +118,45 @@ bool AlignmentInitializer::Connects(const CandidateSighting& s, DroneId drone) c
   return (s.observer == self_ || s.observer == drone) && s.vio.count(self_) && s.vio.count(drone);
 }
 
-std::optional<double> AlignmentInitializer::SightingChi2(const CandidateSighting& s,
-                                                        DroneId drone, const Pose4& T) const {
+bool AlignmentInitializer::OnlyOf(const CandidateSighting& s, DroneId drone,
+                                  const DroneStates& drones) const {
+  if (!Connects(s, drone)) return false;
+  const DroneId target = s.observer == self_ ? drone : self_;
+  const double gate = options_.sighting_range_gate_m;
+  auto to_target = s.range.find(target);
+  for (const auto& [d, pose] : s.vio) {
+    if (d == s.observer || d == target) continue;
+    // k's own sightings were tried against every placed drone already.
+    if (s.observer == self_ && drones.IsInitialized(d)) continue;
+    // The drone's own sightings could be of any other drone, which k cannot
+    // check: with a wrong label, they would install a wrong yaw.
+    if (s.observer != self_) return false;
+    // A rival d: the sighting's distance must agree with the target's range
+    // and be nearer to it than to d's by the margin.
+    auto to_rival = s.range.find(d);
+    if (to_target == s.range.end() || to_rival == s.range.end()) return false;
+    const double off_target = std::abs(to_target->second - s.z.norm());
+    const double off_rival = std::abs(to_rival->second - s.z.norm());
+    if (off_target > gate || off_rival - off_target < options_.sighting_range_margin_m) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<size_t> AlignmentInitializer::Usable(DroneId drone,
+                                                 const std::vector<CandidateSighting>& sightings,
+                                                 const DroneStates& drones) const {
+  std::vector<size_t> usable;
+  if (!options_.use_sightings) return usable;
+  for (size_t k = 0; k < sightings.size(); ++k) {
+    if (OnlyOf(sightings[k], drone, drones)) usable.push_back(k);
+  }
+  return usable;
+}
+
+std::optional<double> AlignmentInitializer::SightingChi2(const CandidateSighting& s, DroneId drone,
+                                                         const Pose4& T) const {
   if (!Connects(s, drone)) return std::nullopt;
   // The trials' own residual: the detection factor, whitened.
   double observer[4], target[4];
@@ -135,13 +172,9 @@ std::optional<double> AlignmentInitializer::SightingChi2(const CandidateSighting
 
 void AlignmentInitializer::GatherSightings(DroneId drone,
                                            const std::vector<CandidateSighting>& sightings,
+                                           const std::vector<size_t>& usable,
                                            Constraints* c) const {
   c->first_sighting = c->costs.size();
-  if (!options_.use_sightings) return;
-  std::vector<size_t> usable;
-  for (size_t k = 0; k < sightings.size(); ++k) {
-    if (Connects(sightings[k], drone)) usable.push_back(k);
-  }
   const size_t n = std::min<size_t>(usable.size(), std::max(0, options_.max_sightings));
   for (size_t j = 0; j < n; ++j) {
     const size_t k = usable[j * usable.size() / n];
@@ -173,13 +206,21 @@ std::pair<std::vector<size_t>, double> AlignmentInitializer::SightingInliers(
 }
 
 std::vector<size_t> AlignmentInitializer::ExplainedSightings(
-    DroneId drone, const Pose4& T, const std::vector<CandidateSighting>& sightings) const {
+    DroneId drone, const Pose4& T, const std::vector<CandidateSighting>& sightings,
+    const std::vector<size_t>& usable) const {
   std::vector<size_t> out;
-  for (size_t k = 0; k < sightings.size(); ++k) {
+  for (size_t k : usable) {
     const std::optional<double> chi2 = SightingChi2(sightings[k], drone, T);
     if (chi2 && *chi2 <= kSightingInlierChi2) out.push_back(k);
   }
   return out;
+}
+
+std::vector<size_t> AlignmentInitializer::ExplainedBy(
+    DroneId drone, const Pose4& T, const std::vector<CandidateSighting>& sightings) const {
+  std::vector<size_t> all(sightings.size());
+  for (size_t k = 0; k < all.size(); ++k) all[k] = k;
+  return ExplainedSightings(drone, T, sightings, all);
 }
 
 AlignmentInitializer::Constraints AlignmentInitializer::Gather(DroneId drone, const Window& window,
@@ -287,16 +328,21 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
   return trials;
 }
 
-std::vector<size_t> AlignmentInitializer::Hypotheses(DroneId drone,
-                                                     const std::vector<Trial>& trials,
-                                                     const Window& window) const {
-  // Compare where two alignments put the drone over its keyframes, not the
-  // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
+std::vector<Pose4> AlignmentInitializer::WindowVio(DroneId drone, const Window& window) {
   std::vector<Pose4> V_window;
   for (const auto& kf : window) {
     auto v = kf.var.find(drone);
     if (v != kf.var.end()) V_window.push_back(ToPose4(window.anchor(v->second).vio));
   }
+  return V_window;
+}
+
+std::vector<size_t> AlignmentInitializer::Hypotheses(DroneId drone,
+                                                     const std::vector<Trial>& trials,
+                                                     const Window& window) const {
+  // Compare where two alignments put the drone over its keyframes, not the
+  // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
+  const std::vector<Pose4> V_window = WindowVio(drone, window);
   const bool yaw_counts = PositionSpan(V_window) >= options_.yaw_free_below_m;
   const auto distinct = [&](const Trial& a, const Trial& b) {
     double pd = 0;
@@ -327,24 +373,27 @@ std::optional<InitResult> AlignmentInitializer::TryAlignment(
       c.n_ranges >= io.min_ranges && c.motion_self + c.motion_drone >= io.min_motion_m;
   const bool enough_dets =
       c.n_dets >= io.min_detections && (c.n_dets + c.n_ranges) >= io.min_detections + 2;
-  if (!enough_ranges && !enough_dets) return std::nullopt;
+  const std::vector<size_t> usable = Usable(drone, sightings, drones);
+  const bool enough_sightings = static_cast<int>(usable.size()) >= io.min_sightings;
+  if (!enough_ranges && !enough_dets && !enough_sightings) return std::nullopt;
   last_attempt_[drone] = t;
 
-  GatherSightings(drone, sightings, &c);
+  GatherSightings(drone, sightings, usable, &c);
   if (c.costs.size() > c.first_sighting) {
-    if (auto r = Accept(drone, c, window, sightings)) return r;
+    if (auto r = Accept(drone, c, window, sightings, usable)) return r;
+    if (!enough_ranges && !enough_dets) return std::nullopt;
     // The sightings do not back it: the ranges and detections alone decide,
     // as without sightings.
     c.costs.resize(c.first_sighting);
     c.sighting_index.clear();
     c.sighting_starts.clear();
   }
-  return Accept(drone, c, window, sightings);
+  return Accept(drone, c, window, sightings, usable);
 }
 
 std::optional<InitResult> AlignmentInitializer::Accept(
     DroneId drone, const Constraints& c, const Window& window,
-    const std::vector<CandidateSighting>& sightings) {
+    const std::vector<CandidateSighting>& sightings, const std::vector<size_t>& usable) {
   const auto& io = options_;
   const std::vector<Trial> trials = RunTrials(drone, c, window);
   int residuals = 0;
@@ -359,6 +408,14 @@ std::optional<InitResult> AlignmentInitializer::Accept(
     double inlier_cost = 0.0;
     std::tie(explained, inlier_cost) = SightingInliers(drone, c, trials.front().T, sightings);
     if (explained.size() < io.min_sighting_inlier_share * n_sightings) return std::nullopt;
+    // Sightings of a drone that has not moved leave its yaw free (only its
+    // own sightings of k see it): a guess would be installed as an estimate.
+    const auto by_drone = std::count_if(explained.begin(), explained.end(),
+                                        [&](size_t k) { return sightings[k].observer == drone; });
+    if (PositionSpan(WindowVio(drone, window)) < io.yaw_free_below_m &&
+        by_drone < io.min_detections) {
+      return std::nullopt;
+    }
     cost += inlier_cost;
     residuals += 3 * static_cast<int>(explained.size());
   }
@@ -366,7 +423,8 @@ std::optional<InitResult> AlignmentInitializer::Accept(
   if (normalized > io.max_normalized_cost) return std::nullopt;
   if (Hypotheses(drone, trials, window).size() > 1) return std::nullopt;  // ambiguous
   // Every sighting the alignment explains, not only the subsample tried.
-  if (!explained.empty()) explained = ExplainedSightings(drone, trials.front().T, sightings);
+  if (!explained.empty())
+    explained = ExplainedSightings(drone, trials.front().T, sightings, usable);
   return InitResult{trials.front().T, normalized, std::move(explained)};
 }
 

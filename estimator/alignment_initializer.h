@@ -67,12 +67,25 @@ struct InitializationOptions {
   // ambiguities ranges leave (a mirror, a yaw). They do not count in the
   // normalized cost (boxes of no drone are in them).
   bool use_sightings = true;
-  // Then the best trial must explain this share of them (χ² 99%), and the
-  // ones it explains count in the normalized cost.
+  // With several unplaced drones a sighting by k could be of, its distance
+  // picks one: it agrees within sighting_range_gate_m with k's UWB range to
+  // that drone (at most sighting_range_age_s from the sighting) and is
+  // nearer to it than to the range of every other candidate by
+  // sighting_range_margin_m. A candidate without a recent range leaves the
+  // sighting unlabelled. The drone's own sightings are used only when k is
+  // the one drone they can be of: k cannot check which other drone they saw.
+  double sighting_range_gate_m = 0.4;
+  double sighting_range_margin_m = 0.3;
+  double sighting_range_age_s = 0.2;
+  // The best trial must explain this share of the sightings it used (χ²
+  // 99%), and the ones it explains count in the normalized cost.
   double min_sighting_inlier_share = 0.5;
   // At most this many, evenly spread over the window (each is a residual of
   // every trial).
   int max_sightings = 80;
+  // This many labelled sightings start an attempt even before the ranges
+  // alone would (min_ranges, min_motion_m).
+  int min_sightings = 10;
 };
 
 // An anonymous detection that no initialized drone explains: maybe a
@@ -84,6 +97,8 @@ struct CandidateSighting {
   Eigen::Vector3d z = Eigen::Vector3d::Zero();  // in the observer's yaw-aligned frame
   Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();
   std::map<DroneId, Pose4> vio;
+  // The observer's recent UWB range to each drone (calibrated), where it has one.
+  std::map<DroneId, double> range;
 };
 
 // Which measurements the estimator uses at all.
@@ -107,10 +122,19 @@ class AlignmentInitializer {
   // The alignment of `drone` from the window's measurements between it and
   // drones already placed (their values in `graph`), or nullopt: too early
   // after a rejected attempt, too few constraints, too costly or ambiguous.
-  // `sightings`: only ones that can be of nothing but `drone` or clutter.
+  // Of `sightings`, those that can only be of `drone` (or clutter) are
+  // used: by k or by `drone`, and labelled by their range when several
+  // unplaced drones could have been seen (sighting_range_gate_m).
+  // Sightings of a drone that has not moved start nothing unless the drone
+  // itself saw k: its yaw would be a guess.
   std::optional<InitResult> TryAlignment(DroneId drone, Time t, const Window& window,
                                          const SlidingWindowGraph& graph, const DroneStates& drones,
                                          const std::vector<CandidateSighting>& sightings = {});
+
+  // Every sighting between k and `drone` that alignment T explains (χ²
+  // 99%), by index: once `drone` is placed, they are no drone's unknown.
+  std::vector<size_t> ExplainedBy(DroneId drone, const Pose4& T,
+                                  const std::vector<CandidateSighting>& sightings) const;
 
   const InitializationOptions& options() const { return options_; }
 
@@ -131,17 +155,25 @@ class AlignmentInitializer {
                         const SlidingWindowGraph& graph, const DroneStates& drones,
                         Constraints* c) const;
   void GatherSightings(DroneId drone, const std::vector<CandidateSighting>& sightings,
-                       Constraints* c) const;
+                       const std::vector<size_t>& usable, Constraints* c) const;
   // Whether sighting `s` is one between k and `drone` (by either), with
   // both drones' VIO.
   bool Connects(const CandidateSighting& s, DroneId drone) const;
+  // Whether `s` connects k and `drone` and no other drone it could be of is
+  // left: by k, drones placed were tried by the association; else its range
+  // must single the target out.
+  bool OnlyOf(const CandidateSighting& s, DroneId drone, const DroneStates& drones) const;
+  // The indices of the sightings OnlyOf `drone`.
+  std::vector<size_t> Usable(DroneId drone, const std::vector<CandidateSighting>& sightings,
+                             const DroneStates& drones) const;
   // The χ² of sighting `s` of `drone` under alignment T; nullopt unless
   // Connects(s, drone).
   std::optional<double> SightingChi2(const CandidateSighting& s, DroneId drone,
                                      const Pose4& T) const;
-  // The sightings T explains (χ² 99%), by index.
+  // The usable sightings T explains (χ² 99%), by index.
   std::vector<size_t> ExplainedSightings(DroneId drone, const Pose4& T,
-                                         const std::vector<CandidateSighting>& sightings) const;
+                                         const std::vector<CandidateSighting>& sightings,
+                                         const std::vector<size_t>& usable) const;
   // The sightings of the subsample in `c` that T explains, and their
   // (robust) cost.
   std::pair<std::vector<size_t>, double> SightingInliers(
@@ -150,9 +182,12 @@ class AlignmentInitializer {
   std::vector<Trial> RunTrials(DroneId drone, const Constraints& c, const Window& window);
   // Runs the trials on `c` and returns the best one if it passes every test.
   std::optional<InitResult> Accept(DroneId drone, const Constraints& c, const Window& window,
-                                   const std::vector<CandidateSighting>& sightings);
+                                   const std::vector<CandidateSighting>& sightings,
+                                   const std::vector<size_t>& usable);
   // T.z from the height reference, when both k and `drone` have one.
   std::optional<double> KnownZ(DroneId drone) const;
+  // The drone's VIO poses at its keyframes in the window.
+  static std::vector<Pose4> WindowVio(DroneId drone, const Window& window);
   // The best trial and each trial distinct from those before it with a cost
   // within ambiguity_ratio of the best: more than one means ambiguous.
   std::vector<size_t> Hypotheses(DroneId drone, const std::vector<Trial>& trials,

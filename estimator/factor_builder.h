@@ -127,6 +127,8 @@ class FactorBuilder {
   static void ClearRefusals(Keyframe& kf, DroneId d);
 
   const FactorOptions& options() const { return options_; }
+  // The calibration of pair (a, b): its bias, and *scaled = scale · raw.
+  double RangeBias(DroneId a, DroneId b, double raw, double* scaled) const;
 
  private:
   // A measurement as it went into the graph (a detection's z depends on the
@@ -162,7 +164,6 @@ class FactorBuilder {
   Eigen::Vector3d DetectionZ(const DetectionObservation& m, const Pose4& observer,
                              const Pose4& target) const;
   Eigen::Vector3d Antenna(DroneId d, int index) const;
-  double RangeBias(DroneId a, DroneId b, double raw, double* scaled) const;
   // Drone d at t: its alignment composed with its VIO there.
   std::optional<Pose4> PoseAt(DroneId d, Time t) const;
   bool Ready(DroneId d) const { return drones_.IsInitialized(d); }

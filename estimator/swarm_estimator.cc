@@ -162,13 +162,25 @@ void SwarmEstimator::KeepSightings(const Frame& frame, const std::vector<Detecti
   sightings_.erase(std::remove_if(sightings_.begin(), sightings_.end(),
                                   [&](const CandidateSighting& s) { return s.t < oldest; }),
                    sightings_.end());
+  if (options_.init.uses_uwb) {
+    for (const UwbRange& r : frame.ranges) {
+      double scaled = r.range_m;
+      const double bias = factors_.RangeBias(r.from, r.to, r.range_m, &scaled);
+      latest_range_[{std::min(r.from, r.to), std::max(r.from, r.to)}] = {r.t, scaled - bias};
+    }
+  }
   for (const Detection& d : unresolved) {
     if (d.observer != options_.self && drones_.IsInitialized(d.observer)) continue;
-    CandidateSighting s{d.t, d.observer, d.p, d.cov, {}};
+    CandidateSighting s{d.t, d.observer, d.p, d.cov, {}, {}};
     // Every drone's VIO pose at the detection, a frame period from the frame.
     for (const auto& [id, v] : frame.vio) {
       const Pose4 p = ToPose4(v);
       s.vio[id] = Pose4(p.p() + v.v * (d.t - v.t), p.yaw());
+      auto r = latest_range_.find({std::min(id, d.observer), std::max(id, d.observer)});
+      if (id != d.observer && r != latest_range_.end() &&
+          std::abs(r->second.first - d.t) <= options_.init.sighting_range_age_s) {
+        s.range[id] = r->second.second;
+      }
     }
     sightings_.push_back(std::move(s));
   }
@@ -194,19 +206,23 @@ void SwarmEstimator::AttachSightings(DroneId drone, const std::vector<size_t>& e
   }
 }
 
+void SwarmEstimator::ForgetExplained(DroneId drone, const Pose4& alignment) {
+  std::vector<size_t> explained = initializer_.ExplainedBy(drone, alignment, sightings_);
+  std::sort(explained.rbegin(), explained.rend());
+  for (size_t i : explained) sightings_.erase(sightings_.begin() + i);
+}
+
 void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   DroneState& state = drones_[drone];
-  // Anonymous sightings can only be of `drone` when every other drone is
-  // placed (else, in a symmetric swarm, another drone's sightings support a
+  // The initializer uses only the sightings that can be of nothing but
+  // `drone` (else, in a symmetric swarm, another drone's sightings support a
   // wrong alignment as well as the drone's own support the right one).
-  bool others_placed = true;
-  for (DroneId d : seen_) others_placed = others_placed && (d == drone || IsInitialized(d));
-  static const std::vector<CandidateSighting> kNone;
-  const std::optional<InitResult> r = initializer_.TryAlignment(drone, t, window_, graph_, drones_,
-                                                                others_placed ? sightings_ : kNone);
+  const std::optional<InitResult> r =
+      initializer_.TryAlignment(drone, t, window_, graph_, drones_, sightings_);
   if (!r) return;
   const bool reinit = state.reinit_pending;
-  AttachSightings(drone, r->explained);  // none unless others_placed
+  AttachSightings(drone, r->explained);
+  ForgetExplained(drone, r->alignment);
   InstallDrone(drone, r->alignment);
   telemetry_.RecordInit(t, drone, reinit, r->normalized_cost);
 }

@@ -93,6 +93,9 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   void KeepSightings(const Frame& frame, const std::vector<Detection>& unresolved);
   // The sightings an initialization explained, as detections on their keyframes.
   void AttachSightings(DroneId drone, const std::vector<size_t>& explained);
+  // Drops the sightings `drone`'s new alignment explains (the attached ones
+  // too): they are not another drone's.
+  void ForgetExplained(DroneId drone, const Pose4& alignment);
   void InstallDrone(DroneId drone, const Pose4& alignment);
   void UninstallDrone(DroneId drone);
   // Marginalizes the oldest keyframe out of the window (or drops it).
@@ -128,6 +131,9 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   Telemetry telemetry_;
   std::set<DroneId> seen_;  // drones ever in the window
   std::vector<CandidateSighting> sightings_;
+  // The newest calibrated range of each pair (lower id first), with its time:
+  // it labels sightings.
+  std::map<std::pair<DroneId, DroneId>, std::pair<Time, double>> latest_range_;
   KeyframeId next_keyframe_id_ = 0;
   std::map<DroneId, Time> examined_until_;  // the last VIO step tested, per drone
   std::deque<UwbRange> recent_ranges_;

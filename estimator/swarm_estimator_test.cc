@@ -966,19 +966,67 @@ TEST(AnonymousTest, MatchingRecoversIdentities) {
   EXPECT_LT(err["identified"], 0.05);
 }
 
-TEST(AnonymousTest, IgnoredUntilTheObserverIsInitialized) {
-  // Detections only, all anonymous: nothing can ever place drone 1.
-  const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(30 * kDeg);
+TEST(AnonymousTest, RangesLabelTheSightingsOfSeveralUnplacedDrones) {
+  // Both other drones unplaced and every detection anonymous: a sighting by
+  // k is of drone 1 or 2. Ranges alone may not start an initialization here
+  // (min_ranges out of reach), so only sightings that their range labels can.
+  const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(-60 * kDeg), d2 = LoopDrone2();
+  SynthOptions so = WithSensors(Sensors::kBoth, 14.0);
+  so.anonymous = true;
+  const SwarmLog log = MakeLog({d0, d1, d2}, so);
+  for (const bool labels : {true, false}) {
+    SCOPED_TRACE(labels ? "labelled by range" : "no range labels");
+    EstimatorOptions o;
+    o.self = 0;
+    o.init.min_ranges = 1000000;
+    if (!labels) o.init.sighting_range_gate_m = 0.0;
+    SwarmEstimator est(o);
+    Driver drv(&est, log);
+    drv.RunUntil(14.0);
+    if (!labels) {
+      EXPECT_FALSE(est.IsInitialized(1));
+      EXPECT_FALSE(est.IsInitialized(2));
+      continue;
+    }
+    ASSERT_TRUE(est.IsInitialized(1));
+    ASSERT_TRUE(est.IsInitialized(2));
+    for (const auto& e : est.TakeInitEvents()) EXPECT_LT(e.t, 10.0) << "drone " << e.target;
+    std::vector<RelativeEstimate> pred;
+    est.Predict(14.0, &pred);
+    ASSERT_EQ(pred.size(), 2u);
+    for (const auto& p : pred) {
+      EXPECT_LT(PosError(p.pose, TrueRelative(d0, p.target == 1 ? d1 : d2, 14.0)), 0.05)
+          << "drone " << p.target;
+    }
+  }
+}
+
+TEST(AnonymousTest, DetectionsAlonePlaceOneOtherDroneButNotTwo) {
+  // Detections only, all anonymous. With one other drone, every sighting by
+  // k is of it (or clutter): they place it. With two, no range labels them,
+  // so nothing is placed and no detection becomes a factor.
+  const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(30 * kDeg), d2 = LoopDrone2();
   SynthOptions so = WithSensors(Sensors::kDetections, 8.0);
   so.anonymous = true;
-  const SwarmLog log = MakeLog({d0, d1}, so);
   EstimatorOptions o;
   o.self = 0;
+  {
+    SwarmEstimator est(o);
+    Driver drv(&est, MakeLog({d0, d1}, so));
+    drv.RunUntil(8.0);
+    ASSERT_TRUE(est.IsInitialized(1));
+    std::vector<RelativeEstimate> pred;
+    est.Predict(8.0, &pred);
+    ASSERT_EQ(pred.size(), 1u);
+    EXPECT_LT(PosError(pred[0].pose, TrueRelative(d0, d1, 8.0)), 0.05);
+    EXPECT_GT(CountDetections(est).total, 20);
+  }
   SwarmEstimator est(o);
-  Driver drv(&est, log);
+  Driver drv(&est, MakeLog({d0, d1, d2}, so));
   drv.RunUntil(8.0);
   EXPECT_FALSE(est.IsInitialized(1));
-  EXPECT_EQ(est.graph().NumFactors(FactorKind::kDetection), 0u);
+  EXPECT_FALSE(est.IsInitialized(2));
+  EXPECT_EQ(CountDetections(est).total, 0);
   EXPECT_GT(est.NumKeyframes(), 3u);
 }
 
