@@ -7,7 +7,9 @@
 #include <cctype>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <optional>
+#include <sstream>
 
 #include "apps/commands.h"
 #include "apps/progress_bar.h"
@@ -172,6 +174,20 @@ std::string TableRow(const Dataset& ds, const Method& m, const RunConfig& config
   return md;
 }
 
+// The hand-kept part of the file being replaced, from this line on (the
+// simulated results, which this command does not run), survives regeneration.
+constexpr char kKeptMarker[] = "<!-- kept by swarmfuse results: below -->";
+
+std::string KeptSection(const fs::path& out) {
+  std::ifstream in(out);
+  if (!in) return "";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string old = ss.str();
+  const size_t at = old.find(kKeptMarker);
+  return at == std::string::npos ? "" : "\n" + old.substr(at);
+}
+
 std::string Notes() {
   std::string md;
   md +=
@@ -266,6 +282,7 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
       }
     }
     md += Notes();
+    md += KeptSection(*out);
     fs::create_directories(fs::path(*out).parent_path().empty() ? fs::path(".")
                                                                 : fs::path(*out).parent_path());
     io::WriteFileAtomic(*out, md);
