@@ -86,6 +86,9 @@ endif()
 swarmfuse_test(experiment_test SOURCES experiment_test.cc fault_experiment_test.cc
   LIBS swarmfuse_app_support)
 swarmfuse_test(frontend_loop_test SOURCES frontend_loop_test.cc LIBS swarmfuse_app_support)
+# About a minute of rendering: `long`, which the sanitizer pass skips.
+swarmfuse_test(frontend_five_drone_test SOURCES frontend_five_drone_test.cc
+  LIBS swarmfuse_app_support LABELS long)
 swarmfuse_test(run_config_test SOURCES run_config_test.cc options_table_test.cc
   LIBS swarmfuse_app_support)
 

@@ -337,24 +337,26 @@ std::vector<Pose4> AlignmentInitializer::WindowVio(DroneId drone, const Window& 
   return V_window;
 }
 
+bool AlignmentInitializer::Distinct(const Pose4& a, const Pose4& b,
+                                    const std::vector<Pose4>& V_window) const {
+  // Compare where two alignments put the drone over its keyframes, not the
+  // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
+  const bool yaw_counts = PositionSpan(V_window) >= options_.yaw_free_below_m;
+  double pd = 0;
+  for (const Pose4& V : V_window) pd = std::max(pd, ((a * V).p() - (b * V).p()).norm());
+  const double yaw_d = std::abs(WrapAngle(a.yaw() - b.yaw()));
+  return pd > options_.distinct_position_m || (yaw_counts && yaw_d > options_.distinct_yaw_rad);
+}
+
 std::vector<size_t> AlignmentInitializer::Hypotheses(DroneId drone,
                                                      const std::vector<Trial>& trials,
                                                      const Window& window) const {
-  // Compare where two alignments put the drone over its keyframes, not the
-  // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
   const std::vector<Pose4> V_window = WindowVio(drone, window);
-  const bool yaw_counts = PositionSpan(V_window) >= options_.yaw_free_below_m;
-  const auto distinct = [&](const Trial& a, const Trial& b) {
-    double pd = 0;
-    for (const Pose4& V : V_window) pd = std::max(pd, ((a.T * V).p() - (b.T * V).p()).norm());
-    const double yaw_d = std::abs(WrapAngle(a.T.yaw() - b.T.yaw()));
-    return pd > options_.distinct_position_m || (yaw_counts && yaw_d > options_.distinct_yaw_rad);
-  };
   std::vector<size_t> out = {0};
   for (size_t i = 1; i < trials.size(); ++i) {
     if (!(trials[i].cost < options_.ambiguity_ratio * trials[0].cost)) break;
     bool is_new = true;
-    for (size_t h : out) is_new = is_new && distinct(trials[i], trials[h]);
+    for (size_t h : out) is_new = is_new && Distinct(trials[i].T, trials[h].T, V_window);
     if (is_new) out.push_back(i);
   }
   return out;
@@ -379,23 +381,34 @@ std::optional<InitResult> AlignmentInitializer::TryAlignment(
   last_attempt_[drone] = t;
 
   GatherSightings(drone, sightings, usable, &c);
+  std::optional<Pose4> with_sightings;
   if (c.costs.size() > c.first_sighting) {
-    if (auto r = Accept(drone, c, window, sightings, usable)) return r;
+    Pose4 best;
+    if (auto r = Accept(drone, c, window, sightings, usable, &best)) return r;
     if (!enough_ranges && !enough_dets) return std::nullopt;
     // The sightings do not back it: the ranges and detections alone decide,
     // as without sightings.
+    with_sightings = best;
     c.costs.resize(c.first_sighting);
     c.sighting_index.clear();
     c.sighting_starts.clear();
   }
-  return Accept(drone, c, window, sightings, usable);
+  std::optional<InitResult> r = Accept(drone, c, window, sightings, usable);
+  // But not against the sightings' own best fit: clutter can keep the right
+  // one under the inlier share while the ranges alone pick a mirror.
+  if (r && with_sightings && Distinct(r->alignment, *with_sightings, WindowVio(drone, window))) {
+    return std::nullopt;
+  }
+  return r;
 }
 
 std::optional<InitResult> AlignmentInitializer::Accept(
     DroneId drone, const Constraints& c, const Window& window,
-    const std::vector<CandidateSighting>& sightings, const std::vector<size_t>& usable) {
+    const std::vector<CandidateSighting>& sightings, const std::vector<size_t>& usable,
+    Pose4* best) {
   const auto& io = options_;
   const std::vector<Trial> trials = RunTrials(drone, c, window);
+  if (best) *best = trials.front().T;
   int residuals = 0;
   for (size_t i = 0; i < c.first_sighting; ++i) residuals += c.costs[i]->num_residuals();
   if (KnownZ(drone)) ++residuals;  // the height prior

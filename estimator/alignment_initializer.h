@@ -180,10 +180,14 @@ class AlignmentInitializer {
       DroneId drone, const Constraints& c, const Pose4& T,
       const std::vector<CandidateSighting>& sightings) const;
   std::vector<Trial> RunTrials(DroneId drone, const Constraints& c, const Window& window);
-  // Runs the trials on `c` and returns the best one if it passes every test.
+  // Runs the trials on `c` and returns the best one if it passes every test
+  // (and its alignment in *best, whether it passes or not).
   std::optional<InitResult> Accept(DroneId drone, const Constraints& c, const Window& window,
                                    const std::vector<CandidateSighting>& sightings,
-                                   const std::vector<size_t>& usable);
+                                   const std::vector<size_t>& usable, Pose4* best = nullptr);
+  // Whether a and b put the drone (its VIO poses V_window) in different
+  // places: distinct_position_m apart, or distinct_yaw_rad when it moved.
+  bool Distinct(const Pose4& a, const Pose4& b, const std::vector<Pose4>& V_window) const;
   // T.z from the height reference, when both k and `drone` have one.
   std::optional<double> KnownZ(DroneId drone) const;
   // The drone's VIO poses at its keyframes in the window.

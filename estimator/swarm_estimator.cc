@@ -86,6 +86,9 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
   const auto [ranges, detections] = factors_.TakeForKeyframe(std::move(*frame));
   AddKeyframe(tf, std::move(vio), ranges, detections);
 
+  bool unplaced = false;
+  for (DroneId d : seen_) unplaced = unplaced || !IsInitialized(d);
+  if (unplaced) ForgetPlacedSightings();
   for (DroneId d : seen_) {
     if (!IsInitialized(d)) TryInitialize(d, tf);
   }
@@ -203,6 +206,12 @@ void SwarmEstimator::AttachSightings(DroneId drone, const std::vector<size_t>& e
     d.p = s.z;
     d.cov = s.cov;
     factors_.MoveLateDetectionOnto(*kf, d, s.vio.at(s.observer), s.vio.at(other));
+  }
+}
+
+void SwarmEstimator::ForgetPlacedSightings() {
+  for (const auto& [d, st] : drones_.all()) {
+    if (st.initialized && d != options_.self) ForgetExplained(d, st.alignment);
   }
 }
 

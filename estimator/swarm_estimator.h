@@ -96,6 +96,9 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   // Drops the sightings `drone`'s new alignment explains (the attached ones
   // too): they are not another drone's.
   void ForgetExplained(DroneId drone, const Pose4& alignment);
+  // The same for every placed drone with its current alignment: a sighting
+  // kept before its drone was placed, or refined, is not another drone's.
+  void ForgetPlacedSightings();
   void InstallDrone(DroneId drone, const Pose4& alignment);
   void UninstallDrone(DroneId drone);
   // Marginalizes the oldest keyframe out of the window (or drops it).

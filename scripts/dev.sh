@@ -20,8 +20,8 @@ JOBS=${JOBS:-$(nproc)}
 # test), on the whole tree but the benchmarks, with the fuzz targets. It stays
 # within CI's budget through the precompiled headers and lld (docs/robustness.md,
 # "Time in CI"). Tests labelled no_sanitizer (third-party code that cannot run
-# instrumented) and realtime (they measure the nodes against the wall clock)
-# run in the plain pass only.
+# instrumented), realtime (they measure the nodes against the wall clock) and
+# long (minutes of rendering under instrumentation) run in the plain pass only.
 sanitizer_pass() {
   CC=clang CXX=clang++ cmake -S . -B "$SANITIZE" -G Ninja -DCMAKE_BUILD_TYPE=None \
     -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" -DSWARMFUSE_SANITIZE=ON -DSWARMFUSE_FUZZ=ON \
@@ -32,7 +32,7 @@ sanitizer_pass() {
   export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1:check_initialization_order=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizer/lsan.supp:print_suppressions=0"
-  ctest --test-dir "$SANITIZE" --output-on-failure -j "$JOBS" -LE 'no_sanitizer|realtime|fuzz_smoke'
+  ctest --test-dir "$SANITIZE" --output-on-failure -j "$JOBS" -LE 'no_sanitizer|realtime|long|fuzz_smoke'
   ctest --test-dir "$SANITIZE" --output-on-failure -j "$JOBS" -L fuzz_smoke
 }
 

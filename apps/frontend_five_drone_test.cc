@@ -1,0 +1,43 @@
+// Five identical drones with the frontend in the loop: the ID matching's
+// wrong-label rate on five_drone_formation (issue #13, ≤ 1%). Its accuracy
+// is printed, not checked: it is measured by `swarmfuse eval` on fresh seeds
+// (docs/frontend-in-the-loop.md). About a minute of rendering, so it
+// carries the label `long` and the sanitizer pass skips it.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "apps/frontend_detections.h"
+#include "apps/run_config.h"
+#include "eval/labels.h"
+#include "eval/metrics.h"
+#include "sim/scenario.h"
+
+namespace swarmfuse::apps {
+namespace {
+
+// Seed 31: not a training (101–104, 201–204, 600–699) or tuning (50–58) seed.
+constexpr uint64_t kSeed = 31;
+
+TEST(FrontendFiveDroneTest, WrongLabelRateAfterInitializationIsAtMostOnePercent) {
+  sim::Scenario scenario = sim::LoadScenario("five_drone_formation");
+  scenario.sensors.detection.source = sim::DetectionSource::kFrontend;
+  const SwarmLog log = SimulateScenarioLog(scenario, kSeed);
+  ASSERT_GT(log.detections.size(), 10000u);
+
+  const eval::ReplayResult r = RunMethod(log, PresetConfig("proposed"));
+  const eval::EvalReport report = eval::Evaluate(log, r);
+  EXPECT_EQ(report.uninitialized_pairs, 0);
+  std::printf("RMSE %.3f / %.3f / %.3f m, %.2f°; init %.1f s\n", report.realtime.rmse_x_m,
+              report.realtime.rmse_y_m, report.realtime.rmse_z_m, report.realtime.rmse_yaw_deg,
+              report.init_time_s);
+
+  // Labels exist only from each observer's initialization on.
+  const eval::LabelScore labels = eval::ScoreLabels(r.detection_labels, log.detection_truth);
+  std::printf("%s", eval::FormatLabelScore(labels).c_str());
+  EXPECT_GT(labels.labelled, 50000u);
+  EXPECT_LE(labels.wrong_rate(), 0.01);
+}
+
+}  // namespace
+}  // namespace swarmfuse::apps
