@@ -7,22 +7,16 @@
 
 #include <cstdio>
 
-#include "apps/frontend_detections.h"
+#include "apps/frontend_loop_util.h"
 #include "apps/run_config.h"
 #include "eval/labels.h"
 #include "eval/metrics.h"
-#include "sim/scenario.h"
 
 namespace swarmfuse::apps {
 namespace {
 
-// Seed 31: not a training (101–104, 201–204, 600–699) or tuning (50–58) seed.
-constexpr uint64_t kSeed = 31;
-
 TEST(FrontendFiveDroneTest, WrongLabelRateAfterInitializationIsAtMostOnePercent) {
-  sim::Scenario scenario = sim::LoadScenario("five_drone_formation");
-  scenario.sensors.detection.source = sim::DetectionSource::kFrontend;
-  const SwarmLog log = SimulateScenarioLog(scenario, kSeed);
+  const SwarmLog log = FrontendLog("five_drone_formation");
   ASSERT_GT(log.detections.size(), 10000u);
 
   const eval::ReplayResult r = RunMethod(log, PresetConfig("proposed"));

@@ -5,23 +5,17 @@
 
 #include <algorithm>
 
-#include "apps/frontend_detections.h"
+#include "apps/frontend_loop_util.h"
 #include "apps/run_config.h"
 #include "eval/labels.h"
 #include "eval/metrics.h"
-#include "sim/scenario.h"
 
 namespace swarmfuse::apps {
 namespace {
 
-// Seed 31: not a training (101–104, 201–204, 600–699) or tuning (50–58) seed.
-constexpr uint64_t kSeed = 31;
-
 TEST(FrontendLoopTest, AnonymousFrontendDetectionsGiveEstimatesWithinTheBar) {
-  sim::Scenario scenario = sim::LoadScenario("two_drone_aggressive");
-  scenario.sensors.detection.source = sim::DetectionSource::kFrontend;
   FrontendSimStats stats;
-  const SwarmLog log = SimulateScenarioLog(scenario, kSeed, {}, {}, &stats);
+  const SwarmLog log = FrontendLog("two_drone_aggressive", &stats);
   ASSERT_GT(log.detections.size(), 1000u);
   ASSERT_EQ(log.detection_truth.size(), log.detections.size());
   for (const Detection& d : log.detections) {
@@ -48,9 +42,7 @@ TEST(FrontendLoopTest, AnonymousFrontendDetectionsGiveEstimatesWithinTheBar) {
 }
 
 TEST(FrontendLoopTest, TrueLabelsOracleLabelsEveryDetectionAndDropsClutter) {
-  sim::Scenario scenario = sim::LoadScenario("two_drone_aggressive");
-  scenario.sensors.detection.source = sim::DetectionSource::kFrontend;
-  SwarmLog log = SimulateScenarioLog(scenario, kSeed);
+  SwarmLog log = FrontendLog("two_drone_aggressive");
   const size_t clutter =
       std::count_if(log.detection_truth.begin(), log.detection_truth.end(),
                     [](const DetectionTruth& t) { return t.drone == kAnonymousDrone; });
