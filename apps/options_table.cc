@@ -284,6 +284,32 @@ void AddInitOptions(std::vector<Option>* t) {
                       "σ of the height_offsets constraint"));
 }
 
+// Anonymous sightings in the initialization (estimator/alignment_initializer.h).
+void AddSightingOptions(std::vector<Option>* t) {
+  const std::string i = "estimator.init.";
+  t->push_back(Scalar(i + "use_sightings", SF_MEMBER(estimator.init.use_sightings), Any(),
+                      "anonymous detections no placed drone explains join the initialization's "
+                      "trials when they can only be of the drone being placed"));
+  t->push_back(Scalar(i + "sighting_range_gate_m", SF_MEMBER(estimator.init.sighting_range_gate_m),
+                      AtLeast(0),
+                      "with several drones unplaced, a sighting by k is labelled drone i when its "
+                      "distance is within this of k's UWB range to i..."));
+  t->push_back(Scalar(i + "sighting_range_margin_m",
+                      SF_MEMBER(estimator.init.sighting_range_margin_m), AtLeast(0),
+                      "...and this much nearer to it than to k's range to every other unplaced "
+                      "drone"));
+  t->push_back(Scalar(i + "sighting_range_age_s", SF_MEMBER(estimator.init.sighting_range_age_s),
+                      AtLeast(0), "the ranges that label a sighting are at most this far from it"));
+  t->push_back(Scalar(i + "min_sighting_inlier_share",
+                      SF_MEMBER(estimator.init.min_sighting_inlier_share), Closed(0, 1),
+                      "the winning alignment must explain this share of the sightings it used "
+                      "(χ² 99%)"));
+  t->push_back(Scalar(i + "max_sightings", SF_MEMBER(estimator.init.max_sightings), AtLeast(0),
+                      "at most this many sightings per attempt, spread over the window"));
+  t->push_back(Scalar(i + "min_sightings", SF_MEMBER(estimator.init.min_sightings), AtLeast(1),
+                      "this many usable sightings start an attempt before the ranges alone would"));
+}
+
 // The fault detectors of issue 16 (estimator/health_monitor.h, vio_jump.h).
 void AddFaultDetectorOptions(const std::string& h, std::vector<Option>* t) {
   t->push_back(Scalar(h + "jump_false_alarm", SF_MEMBER(estimator.health.jump_false_alarm),
@@ -480,6 +506,7 @@ const std::vector<Option>& RunConfigOptions() {
     AddKeyframeOptions(&t);
     AddPruningOptions(&t);
     AddInitOptions(&t);
+    AddSightingOptions(&t);
     AddHealthOptions(&t);
     AddSolverOptions(&t);
     return t;
