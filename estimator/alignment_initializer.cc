@@ -338,10 +338,9 @@ std::vector<Pose4> AlignmentInitializer::WindowVio(DroneId drone, const Window& 
 }
 
 bool AlignmentInitializer::Distinct(const Pose4& a, const Pose4& b,
-                                    const std::vector<Pose4>& V_window) const {
+                                    const std::vector<Pose4>& V_window, bool yaw_counts) const {
   // Compare where two alignments put the drone over its keyframes, not the
   // raw T (T.yaw and T.p trade off), and its yaw only if the drone moved.
-  const bool yaw_counts = PositionSpan(V_window) >= options_.yaw_free_below_m;
   double pd = 0;
   for (const Pose4& V : V_window) pd = std::max(pd, ((a * V).p() - (b * V).p()).norm());
   const double yaw_d = std::abs(WrapAngle(a.yaw() - b.yaw()));
@@ -352,11 +351,13 @@ std::vector<size_t> AlignmentInitializer::Hypotheses(DroneId drone,
                                                      const std::vector<Trial>& trials,
                                                      const Window& window) const {
   const std::vector<Pose4> V_window = WindowVio(drone, window);
+  const bool yaw_counts = PositionSpan(V_window) >= options_.yaw_free_below_m;
   std::vector<size_t> out = {0};
   for (size_t i = 1; i < trials.size(); ++i) {
     if (!(trials[i].cost < options_.ambiguity_ratio * trials[0].cost)) break;
     bool is_new = true;
-    for (size_t h : out) is_new = is_new && Distinct(trials[i].T, trials[h].T, V_window);
+    for (size_t h : out)
+      is_new = is_new && Distinct(trials[i].T, trials[h].T, V_window, yaw_counts);
     if (is_new) out.push_back(i);
   }
   return out;
@@ -396,8 +397,12 @@ std::optional<InitResult> AlignmentInitializer::TryAlignment(
   std::optional<InitResult> r = Accept(drone, c, window, sightings, usable);
   // But not against the sightings' own best fit: clutter can keep the right
   // one under the inlier share while the ranges alone pick a mirror.
-  if (r && with_sightings && Distinct(r->alignment, *with_sightings, WindowVio(drone, window))) {
-    return std::nullopt;
+  if (r && with_sightings) {
+    const std::vector<Pose4> V_window = WindowVio(drone, window);
+    if (Distinct(r->alignment, *with_sightings, V_window,
+                 PositionSpan(V_window) >= io.yaw_free_below_m)) {
+      return std::nullopt;
+    }
   }
   return r;
 }

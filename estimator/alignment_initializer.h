@@ -186,8 +186,10 @@ class AlignmentInitializer {
                                    const std::vector<CandidateSighting>& sightings,
                                    const std::vector<size_t>& usable, Pose4* best = nullptr);
   // Whether a and b put the drone (its VIO poses V_window) in different
-  // places: distinct_position_m apart, or distinct_yaw_rad when it moved.
-  bool Distinct(const Pose4& a, const Pose4& b, const std::vector<Pose4>& V_window) const;
+  // places: distinct_position_m apart, or distinct_yaw_rad when yaw_counts
+  // (it moved: computed once by the caller, not per pair of trials).
+  bool Distinct(const Pose4& a, const Pose4& b, const std::vector<Pose4>& V_window,
+                bool yaw_counts) const;
   // T.z from the height reference, when both k and `drone` have one.
   std::optional<double> KnownZ(DroneId drone) const;
   // The drone's VIO poses at its keyframes in the window.

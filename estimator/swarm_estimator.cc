@@ -216,9 +216,18 @@ void SwarmEstimator::ForgetPlacedSightings() {
 }
 
 void SwarmEstimator::ForgetExplained(DroneId drone, const Pose4& alignment) {
-  std::vector<size_t> explained = initializer_.ExplainedBy(drone, alignment, sightings_);
-  std::sort(explained.rbegin(), explained.rend());
-  for (size_t i : explained) sightings_.erase(sightings_.begin() + i);
+  // One pass, not an erase per index: this runs every keyframe while a
+  // drone is unplaced, over thousands of sightings.
+  const std::vector<size_t> explained = initializer_.ExplainedBy(drone, alignment, sightings_);
+  std::vector<bool> drop(sightings_.size(), false);
+  for (size_t i : explained) drop[i] = true;
+  size_t kept = 0;
+  for (size_t i = 0; i < sightings_.size(); ++i) {
+    if (drop[i]) continue;
+    if (kept != i) sightings_[kept] = std::move(sightings_[i]);  // no self-move
+    ++kept;
+  }
+  sightings_.resize(kept);
 }
 
 void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
