@@ -200,8 +200,9 @@ void AddMurpImport(CLI::App* cmd, int& exit_code) {
                               importers::kMurpMeanRangeStdM, importers::kMurpPairRangeStdM))
       ->check(CLI::PositiveNumber);
   sub->add_option("--calibration-trial", a->options.calibration_trial,
-                  "Estimate per-pair range biases on this trial's ground truth and write them "
-                  "to meta.yaml range_calibration (mean range only)")
+                  "Calibrate on this trial's ground truth, never this one's: the per-pair "
+                  "range biases (mean range, to meta.yaml range_calibration) or, with "
+                  "--per-antenna, the antenna lever arms")
       ->check(CLI::PositiveNumber);
   AddVioOptions(sub, a->options.vio, a->drift_pct);
   sub->callback([a, &exit_code]() {

@@ -35,7 +35,9 @@ struct Dataset {
 };
 
 struct Method {
-  std::string preset, title;
+  std::string name, preset, title;
+  // The true start heights as init.height_offsets (an oracle row).
+  bool start_heights = false;
 };
 
 // MURP's ground truth comes at 1 Hz (the rows of its 1 s range averages), so
@@ -65,7 +67,13 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
                      importers::MurpOptions o;
                      o.src = root / "murp";
                      o.trial = trial;
-                     // Calibrate the range bias on another trial, never this one.
+                     // All 36 antenna-pair ranges: they make the relative yaw
+                     // of a stationary agent observable. Lever arms fitted on
+                     // another trial, never this one. σ: the error common to
+                     // one second's 36 pairs (0.15 m) counted once, as the
+                     // factors take them as independent (docs/datasets.md).
+                     o.per_antenna = true;
+                     o.uwb_std_m = importers::kMurpPerAntennaIndependentStdM;
                      o.calibration_trial = trial == 13 ? 14 : 13;
                      o.max_duration_s = max_s;
                      o.vio.seed = seed;
@@ -104,18 +112,20 @@ fs::path DataRoot(const std::string& data) {
 
 // Every method, or those named by --methods, in table order.
 std::vector<Method> ChosenMethods(const std::vector<std::string>& names) {
-  std::vector<Method> methods = {{"proposed", "swarmfuse (proposed)"},
-                                 {"paper", "original configuration"},
-                                 {"ekf", "range EKF (Li et al. 2021)"},
-                                 {"vio_only", "VIO only (true start alignment)"}};
+  std::vector<Method> methods = {
+      {"proposed", "proposed", "swarmfuse (proposed)"},
+      {"proposed_heights", "proposed", "swarmfuse (proposed) + true start heights", true},
+      {"paper", "paper", "original configuration"},
+      {"ekf", "ekf", "range EKF (Li et al. 2021)"},
+      {"vio_only", "vio_only", "VIO only (true start alignment)"}};
   if (!names.empty()) {
     std::vector<Method> chosen;
     for (const std::string& name : names) {
       auto it = std::find_if(methods.begin(), methods.end(),
-                             [&](const Method& m) { return m.preset == name; });
+                             [&](const Method& m) { return m.name == name; });
       if (it == methods.end()) {
         throw std::runtime_error("--methods: unknown method '" + name +
-                                 "' (expected proposed, paper, ekf or vio_only)");
+                                 "' (expected proposed, proposed_heights, paper, ekf or vio_only)");
       }
       chosen.push_back(*it);
     }
@@ -248,7 +258,8 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
                   "run` does) and each log under DIR/<dataset>/log/");
   cmd->add_flag("--verbose", *verbose, "Print every pair's RMSE and initialization time");
   cmd->add_option("--methods", *method_list,
-                  "Run only these presets (proposed, paper, ekf, vio_only; default: all)");
+                  "Run only these methods (proposed, proposed_heights, paper, ekf, vio_only; "
+                  "default: all)");
   cmd->callback([=, &exit_code]() {
     const fs::path root = DataRoot(*data);
     const std::vector<Method> methods = ChosenMethods(*method_list);
@@ -260,12 +271,10 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
       const SwarmLog log = ds.load();
       for (const auto& m : methods) {
         RunConfig config = PresetConfig(m.preset);
-        if (m.preset == "proposed" || m.preset == "paper") {
-          // The same start heights the EKF gets, to pick the side of the z
-          // mirror that horizontal motion leaves (docs/results.md notes).
-          config.oracle.start_heights = true;
-        }
-        ProgressBar bar(fmt::format("{} / {}", ds.name, m.preset));
+        // The same start heights the EKF gets, to pick the side of the z
+        // mirror that horizontal motion leaves (docs/results.md notes).
+        if (m.start_heights) config.oracle.start_heights = true;
+        ProgressBar bar(fmt::format("{} / {}", ds.name, m.name));
         const eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
         bar.Finish();
         const eval::EvalReport rep = eval::Evaluate(log, r, ds.eval);
@@ -276,7 +285,7 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
           }
           const fs::path dir = fs::path(*dump) / dir_name;
           if (&m == &methods.front()) io::WriteLog(log, dir / "log");
-          eval::WriteResults(r, config.method, dir / m.preset);
+          eval::WriteResults(r, config.method, dir / m.name);
         }
         md += TableRow(ds, m, config, rep, *verbose);
       }

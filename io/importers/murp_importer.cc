@@ -255,11 +255,8 @@ struct Calibration {
 
 Calibration CalibrateOnTrial(const MurpOptions& o) {
   Calibration out;
-  if (o.calibration_trial <= 0) return out;
-  if (o.per_antenna) {
-    throw std::invalid_argument(
-        "MURP: a calibration trial needs the mean range, not --per-antenna");
-  }
+  // Per antenna, the calibration trial gives the lever arms instead (ArmsFromTrial).
+  if (o.calibration_trial <= 0 || o.per_antenna) return out;
   MurpOptions c;
   c.src = o.src;
   c.trial = o.calibration_trial;
@@ -301,6 +298,31 @@ void FitArms(const std::vector<PairDistance>& fit_data, LogMeta& meta, ImportRep
   }
 }
 
+// The lever arms fitted on the calibration trial's true pair distances, so
+// that this trial's truth calibrates nothing.
+void ArmsFromTrial(const MurpOptions& o, LogMeta& meta, ImportReport& report) {
+  MurpOptions c;
+  c.src = o.src;
+  c.trial = o.calibration_trial;
+  c.per_antenna = true;
+  c.vio.rate_hz = 0;
+  ImportResult cal = ImportMurp(c);
+  for (DroneId d : meta.drones) {
+    if (!cal.log.meta.antennas.count(d)) {
+      throw std::runtime_error(fmt::format(
+          "MURP: calibration trial {:02d} has no agent {}, whose lever arms trial {:02d} needs",
+          o.calibration_trial, d, o.trial));
+    }
+  }
+  meta.antennas = std::move(cal.log.meta.antennas);
+  for (const std::string& note : cal.report.notes) {
+    if (note.rfind("lever arms fitted", 0) == 0) {
+      report.notes.push_back(
+          fmt::format("from calibration trial {:02d}: {}", o.calibration_trial, note));
+    }
+  }
+}
+
 void FillNoiseAndProvenance(const MurpOptions& o, double std_m, bool calibrated,
                             const VioSynthesisInfo& vio_info, const std::string& sequence,
                             LogMeta& meta) {
@@ -324,7 +346,9 @@ void FillNoiseAndProvenance(const MurpOptions& o, double std_m, bool calibrated,
       o.both_directions ? "both directions" : "base < target files only", std_m,
       calibrated ? fmt::format("Per-pair range bias from trial {:02d} in range_calibration. ",
                                o.calibration_trial)
-                 : "",
+      : o.per_antenna && o.calibration_trial > 0
+          ? fmt::format("Lever arms fitted on trial {:02d}. ", o.calibration_trial)
+          : "",
       o.vio.seed, drift.pos_drift_m_per_sqrt_m, drift.yaw_drift_deg_per_sqrt_min);
 }
 
@@ -478,7 +502,11 @@ ImportResult ImportMurp(const MurpOptions& o) {
   meta.range_calibration = cal.by_pair;
   if (o.per_antenna) {
     Progress(o, 0.65, "fitting antenna lever arms");
-    FitArms(s.fit_data, meta, report);
+    if (o.calibration_trial > 0) {
+      ArmsFromTrial(o, meta, report);
+    } else {
+      FitArms(s.fit_data, meta, report);
+    }
   }
 
   if (o.max_duration_s > 0) CropLog(log, EarliestTime(log) + o.max_duration_s);

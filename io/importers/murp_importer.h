@@ -17,6 +17,9 @@ namespace swarmfuse::importers {
 // and one antenna pair's range vs its true distance.
 inline constexpr double kMurpMeanRangeStdM = 0.16;
 inline constexpr double kMurpPairRangeStdM = 0.25;
+// σ per antenna-pair range for estimators that take the 36 of one second as
+// independent: their common error (σ 0.15 m) is then counted once, 0.15·√36.
+inline constexpr double kMurpPerAntennaIndependentStdM = 0.9;
 
 // MURP's poses come at 1 Hz (one row per 1 s range average): VIO synthesized
 // at those times alone is a 1 Hz odometry, slower than any real VIO and past
@@ -42,7 +45,9 @@ struct MurpOptions {
   // this trial against its ground truth and write it to
   // meta.range_calibration. The biases are stable across trials (+0.17,
   // +0.15, −0.11 m for pairs 1–2, 1–3, 2–3), so another trial calibrates
-  // this one without using this one's truth.
+  // this one without using this one's truth. With per_antenna, the lever
+  // arms are fitted on this trial's true pair distances instead of this
+  // one's (the biases are not calibrated).
   int calibration_trial = 0;
   VioSynthesisOptions vio;
   double max_duration_s = 0.0;
