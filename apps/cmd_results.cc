@@ -146,8 +146,9 @@ std::string TableHeader(const fs::path& root, uint64_t seed, double max_s) {
       root.string(), seed,
       max_s > 0 ? fmt::format(", first {:.0f} s of each log", max_s) : std::string());
   md +=
-      "| dataset | method | oracle | x [m] | y [m] | z [m] | yaw [°] | pos [m] | solve ms "
-      "(median / p95) | init [s] |\n|---|---|---|---|---|---|---|---|---|---|\n";
+      "| dataset | method | oracle | x [m] | y [m] | z [m] | yaw [°] | pos [m] | pos MAE [m] | "
+      "yaw MAE [°] | solve ms (median / p95) | init [s] |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   return md;
 }
 
@@ -162,9 +163,9 @@ std::string TableRow(const Dataset& ds, const Method& m, const RunConfig& config
     return s.n == 0 ? std::string("n/a") : fmt::format("{:.{}f}", v, digits);
   };
   md += fmt::format(
-      "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name, m.title,
+      "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name, m.title,
       OracleLabel(config.oracle), num(s.rmse_x_m, 3), num(s.rmse_y_m, 3), num(s.rmse_z_m, 3),
-      num(s.rmse_yaw_deg, 2), num(s.rmse_pos_m, 3),
+      num(s.rmse_yaw_deg, 2), num(s.rmse_pos_m, 3), num(s.mae_pos_m, 3), num(s.mae_yaw_deg, 2),
       has_solves ? fmt::format("{:.1f} / {:.1f}", rep.solve_ms_median, rep.solve_ms_p95)
                  : std::string("–"),
       rep.uninitialized_pairs > 0

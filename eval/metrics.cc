@@ -17,6 +17,8 @@ void ErrorAccumulator::Add(const Pose4& estimate, const Pose4& truth) {
   sy_ += e[1] * e[1];
   sz_ += e[2] * e[2];
   syaw_ += e[3] * e[3];
+  abs_pos_ += e.head<3>().norm();
+  abs_yaw_ += std::abs(e[3]);
   ++n_;
 }
 
@@ -26,6 +28,8 @@ void ErrorAccumulator::Merge(const ErrorAccumulator& o) {
   sy_ += o.sy_;
   sz_ += o.sz_;
   syaw_ += o.syaw_;
+  abs_pos_ += o.abs_pos_;
+  abs_yaw_ += o.abs_yaw_;
 }
 
 ErrorStats ErrorAccumulator::Finish() const {
@@ -37,6 +41,8 @@ ErrorStats ErrorAccumulator::Finish() const {
   s.rmse_z_m = std::sqrt(sz_ / n_);
   s.rmse_yaw_deg = std::sqrt(syaw_ / n_) * 180.0 / M_PI;
   s.rmse_pos_m = std::sqrt((sx_ + sy_ + sz_) / n_);
+  s.mae_pos_m = abs_pos_ / n_;
+  s.mae_yaw_deg = abs_yaw_ / n_ * 180.0 / M_PI;
   return s;
 }
 
@@ -126,7 +132,9 @@ nlohmann::json StatsJson(const ErrorStats& s) {
           {"rmse_y_m", s.rmse_y_m},
           {"rmse_z_m", s.rmse_z_m},
           {"rmse_yaw_deg", s.rmse_yaw_deg},
-          {"rmse_pos_m", s.rmse_pos_m}};
+          {"rmse_pos_m", s.rmse_pos_m},
+          {"mae_pos_m", s.mae_pos_m},
+          {"mae_yaw_deg", s.mae_yaw_deg}};
 }
 
 }  // namespace

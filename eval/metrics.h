@@ -17,6 +17,9 @@ namespace swarmfuse::eval {
 struct ErrorStats {
   size_t n = 0;
   double rmse_x_m = 0, rmse_y_m = 0, rmse_z_m = 0, rmse_yaw_deg = 0, rmse_pos_m = 0;
+  // Mean absolute errors: mean ‖position error‖ and mean |yaw error|, as
+  // MURP (Fishberg et al. 2024) reports them.
+  double mae_pos_m = 0, mae_yaw_deg = 0;
 };
 
 // Accumulates squared errors; Finish() turns sums into RMSEs.
@@ -29,6 +32,7 @@ class ErrorAccumulator {
  private:
   size_t n_ = 0;
   double sx_ = 0, sy_ = 0, sz_ = 0, syaw_ = 0;
+  double abs_pos_ = 0, abs_yaw_ = 0;
 };
 
 // Consistency of the estimates that carry a covariance (solve outputs with

@@ -64,5 +64,19 @@ TEST(NeesTest, EvaluateReportsItPerPairOnlyForEstimatesWithACovariance) {
   EXPECT_NE(FormatReport(report).find("NEES mean 4.00"), std::string::npos) << FormatReport(report);
 }
 
+// MAE next to RMSE: errors (3, 4, 0) m and (0, 0, 0) m with yaws 10° and
+// −30° give RMSE √12.5 m and MAE 2.5 m; yaw MAE 20°.
+TEST(ErrorAccumulatorTest, MeanAbsoluteErrorsBesideTheRmse) {
+  ErrorAccumulator acc;
+  const Pose4 truth(1, 2, 3, 0.5);
+  acc.Add(Pose4(4, 6, 3, 0.5 + 10 * M_PI / 180), truth);
+  acc.Add(Pose4(1, 2, 3, 0.5 - 30 * M_PI / 180), truth);
+  const ErrorStats s = acc.Finish();
+  EXPECT_NEAR(s.rmse_pos_m, std::sqrt(12.5), 1e-12);
+  EXPECT_NEAR(s.mae_pos_m, 2.5, 1e-12);
+  EXPECT_NEAR(s.mae_yaw_deg, 20.0, 1e-9);
+  EXPECT_NEAR(s.rmse_yaw_deg, std::sqrt(500.0), 1e-9);
+}
+
 }  // namespace
 }  // namespace swarmfuse::eval

@@ -298,8 +298,9 @@ void FitArms(const std::vector<PairDistance>& fit_data, LogMeta& meta, ImportRep
   }
 }
 
-// The lever arms fitted on the calibration trial's true pair distances, so
-// that this trial's truth calibrates nothing.
+// The lever arms fitted on the calibration trial's true pair distances, and
+// each agent pair's range bias there, so that this trial's truth calibrates
+// nothing.
 void ArmsFromTrial(const MurpOptions& o, LogMeta& meta, ImportReport& report) {
   MurpOptions c;
   c.src = o.src;
@@ -315,6 +316,28 @@ void ArmsFromTrial(const MurpOptions& o, LogMeta& meta, ImportReport& report) {
     }
   }
   meta.antennas = std::move(cal.log.meta.antennas);
+  // Each agent pair's range bias, as with the mean range: the median of
+  // its antenna-pair errors there (non-line-of-sight pairs reach 8 m).
+  const TruthTrack truth(cal.log.groundtruth, 1.5);
+  std::map<std::pair<DroneId, DroneId>, std::vector<double>> errors;
+  for (const UwbRange& u : cal.log.uwb) {
+    const auto a = truth.At(u.from, u.t), b = truth.At(u.to, u.t);
+    if (!a || !b) continue;
+    const Eigen::Vector3d pa = a->p + a->q * meta.antennas.at(u.from)[u.from_antenna];
+    const Eigen::Vector3d pb = b->p + b->q * meta.antennas.at(u.to)[u.to_antenna];
+    errors[{std::min(u.from, u.to), std::max(u.from, u.to)}].push_back(u.range_m -
+                                                                       (pa - pb).norm());
+  }
+  std::string biases;
+  for (const auto& [pair, e] : errors) {
+    meta.range_calibration[pair].bias_m = ComputeErrorStats(e).median;
+    biases += fmt::format("{}{}–{} {:+.3f} m", biases.empty() ? "" : ", ", pair.first, pair.second,
+                          meta.range_calibration[pair].bias_m);
+  }
+  report.notes.push_back(
+      fmt::format("antenna-pair range bias per agent pair from trial {:02d} "
+                  "(median error): {}",
+                  o.calibration_trial, biases));
   for (const std::string& note : cal.report.notes) {
     if (note.rfind("lever arms fitted", 0) == 0) {
       report.notes.push_back(
@@ -347,7 +370,8 @@ void FillNoiseAndProvenance(const MurpOptions& o, double std_m, bool calibrated,
       calibrated ? fmt::format("Per-pair range bias from trial {:02d} in range_calibration. ",
                                o.calibration_trial)
       : o.per_antenna && o.calibration_trial > 0
-          ? fmt::format("Lever arms fitted on trial {:02d}. ", o.calibration_trial)
+          ? fmt::format("Lever arms and per-pair range bias from trial {:02d}. ",
+                        o.calibration_trial)
           : "",
       o.vio.seed, drift.pos_drift_m_per_sqrt_m, drift.yaw_drift_deg_per_sqrt_min);
 }

@@ -46,8 +46,8 @@ struct MurpOptions {
   // meta.range_calibration. The biases are stable across trials (+0.17,
   // +0.15, −0.11 m for pairs 1–2, 1–3, 2–3), so another trial calibrates
   // this one without using this one's truth. With per_antenna, the lever
-  // arms are fitted on this trial's true pair distances instead of this
-  // one's (the biases are not calibrated).
+  // arms are fitted on that trial's true pair distances instead of this
+  // one's, and the bias is the median antenna-pair error there.
   int calibration_trial = 0;
   VioSynthesisOptions vio;
   double max_duration_s = 0.0;

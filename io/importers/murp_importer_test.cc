@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -113,6 +114,31 @@ TEST(MurpImporterTest, Trial13PerAntennaFitsTheRing) {
   io::WriteLog(log, dir);
   EXPECT_EQ(io::ReadLog(dir).uwb.size(), log.uwb.size());
   fs::remove_all(dir);
+}
+
+// With a calibration trial, per-antenna lever arms and range biases come from
+// its truth, not this trial's: the same ring, a bias per agent pair.
+TEST(MurpImporterTest, PerAntennaArmsFromAnotherTrial) {
+  SWARMFUSE_REQUIRE_DATASET(src, "murp");
+  MurpOptions o;
+  o.src = src / "parsed";
+  o.trial = 13;
+  o.per_antenna = true;
+  o.calibration_trial = 14;
+  o.max_duration_s = 20;
+  const ImportResult r = ImportMurp(o);
+  ASSERT_EQ(r.log.meta.antennas.size(), 3u);
+  for (const auto& [id, arms] : r.log.meta.antennas) {
+    ASSERT_EQ(arms.size(), 6u);
+    for (const Eigen::Vector3d& a : arms) EXPECT_NEAR(a.head<2>().norm(), 0.32, 0.005) << id;
+  }
+  ASSERT_EQ(r.log.meta.range_calibration.size(), 3u);
+  for (const auto& [pair, c] : r.log.meta.range_calibration) EXPECT_LT(std::abs(c.bias_m), 0.3);
+  EXPECT_NE(r.log.meta.provenance.notes.find("range bias from trial 14"), std::string::npos);
+  const bool noted = std::any_of(r.report.notes.begin(), r.report.notes.end(), [](const auto& n) {
+    return n.rfind("from calibration trial 14: lever arms fitted", 0) == 0;
+  });
+  EXPECT_TRUE(noted);
 }
 
 // Biases estimated on trial 14 remove most of trial 13's per-pair bias.
