@@ -2,6 +2,7 @@
 // evaluation, written as one Markdown table (docs/results.md).
 #include <fmt/core.h>
 #include <fmt/os.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cctype>
@@ -30,8 +31,11 @@ namespace fs = std::filesystem;
 
 struct Dataset {
   std::string name;
-  std::function<SwarmLog()> load;
+  std::function<SwarmLog(uint64_t vio_seed)> load;
   eval::EvalOptions eval;
+  // VIO synthesized from motion capture with a drift seed (MiLUV, MURP): run
+  // once per seed. MRCLAM's odometry is real: one run.
+  bool synthetic_vio = true;
 };
 
 struct Method {
@@ -50,10 +54,10 @@ eval::EvalOptions MurpEvalOptions() {
   return e;
 }
 
-std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed) {
+std::vector<Dataset> Datasets(const fs::path& root, double max_s) {
   std::vector<Dataset> out;
   out.push_back({"MiLUV cirObstacles_3_random_0",
-                 [=]() {
+                 [=](uint64_t seed) {
                    importers::MiluvOptions o;
                    o.src = root / "miluv";
                    o.max_duration_s = max_s;
@@ -63,7 +67,7 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
                  eval::EvalOptions{}});
   for (int trial : {13, 14, 15, 16, 17}) {
     out.push_back({fmt::format("MURP trial {}", trial),
-                   [=]() {
+                   [=](uint64_t seed) {
                      importers::MurpOptions o;
                      o.src = root / "murp";
                      o.trial = trial;
@@ -83,14 +87,14 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s, uint64_t seed)
                    MurpEvalOptions()});
   }
   out.push_back({"MRCLAM Dataset6 (+ranges)",
-                 [=]() {
+                 [=](uint64_t) {
                    importers::MrclamOptions o;
                    o.src = root / "mrclam";
                    o.range_as_uwb = true;
                    o.max_duration_s = max_s;
                    return importers::ImportMrclam(o).log;
                  },
-                 eval::EvalOptions{}});
+                 eval::EvalOptions{}, false});
   return out;
 }
 
@@ -134,16 +138,20 @@ std::vector<Method> ChosenMethods(const std::vector<std::string>& names) {
   return methods;
 }
 
-std::string TableHeader(const fs::path& root, uint64_t seed, double max_s) {
+std::string TableHeader(const fs::path& root, int seeds, double max_s) {
   std::string md;
   md += "# Results on real datasets\n\n";
   md += fmt::format(
       "Regenerate with `swarmfuse results --data {} --out docs/results.md` "
-      "(VIO drift seed {}{}). RMSE of the real-time (100 Hz) relative estimates ^{{b_k}}P_i "
+      "({}{}). RMSE and MAE of the real-time (100 Hz) relative estimates ^{{b_k}}P_i "
       "over all ordered pairs, in the observer's yaw-aligned frame, from each pair's "
       "initialization on. Solve times are per Ceres solve on this machine (2 cores, two "
       "estimators replayed in parallel).\n\n",
-      root.string(), seed,
+      root.string(),
+      seeds > 1 ? fmt::format("MiLUV and MURP: mean ± sd over the synthesized VIO's drift seeds "
+                              "1–{}; MRCLAM's odometry is real, one run",
+                              seeds)
+                : std::string("VIO drift seed 1"),
       max_s > 0 ? fmt::format(", first {:.0f} s of each log", max_s) : std::string());
   md +=
       "| dataset | method | oracle | x [m] | y [m] | z [m] | yaw [°] | pos [m] | pos MAE [m] | "
@@ -152,28 +160,46 @@ std::string TableHeader(const fs::path& root, uint64_t seed, double max_s) {
   return md;
 }
 
-// One row of the table for method m on dataset ds, and its console lines.
-std::string TableRow(const Dataset& ds, const Method& m, const RunConfig& config,
-                     const eval::EvalReport& rep, bool verbose) {
-  std::string md;
-  const auto& s = rep.realtime;
-  const bool has_solves = m.preset == "proposed" || m.preset == "paper";
-  // No scored sample is "n/a", never a zero RMSE.
-  auto num = [&](double v, int digits) {
-    return s.n == 0 ? std::string("n/a") : fmt::format("{:.{}f}", v, digits);
-  };
-  md += fmt::format(
-      "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name, m.title,
-      OracleLabel(config.oracle), num(s.rmse_x_m, 3), num(s.rmse_y_m, 3), num(s.rmse_z_m, 3),
-      num(s.rmse_yaw_deg, 2), num(s.rmse_pos_m, 3), num(s.mae_pos_m, 3), num(s.mae_yaw_deg, 2),
-      has_solves ? fmt::format("{:.1f} / {:.1f}", rep.solve_ms_median, rep.solve_ms_p95)
-                 : std::string("–"),
-      rep.uninitialized_pairs > 0
-          ? fmt::format("{} of {} pairs never", rep.uninitialized_pairs, rep.pairs.size())
-          : fmt::format("{:.1f}", rep.init_time_s));
-  fmt::print("  {:<34} pos {} m, yaw {}°  ({} samples)\n", m.title, num(s.rmse_pos_m, 3),
-             num(s.rmse_yaw_deg, 2), s.n);
-  if (verbose) {
+// "m" or "m ± sd" of one figure over the runs that scored any sample; "n/a"
+// when none did (never a zero RMSE).
+std::string Cell(const std::vector<eval::EvalReport>& reps,
+                 double (*field)(const eval::ErrorStats&), int digits) {
+  std::vector<double> v;
+  for (const auto& r : reps) {
+    if (r.realtime.n > 0) v.push_back(field(r.realtime));
+  }
+  if (v.empty()) return "n/a";
+  double mean = 0, var = 0;
+  for (double x : v) mean += x / v.size();
+  for (double x : v) var += (x - mean) * (x - mean) / std::max<size_t>(1, v.size() - 1);
+  std::string out = fmt::format("{:.{}f}", mean, digits);
+  if (reps.size() > 1) out += fmt::format(" ± {:.{}f}", std::sqrt(var), digits);
+  if (v.size() < reps.size()) out += fmt::format(" ({} of {} runs)", v.size(), reps.size());
+  return out;
+}
+
+// The init column: the mean latest first initialization, or the pairs never
+// initialized in each run.
+std::string InitCell(const std::vector<eval::EvalReport>& reps) {
+  std::vector<std::string> never;
+  double mean = 0;
+  bool any_never = false;
+  for (const auto& r : reps) {
+    never.push_back(std::to_string(r.uninitialized_pairs));
+    any_never |= r.uninitialized_pairs > 0;
+    mean += r.init_time_s / reps.size();
+  }
+  if (!any_never) return fmt::format("{:.1f}", mean);
+  return fmt::format("{} of {} pairs never", fmt::join(never, "/"), reps.front().pairs.size());
+}
+
+void PrintRuns(const Method& m, const std::vector<eval::EvalReport>& reps, bool verbose) {
+  for (const auto& rep : reps) {
+    const auto& s = rep.realtime;
+    fmt::print("  {:<34} pos {} m, yaw {}°  ({} samples)\n", m.title,
+               s.n ? fmt::format("{:.3f}", s.rmse_pos_m) : "n/a",
+               s.n ? fmt::format("{:.2f}", s.rmse_yaw_deg) : "n/a", s.n);
+    if (!verbose) continue;
     for (const auto& p : rep.pairs) {
       fmt::print("    {}→{}: init {}, pos {} m, yaw {}° ({} samples)\n", p.observer, p.target,
                  p.init_time_s < 0 ? std::string("never") : fmt::format("{:.1f} s", p.init_time_s),
@@ -182,7 +208,40 @@ std::string TableRow(const Dataset& ds, const Method& m, const RunConfig& config
                  p.realtime.n);
     }
   }
-  return md;
+}
+
+// One row of the table for method m on dataset ds (one report per seed).
+std::string TableRow(const Dataset& ds, const Method& m, const RunConfig& config,
+                     const std::vector<eval::EvalReport>& reps) {
+  using S = eval::ErrorStats;
+  const bool has_solves = m.preset == "proposed" || m.preset == "paper";
+  std::vector<double> med, p95;
+  for (const auto& r : reps) {
+    med.push_back(r.solve_ms_median);
+    p95.push_back(r.solve_ms_p95);
+  }
+  std::sort(med.begin(), med.end());
+  std::sort(p95.begin(), p95.end());
+  return fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name,
+                     m.title, OracleLabel(config.oracle),
+                     Cell(
+                         reps, [](const S& s) { return s.rmse_x_m; }, 3),
+                     Cell(
+                         reps, [](const S& s) { return s.rmse_y_m; }, 3),
+                     Cell(
+                         reps, [](const S& s) { return s.rmse_z_m; }, 3),
+                     Cell(
+                         reps, [](const S& s) { return s.rmse_yaw_deg; }, 2),
+                     Cell(
+                         reps, [](const S& s) { return s.rmse_pos_m; }, 3),
+                     Cell(
+                         reps, [](const S& s) { return s.mae_pos_m; }, 3),
+                     Cell(
+                         reps, [](const S& s) { return s.mae_yaw_deg; }, 2),
+                     has_solves
+                         ? fmt::format("{:.1f} / {:.1f}", med[med.size() / 2], p95[p95.size() / 2])
+                         : std::string("–"),
+                     InitCell(reps));
 }
 
 // The hand-kept part of the file being replaced, from this line on (the
@@ -233,70 +292,99 @@ std::string Notes() {
 
 }  // namespace
 
+struct ResultsArgs {
+  std::string data, out = "docs/results.md", only, dump;
+  double max_s = 0.0;
+  uint64_t first_seed = 1;
+  int seeds = 5;
+  std::vector<std::string> methods;
+  bool verbose = false;
+};
+
+fs::path DumpDir(const ResultsArgs& a, const Dataset& ds, uint64_t seed, int runs) {
+  std::string name = ds.name;
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  fs::path dir = fs::path(a.dump) / name;
+  return runs > 1 ? dir / fmt::format("seed{}", seed) : dir;
+}
+
+// Every method on one dataset, once per VIO seed: the dataset's table rows.
+std::string RunDataset(const ResultsArgs& a, const Dataset& ds,
+                       const std::vector<Method>& methods) {
+  const int runs = ds.synthetic_vio ? std::max(1, a.seeds) : 1;
+  std::vector<std::vector<eval::EvalReport>> reps(methods.size());
+  std::vector<RunConfig> configs(methods.size());
+  for (int k = 0; k < runs; ++k) {
+    const uint64_t seed = a.first_seed + k;
+    fmt::print("{}: importing{}\n", ds.name,
+               runs > 1 ? fmt::format(" (VIO seed {}, {} of {})", seed, k + 1, runs) : "");
+    const SwarmLog log = ds.load(seed);
+    if (!a.dump.empty()) io::WriteLog(log, DumpDir(a, ds, seed, runs) / "log");
+    for (size_t i = 0; i < methods.size(); ++i) {
+      const Method& m = methods[i];
+      configs[i] = PresetConfig(m.preset);
+      // The same start heights the EKF gets, to pick the side of the z
+      // mirror that horizontal motion leaves (docs/results.md notes).
+      if (m.start_heights) configs[i].oracle.start_heights = true;
+      ProgressBar bar(fmt::format("{} / {}", ds.name, m.name));
+      const eval::ReplayResult r = RunMethod(log, configs[i], [&](double f) { bar.Update(f); });
+      bar.Finish();
+      reps[i].push_back(eval::Evaluate(log, r, ds.eval));
+      PrintRuns(m, {reps[i].back()}, a.verbose);
+      if (!a.dump.empty()) {
+        eval::WriteResults(r, configs[i].method, DumpDir(a, ds, seed, runs) / m.name);
+      }
+    }
+  }
+  std::string md;
+  for (size_t i = 0; i < methods.size(); ++i) md += TableRow(ds, methods[i], configs[i], reps[i]);
+  return md;
+}
+
 void AddResultsCommand(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand(
       "results", "Run every method on every real dataset and write docs/results.md");
-  auto data = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>("docs/results.md");
-  auto max_s = std::make_shared<double>(0.0);
-  auto seed = std::make_shared<uint64_t>(1);
-  auto only = std::make_shared<std::string>();
-  auto method_list = std::make_shared<std::vector<std::string>>();
-  auto verbose = std::make_shared<bool>(false);
-  auto dump = std::make_shared<std::string>();
-  cmd->add_option("--data", *data,
+  auto a = std::make_shared<ResultsArgs>();
+  cmd->add_option("--data", a->data,
                   "Dataset root holding miluv/, murp/, mrclam/ (default: $SWARMFUSE_DATA, then "
                   "../shared/datasets)");
-  cmd->add_option("--out", *out, "Markdown file to write")->capture_default_str();
-  cmd->add_option("--max-duration", *max_s, "Use only the first S seconds of each log (0: all)")
+  cmd->add_option("--out", a->out, "Markdown file to write")->capture_default_str();
+  cmd->add_option("--max-duration", a->max_s, "Use only the first S seconds of each log (0: all)")
       ->capture_default_str();
-  cmd->add_option("--seed", *seed, "Seed of the synthesized VIO drift")->capture_default_str();
-  cmd->add_option("--only", *only,
+  cmd->add_option("--seed", a->first_seed, "First seed of the synthesized VIO drift")
+      ->capture_default_str();
+  cmd->add_option("--seeds", a->seeds,
+                  "Run the datasets with synthesized VIO (MiLUV, MURP) with this many drift "
+                  "seeds, from --seed on; cells are mean ± sd")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--only", a->only,
                   "Run only the datasets whose name contains this text (for diagnosis; the "
                   "table then lists only those)");
-  cmd->add_option("--dump", *dump,
-                  "Also write each run's estimates under DIR/<dataset>/<method>/ (as `swarmfuse "
-                  "run` does) and each log under DIR/<dataset>/log/");
-  cmd->add_flag("--verbose", *verbose, "Print every pair's RMSE and initialization time");
-  cmd->add_option("--methods", *method_list,
+  cmd->add_option("--dump", a->dump,
+                  "Also write each run's estimates under DIR/<dataset>[/seedN]/<method>/ (as "
+                  "`swarmfuse run` does) and each log under DIR/<dataset>[/seedN]/log/");
+  cmd->add_flag("--verbose", a->verbose, "Print every pair's RMSE and initialization time");
+  cmd->add_option("--methods", a->methods,
                   "Run only these methods (proposed, proposed_heights, paper, ekf, vio_only; "
                   "default: all)");
-  cmd->callback([=, &exit_code]() {
-    const fs::path root = DataRoot(*data);
-    const std::vector<Method> methods = ChosenMethods(*method_list);
-    std::string md = TableHeader(root, *seed, *max_s);
+  cmd->callback([a, &exit_code]() {
+    const fs::path root = DataRoot(a->data);
+    const std::vector<Method> methods = ChosenMethods(a->methods);
+    std::string md = TableHeader(root, a->seeds, a->max_s);
     const auto t0 = std::chrono::steady_clock::now();
-    for (const auto& ds : Datasets(root, *max_s, *seed)) {
-      if (!only->empty() && ds.name.find(*only) == std::string::npos) continue;
-      fmt::print("{}: importing\n", ds.name);
-      const SwarmLog log = ds.load();
-      for (const auto& m : methods) {
-        RunConfig config = PresetConfig(m.preset);
-        // The same start heights the EKF gets, to pick the side of the z
-        // mirror that horizontal motion leaves (docs/results.md notes).
-        if (m.start_heights) config.oracle.start_heights = true;
-        ProgressBar bar(fmt::format("{} / {}", ds.name, m.name));
-        const eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
-        bar.Finish();
-        const eval::EvalReport rep = eval::Evaluate(log, r, ds.eval);
-        if (!dump->empty()) {
-          std::string dir_name = ds.name;
-          for (char& c : dir_name) {
-            if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-          }
-          const fs::path dir = fs::path(*dump) / dir_name;
-          if (&m == &methods.front()) io::WriteLog(log, dir / "log");
-          eval::WriteResults(r, config.method, dir / m.name);
-        }
-        md += TableRow(ds, m, config, rep, *verbose);
-      }
+    for (const auto& ds : Datasets(root, a->max_s)) {
+      if (!a->only.empty() && ds.name.find(a->only) == std::string::npos) continue;
+      md += RunDataset(*a, ds, methods);
     }
     md += Notes();
-    md += KeptSection(*out);
-    fs::create_directories(fs::path(*out).parent_path().empty() ? fs::path(".")
-                                                                : fs::path(*out).parent_path());
-    io::WriteFileAtomic(*out, md);
-    fmt::print("wrote {} ({:.0f} s)\n", *out,
+    md += KeptSection(a->out);
+    const fs::path out = a->out;
+    fs::create_directories(out.parent_path().empty() ? fs::path(".") : out.parent_path());
+    io::WriteFileAtomic(out, md);
+    fmt::print("wrote {} ({:.0f} s)\n", out.string(),
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     exit_code = 0;
   });
