@@ -39,6 +39,15 @@ struct UwbRange {
   int to_antenna = 0;
 };
 
+// A downward range sensor's reading: drone's height above whatever is below
+// it (the floor, or an obstacle's top).
+struct HeightSample {
+  Time t = 0.0;
+  DroneId drone = 0;
+  double range_m = 0.0;     // m
+  double std_m = kUnknown;  // NaN: use the configured default
+};
+
 // Pixel bounding box of a detection: top-left corner, width and height.
 struct BoundingBox {
   double u = 0, v = 0, w = 0, h = 0;

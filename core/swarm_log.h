@@ -71,6 +71,7 @@ struct SwarmLog {
   std::vector<VioSample> vio;
   std::vector<UwbRange> uwb;
   std::vector<Detection> detections;
+  std::vector<HeightSample> heights;  // optional: a downward range sensor
   // Frontend detections' true drones (ground truth like `groundtruth`).
   std::vector<DetectionTruth> detection_truth;
 };

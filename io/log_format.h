@@ -17,6 +17,7 @@ inline constexpr const char* kDetectionTruthFile = "detection_truth.csv";
 inline constexpr const char* kVioFile = "vio.csv";
 inline constexpr const char* kUwbFile = "uwb.csv";
 inline constexpr const char* kDetectionsFile = "detections.csv";
+inline constexpr const char* kHeightFile = "height.csv";  // optional
 
 // Plausibility limits (docs/log-format.md, "Limits"). A value beyond them is
 // a corrupt file, not a flight, and would overflow the estimators'

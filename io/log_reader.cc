@@ -17,43 +17,12 @@
 #include "io/detection_frame.h"
 #include "io/log_format.h"
 #include "io/meta_yaml.h"
+#include "io/time_order.h"
 
 namespace swarmfuse::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Per-stream time order: each sender's stamps must not decrease. Keeps each
-// sender's first and last row: with the order checked, they hold its
-// extreme stamps, which the log-span check needs.
-class TimeOrder {
- public:
-  struct Stamp {
-    Time t;
-    int line;
-  };
-  explicit TimeOrder(const char* who) : who_(who) {}
-  bool Check(CsvReader& r, int col_t, DroneId id, Time t) {
-    auto [it, inserted] = last_.try_emplace(id, Stamp{t, r.line()});
-    if (inserted) {
-      first_.emplace(id, Stamp{t, r.line()});
-      return true;
-    }
-    if (t < it->second.t) {
-      r.Error(col_t, fmt::format("time runs backwards for {} {}: {} comes after {} (line {})", who_,
-                                 id, t, it->second.t, it->second.line));
-      return false;
-    }
-    it->second = {t, r.line()};
-    return true;
-  }
-  const std::map<DroneId, Stamp>& first() const { return first_; }
-  const std::map<DroneId, Stamp>& last() const { return last_; }
-
- private:
-  const char* who_;
-  std::map<DroneId, Stamp> first_, last_;
-};
 
 // Shared state while loading one log.
 struct Context {
@@ -285,6 +254,35 @@ std::vector<UwbRange> ReadUwb(Context& ctx) {
       continue;
     }
     out.push_back(u);
+  }
+  return out;
+}
+
+// height.csv (optional): a downward range sensor per drone.
+std::vector<HeightSample> ReadHeights(Context& ctx) {
+  std::vector<HeightSample> out;
+  std::optional<CsvReader> r = OpenCsv(ctx, kHeightFile, /*required=*/false);
+  if (!r) return out;
+  r->WarnUnknownColumns({"t", "drone", "range_m", "std_m"});
+  int c[3];
+  if (!RequireAll(*r, {"t", "drone", "range_m"}, c)) return out;
+  const int c_std = r->Find("std_m");
+  TimeOrder& order = ctx.Order(kHeightFile, "drone");
+  while (r->Next()) {
+    HeightSample h;
+    if (!(r->GetDouble(c[0], h.t, kMaxAbsTimeS) && r->GetInt(c[1], h.drone) &&
+          ctx.CheckDrone(*r, c[1], h.drone) && r->GetDouble(c[2], h.range_m, kMaxAbsPositionM) &&
+          r->GetOptionalDouble(c_std, h.std_m))) {
+      continue;
+    }
+    if (h.range_m < 0) {
+      r->Error(c[2], fmt::format("range must be >= 0, got {}", h.range_m));
+    } else if (!std::isnan(h.std_m) && !(h.std_m >= kMinSigmaM && h.std_m <= kMaxSigmaM)) {
+      r->Error(c_std, fmt::format("standard deviation must be in [{:g}, {:g}] m, got {}",
+                                  kMinSigmaM, kMaxSigmaM, h.std_m));
+    } else if (order.Check(*r, c[0], h.drone, h.t)) {
+      out.push_back(h);
+    }
   }
   return out;
 }
@@ -563,12 +561,14 @@ SwarmLog LoadLog(const fs::path& dir, const ReadOptions& options, IssueSink& sin
   log.vio = ReadVio(ctx);
   log.uwb = ReadUwb(ctx);
   log.detections = ReadDetections(ctx, log.vio);
+  log.heights = ReadHeights(ctx);
   CheckLogSpan(ctx, log.vio);
 
   SortRows(log.groundtruth,
            [](const GroundTruthSample& s) { return std::make_pair(s.t, s.drone); });
   SortRows(log.vio, [](const VioSample& s) { return std::make_pair(s.t, s.drone); });
   SortRows(log.uwb, [](const UwbRange& u) { return std::make_tuple(u.t, u.from, u.to); });
+  SortRows(log.heights, [](const HeightSample& h) { return std::make_pair(h.t, h.drone); });
   SortRows(log.detections,
            [](const Detection& d) { return std::make_tuple(d.t, d.observer, d.target); });
   return log;

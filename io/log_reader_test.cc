@@ -97,6 +97,12 @@ const BrokenCase kBrokenCases[] = {
     {"overflowing_timestamp", "uwb.csv", 4, "t", "expected a number within ±1e+10, got '1e300'"},
     {"meta_truncated", "meta.yaml", 0, "detection_frame", "required key is missing"},
     {"meta_frame_typo", "meta.yaml", 3, "detecton_frame", "did you mean 'detection_frame'?"},
+    // height.csv is optional, but checked like the other streams when present.
+    {"height_negative_range", "height.csv", 4, "range_m", "range must be >= 0, got -0.1"},
+    {"height_time_backwards", "height.csv", 5, "t",
+     "time runs backwards for drone 0: 0.04 comes after 0.06 (line 4)"},
+    {"height_unknown_drone", "height.csv", 3, "drone", "unknown drone id 3; meta.yaml lists 0, 1"},
+    {"height_bad_std", "height.csv", 3, "std_m", "standard deviation must be in [1e-06, 100000] m"},
 };
 
 class BrokenLogTest : public ::testing::TestWithParam<BrokenCase> {};

@@ -54,6 +54,10 @@ LogSummary SummarizeLog(const SwarmLog& log) {
   out.streams.push_back(Summarize("uwb", log.uwb, [](const UwbRange& r) { return r.from; }));
   out.streams.push_back(
       Summarize("detections", log.detections, [](const Detection& d) { return d.observer; }));
+  if (!log.heights.empty()) {
+    out.streams.push_back(
+        Summarize("height", log.heights, [](const HeightSample& h) { return h.drone; }));
+  }
   out.streams.push_back(Summarize("groundtruth", log.groundtruth,
                                   [](const GroundTruthSample& s) { return s.drone; }));
   bool any = false;

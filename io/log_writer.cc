@@ -229,11 +229,31 @@ std::string FormatDetectionTruth(const std::vector<DetectionTruth>& truth,
   return fmt::to_string(buf);
 }
 
+// height.csv: written only when the log has heights (it is optional).
+std::string FormatHeights(const std::vector<HeightSample>& heights,
+                          const std::set<DroneId>& drones) {
+  bool has_std = false;
+  for (const HeightSample& h : heights) has_std = has_std || !std::isnan(h.std_m);
+  fmt::memory_buffer buf;
+  buf.reserve(heights.size() * 40 + 32);
+  fmt::format_to(std::back_inserter(buf), "t,drone,range_m{}\n", has_std ? ",std_m" : "");
+  const auto order =
+      SortedOrder(heights, [](const HeightSample& h) { return std::make_pair(h.t, h.drone); });
+  int line = 1;
+  for (size_t i : order) {
+    const HeightSample& h = heights[i];
+    Line l(buf, kHeightFile, ++line, drones);
+    l.Num("t", h.t).Id("drone", h.drone).Num("range_m", h.range_m);
+    if (has_std) l.Optional("std_m", h.std_m);
+  }
+  return fmt::to_string(buf);
+}
+
 }  // namespace
 
 void WriteLog(const SwarmLog& log, const fs::path& dir) {
   // Format everything first so a bad log leaves no half-written directory.
-  std::string meta, vio, uwb, dets, gt, det_truth;
+  std::string meta, vio, uwb, dets, gt, det_truth, heights;
   try {
     const std::set<DroneId> drones(log.meta.drones.begin(), log.meta.drones.end());
     meta = FormatMetaYaml(log.meta);
@@ -242,6 +262,7 @@ void WriteLog(const SwarmLog& log, const fs::path& dir) {
     dets = FormatDetections(log, drones);
     if (!log.groundtruth.empty()) gt = FormatGroundTruth(log.groundtruth, drones);
     if (!log.detection_truth.empty()) det_truth = FormatDetectionTruth(log.detection_truth, drones);
+    if (!log.heights.empty()) heights = FormatHeights(log.heights, drones);
   } catch (const LogError& e) {
     LogIssue issue = e.issue();
     issue.file = (dir / issue.file).string();
@@ -257,7 +278,7 @@ void WriteLog(const SwarmLog& log, const fs::path& dir) {
   WriteFileAtomic(dir / kVioFile, vio);
   WriteFileAtomic(dir / kUwbFile, uwb);
   WriteFileAtomic(dir / kDetectionsFile, dets);
-  // A stale ground truth from an earlier write would pass for this log's.
+  // A stale ground truth (or height) from an earlier write would pass for this log's.
   const auto write_or_remove = [&dir](const char* file, const std::string& text) {
     if (text.empty()) {
       fs::remove(dir / file);
@@ -267,6 +288,7 @@ void WriteLog(const SwarmLog& log, const fs::path& dir) {
   };
   write_or_remove(kGroundTruthFile, gt);
   write_or_remove(kDetectionTruthFile, det_truth);
+  write_or_remove(kHeightFile, heights);
   WriteFileAtomic(dir / kMetaFile, meta);
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "io/atomic_file.h"
@@ -210,6 +211,36 @@ TEST(LogWriterTest, TrackIdsAndDetectionTruthRoundTrip) {
   log.detection_truth.clear();
   WriteLog(log, dir);
   EXPECT_FALSE(fs::exists(dir / "detection_truth.csv"));
+}
+
+TEST(LogWriterTest, HeightsRoundTripAndTheFileIsOptional) {
+  SwarmLog log = MakeFullLog();
+  const DroneId a = log.meta.drones.front(), b = log.meta.drones.back();
+  log.heights = {{0.2, b, 1.25, kUnknown}, {0.1, a, 0.5, 0.02}, {0.2, a, 0.75, kUnknown}};
+  const fs::path dir = FreshDir("heights");
+  WriteLog(log, dir);
+  EXPECT_EQ(ReadFileText(dir / "height.csv")->substr(0, 22), "t,drone,range_m,std_m\n");
+  const SwarmLog back = ReadLog(dir);
+  ASSERT_EQ(back.heights.size(), 3u);
+  // Sorted by (t, drone); unknown σ stays unknown.
+  EXPECT_EQ(back.heights[0].t, 0.1);
+  EXPECT_EQ(back.heights[0].std_m, 0.02);
+  EXPECT_EQ(back.heights[1].drone, a);
+  EXPECT_EQ(back.heights[1].range_m, 0.75);
+  EXPECT_TRUE(std::isnan(back.heights[1].std_m));
+  EXPECT_EQ(back.heights[2].drone, b);
+  EXPECT_EQ(back.heights[2].range_m, 1.25);
+  const ValidationReport report = ValidateLog(dir);
+  ASSERT_TRUE(report.ok());
+  bool listed = false;
+  for (const auto& s : report.summary->streams)
+    listed = listed || (s.name == "height" && s.count == 3);
+  EXPECT_TRUE(listed);
+  // Without heights the file goes, and a log without one reads.
+  log.heights.clear();
+  WriteLog(log, dir);
+  EXPECT_FALSE(fs::exists(dir / "height.csv"));
+  EXPECT_TRUE(ReadLog(dir).heights.empty());
 }
 
 TEST(LogWriterTest, CameraFrameLogReadsBackToTheSameYawAlignedDetections) {

@@ -141,6 +141,12 @@ CASES = {
                        "uwb.csv": replace_line(BASE["uwb.csv"], 2, "0.05,0,1,2.01,0.1,0,0")},
     "meta_frame_typo": {"meta.yaml": BASE["meta.yaml"].replace("detection_frame:",
                                                                "detecton_frame:")},
+    # height.csv is optional; when present it is checked like the other streams.
+    "height_negative_range": {"height.csv": "t,drone,range_m\n0.0,0,1.02\n0.03,1,0.98\n0.06,0,-0.1\n"},
+    "height_time_backwards": {"height.csv":
+                              "t,drone,range_m\n0.0,0,1.02\n0.03,1,0.98\n0.06,0,1.01\n0.04,0,1.0\n"},
+    "height_unknown_drone": {"height.csv": "t,drone,range_m\n0.0,0,1.02\n0.03,3,0.98\n"},
+    "height_bad_std": {"height.csv": "t,drone,range_m,std_m\n0.0,0,1.02,0.02\n0.03,1,0.98,0\n"},
     # Several errors in several files: ValidateLog must list them all.
     "many_errors": {
         "vio.csv": replace_line(replace_line(BASE["vio.csv"], 3, "0,1,2,0,1,0,0,0,1,0,0,x"), 5,
