@@ -44,6 +44,16 @@ struct DetectionObservation {
   Eigen::Vector3d target_delta = Eigen::Vector3d::Zero();
 };
 
+// Drone `drone`'s height above the floor at its pose, with the floor's
+// height in the estimating drone's VIO frame (factors/height_factor.h).
+struct HeightObservation {
+  MeasurementId id = 0;
+  DroneId drone = 0;
+  double height_m = 0.0;  // h_meas, m
+  double floor_m = 0.0;   // f, m
+  double sigma_m = 0.05;  // σ of h_meas, m
+};
+
 // A drone's own VIO motion between two of its poses a → b, in a's frame.
 struct VioMotionObservation {
   Pose4 delta;                                     // z_δ

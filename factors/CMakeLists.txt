@@ -1,6 +1,7 @@
 # factors module (library target swarmfuse_factors)
 add_library(swarmfuse_factors
   detection_factor.cc
+  height_factor.cc
   jacobian_mode.cc
   loss.cc
   pair_stack_factor.cc
@@ -16,6 +17,7 @@ swarmfuse_test(factors_test
   SOURCES
     detection_factor_test.cc
     factors_solve_test.cc
+    height_factor_test.cc
     loss_test.cc
     pair_stack_factor_test.cc
     pose_prior_factor_test.cc

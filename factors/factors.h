@@ -3,6 +3,7 @@
 #define SWARMFUSE_FACTORS_FACTORS_H_
 
 #include "factors/detection_factor.h"
+#include "factors/height_factor.h"
 #include "factors/jacobian_mode.h"
 #include "factors/loss.h"
 #include "factors/noise.h"

@@ -17,6 +17,7 @@ constexpr EnumName<FactorKind> kKindNames[] = {{FactorKind::kUwb, "uwb"},
                                                {FactorKind::kPosePrior, "pose_prior"},
                                                {FactorKind::kMarginalPrior, "marginal_prior"},
                                                {FactorKind::kMeasurementStack, "measurement_stack"},
+                                               {FactorKind::kHeight, "height"},
                                                {FactorKind::kGeneric, "generic"}};
 
 constexpr EnumName<SolverOptions::TrustRegion> kTrustRegionNames[] = {

@@ -47,6 +47,7 @@ enum class FactorKind {
   kPosePrior,
   kMarginalPrior,
   kMeasurementStack,
+  kHeight,  // a downward range sensor on one pose (factors/height_factor.h)
   kGeneric,
   kCount
 };
