@@ -27,6 +27,7 @@ target_link_libraries(swarmfuse_frontend_sim PUBLIC swarmfuse_core swarmfuse_sim
 # Shared by the subcommands, the benchmarks and the integration tests.
 add_library(swarmfuse_app_support
   run_config.cc
+  options_markdown.cc
   options_table.cc
   experiment.cc
   experiment_output.cc

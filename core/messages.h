@@ -9,12 +9,12 @@
 
 namespace swarmfuse {
 
-// One packet: a single VIO sample, range or detection from its sender. A
+// One packet: a single VIO sample, range, detection or height from its sender. A
 // drone's own sensors reach its own estimator as the same messages.
 struct BroadcastMessage {
   DroneId sender = 0;
   Time t = 0.0;  // sender's stamp of the measurement
-  std::variant<VioSample, UwbRange, Detection> payload;
+  std::variant<VioSample, UwbRange, Detection, HeightSample> payload;
 };
 
 }  // namespace swarmfuse

@@ -6,6 +6,7 @@ add_library(swarmfuse_estimator
   factor_builder.cc
   frame_builder.cc
   health_monitor.cc
+  height_tracker.cc
   keyframe_policy.cc
   swarm_estimator.cc
   telemetry.cc

@@ -244,8 +244,13 @@ AlignmentInitializer::Constraints AlignmentInitializer::Gather(DroneId drone, co
 std::optional<double> AlignmentInitializer::KnownZ(DroneId drone) const {
   const auto& ho = options_.height_offsets;
   auto oi = ho.find(drone), ok = ho.find(self_);
-  if (oi == ho.end() || ok == ho.end()) return std::nullopt;
-  return oi->second - ok->second;
+  if (oi != ho.end() && ok != ho.end()) return oi->second - ok->second;
+  // A height sensor gives the same reference: drone d's height above the
+  // floor is z_d^vio − f_d, so o_d = −f_d and T.z = o_i − o_k = f_k − f_i.
+  // The height prior then picks the side of the z mirror by measurement.
+  auto fi = floors_.find(drone), fk = floors_.find(self_);
+  if (fi == floors_.end() || fk == floors_.end()) return std::nullopt;
+  return fk->second - fi->second;
 }
 
 std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId drone,

@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "estimator/alignment_cost.h"
@@ -136,6 +137,11 @@ class AlignmentInitializer {
   std::vector<size_t> ExplainedBy(DroneId drone, const Pose4& T,
                                   const std::vector<CandidateSighting>& sightings) const;
 
+  // Each drone's floor height in its own VIO frame, measured by its
+  // downward range sensor (HeightTracker): they serve as height_offsets
+  // where those give none.
+  void SetMeasuredFloors(std::map<DroneId, double> floors) { floors_ = std::move(floors); }
+
   const InitializationOptions& options() const { return options_; }
 
  private:
@@ -190,7 +196,8 @@ class AlignmentInitializer {
   // (it moved: computed once by the caller, not per pair of trials).
   bool Distinct(const Pose4& a, const Pose4& b, const std::vector<Pose4>& V_window,
                 bool yaw_counts) const;
-  // T.z from the height reference, when both k and `drone` have one.
+  // T.z from the height reference (height_offsets, else the measured
+  // floors), when both k and `drone` have one.
   std::optional<double> KnownZ(DroneId drone) const;
   // The drone's VIO poses at its keyframes in the window.
   static std::vector<Pose4> WindowVio(DroneId drone, const Window& window);
@@ -204,6 +211,7 @@ class AlignmentInitializer {
   InitSensors sensors_;
   std::mt19937_64 rng_;
   std::map<DroneId, Time> last_attempt_;
+  std::map<DroneId, double> floors_;
 };
 
 }  // namespace swarmfuse

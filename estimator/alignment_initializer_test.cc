@@ -105,6 +105,27 @@ TEST(AlignmentInitializerTest, AHeightReferenceHoldsTheAlignmentsZ) {
   EXPECT_FALSE(wrong.TryAlignment(1, 6.0, f.window, f.graph, f.drones)) << "too costly";
 }
 
+TEST(AlignmentInitializerTest, MeasuredFloorsHoldTheAlignmentsZ) {
+  // Floors f_d in each VIO frame from the height sensors: T.z = f_k − f_i.
+  const Fixture f(6, true, false);
+  AlignmentInitializer init(0, InitializationOptions{}, InitSensors{});
+  init.SetMeasuredFloors({{0, 0.2}, {1, -0.3}});
+  const auto r = init.TryAlignment(1, 6.0, f.window, f.graph, f.drones);
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->alignment.p().z(), 0.5, 1e-4);
+  AlignmentInitializer wrong(0, InitializationOptions{}, InitSensors{});
+  wrong.SetMeasuredFloors({{0, 0.2}, {1, -2.8}});  // wrong by 2.5 m
+  EXPECT_FALSE(wrong.TryAlignment(1, 6.0, f.window, f.graph, f.drones)) << "too costly";
+  // height_offsets, where given, come first.
+  InitializationOptions o;
+  o.height_offsets = {{0, 0.0}, {1, 0.5}};
+  AlignmentInitializer both(0, o, InitSensors{});
+  both.SetMeasuredFloors({{0, 0.2}, {1, -2.8}});
+  const auto b = both.TryAlignment(1, 6.0, f.window, f.graph, f.drones);
+  ASSERT_TRUE(b);
+  EXPECT_NEAR(b->alignment.p().z(), 0.5, 1e-4);
+}
+
 TEST(AlignmentInitializerTest, DetectionsAreNotUsedWhenSwitchedOff) {
   const Fixture f(6, true, false);
   AlignmentInitializer init(0, InitializationOptions{}, InitSensors{true, false});

@@ -57,6 +57,7 @@ FactorBuilder::FactorBuilder(DroneId self, FactorOptions options,
       window_(window),
       drones_(drones),
       frames_(frames),
+      heights_(options_.height),
       uwb_part_loss_(MakeLoss(options_.uwb_loss)),
       detection_part_loss_(MakeLoss(options_.detection_loss)) {
   ValidateVioNoiseOptions(options_.vio_noise);
@@ -66,6 +67,7 @@ FactorBuilder::FactorBuilder(DroneId self, FactorOptions options,
 }
 
 void FactorBuilder::Collect(const Frame& frame) {
+  heights_.Add(frame.heights, frames_);
   if (!options_.use_intermediate_measurements) return;
   interval_ranges_.insert(interval_ranges_.end(), frame.ranges.begin(), frame.ranges.end());
   interval_detections_.insert(interval_detections_.end(), frame.detections.begin(),
@@ -199,6 +201,37 @@ void FactorBuilder::MoveOnto(Keyframe& kf, const std::vector<UwbRange>& ranges,
     kf.detections.push_back(m);
   }
   kf.unpruned.residuals += static_cast<int>(unpruned_pairs.size());
+  MoveHeightsOnto(kf);
+}
+
+void FactorBuilder::MoveHeightsOnto(Keyframe& kf) {
+  if (!options_.height.use) return;
+  for (const auto& [d, key] : kf.var) {
+    // A hovering drone's variable is an earlier keyframe's: it has its height.
+    if (key.keyframe != kf.id || d == self_) continue;
+    const auto h = heights_.HeightAt(d, kf.t, kf.vio.at(d).p.z());
+    if (!h) continue;
+    HeightObservation m;
+    m.id = next_measurement_++;
+    m.drone = d;
+    m.height_m = h->first;
+    m.sigma_m = h->second;
+    kf.heights.push_back(m);
+  }
+}
+
+void FactorBuilder::AddHeights(Keyframe& kf) {
+  // Drone k's floor in its own VIO frame, which is the estimate's frame.
+  const std::optional<double> floor = heights_.Floor(self_);
+  if (!floor) return;
+  for (HeightObservation& m : kf.heights) {
+    if (InGraph(m.id) || !Ready(m.drone)) continue;
+    const VariableKey key = kf.var.at(m.drone);
+    if (!graph_.HasVariable(key) || graph_.IsConstant(key)) continue;
+    m.floor_m = *floor;
+    graph_.AddFactor(FactorKind::kHeight, MakeHeightCost(m, options_.jacobians),
+                     MakeLoss(options_.height.loss), {key}, {m.id});
+  }
 }
 
 void FactorBuilder::ClearRefusals(Keyframe& kf, DroneId d) {
@@ -404,6 +437,7 @@ void FactorBuilder::AddFactors(Keyframe& kf, bool gate) {
   }
   if (options_.use_uwb) AddRanges(kf, gate);
   if (options_.use_detections) AddDetections(kf, gate);
+  if (options_.height.use) AddHeights(kf);
   FlushStacks();
 }
 

@@ -25,9 +25,11 @@
 #include "estimator/drone_states.h"
 #include "estimator/frame_builder.h"
 #include "estimator/health_monitor.h"
+#include "estimator/height_tracker.h"
 #include "estimator/keyframe_policy.h"
 #include "estimator/window.h"
 #include "factors/detection_factor.h"
+#include "factors/height_factor.h"
 #include "factors/jacobian_mode.h"
 #include "factors/loss.h"
 #include "factors/pair_stack_factor.h"
@@ -67,6 +69,8 @@ struct FactorOptions {
   // detection gated, and with a marginal prior the bias then stays.
   double detection_gate_prediction_sigma_m = 0.2;
   VioNoiseOptions vio_noise;
+  // Downward range sensors (height_tracker.h).
+  HeightOptions height;
 
   // Known geometry and calibration, typically from the log's meta.
   std::map<DroneId, std::vector<Eigen::Vector3d>> antennas;
@@ -84,7 +88,7 @@ class FactorBuilder {
   FactorBuilder& operator=(const FactorBuilder&) = delete;
 
   // Keeps the measurements of every frame (with
-  // use_intermediate_measurements), for the next keyframe.
+  // use_intermediate_measurements), for the next keyframe, and its heights.
   void Collect(const Frame& frame);
   // The measurements a keyframe at `frame` gets: its own, or with
   // use_intermediate_measurements, at most a few per pair of everything
@@ -127,6 +131,7 @@ class FactorBuilder {
   static void ClearRefusals(Keyframe& kf, DroneId d);
 
   const FactorOptions& options() const { return options_; }
+  const HeightTracker& heights() const { return heights_; }
   // The calibration of pair (a, b): its bias, and *scaled = scale · raw.
   double RangeBias(DroneId a, DroneId b, double raw, double* scaled) const;
 
@@ -139,6 +144,9 @@ class FactorBuilder {
   void AddVioFactor(Keyframe& kf, DroneId drone);
   void AddRanges(Keyframe& kf, bool gate);
   void AddDetections(Keyframe& kf, bool gate);
+  // The height samples of the variables kf made, and their factors.
+  void MoveHeightsOnto(Keyframe& kf);
+  void AddHeights(Keyframe& kf);
   void MergeRange(const Keyframe& kf, const RangeObservation& m);
   // Adds one range or detection between `a` and `b` (the measurement's own
   // order: i or observer first): its own factor, or with stack_measurements
@@ -175,6 +183,7 @@ class FactorBuilder {
   Window& window_;
   const DroneStates& drones_;
   const FrameBuilder& frames_;
+  HeightTracker heights_;
   std::vector<UwbRange> interval_ranges_;  // since the last keyframe
   std::vector<Detection> interval_detections_;
   MeasurementId next_measurement_ = 1;

@@ -43,6 +43,8 @@ void FrameBuilder::OnMessage(const BroadcastMessage& msg) {
     if (r->from != r->to && std::isfinite(r->range_m)) pending_ranges_.push_back(*r);
   } else if (const auto* d = std::get_if<Detection>(&msg.payload)) {
     if (d->observer != d->target) pending_detections_.push_back(*d);
+  } else if (const auto* h = std::get_if<HeightSample>(&msg.payload)) {
+    if (std::isfinite(h->range_m)) pending_heights_.push_back(*h);
   }
 }
 
@@ -70,6 +72,7 @@ std::optional<Frame> FrameBuilder::Build(Time tf) {
   f.t = tf;
   f.ranges = TakeDue(pending_ranges_, tf, max_age);
   f.detections = TakeDue(pending_detections_, tf, max_age);
+  f.heights = TakeDue(pending_heights_, tf, max_age);
   if (!self_vio) return std::nullopt;
 
   f.vio[self_] = *self_vio;

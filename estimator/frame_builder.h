@@ -47,6 +47,7 @@ struct Frame {
   std::map<DroneId, VioSample> vio;
   std::vector<UwbRange> ranges;
   std::vector<Detection> detections;
+  std::vector<HeightSample> heights;
 };
 
 class FrameBuilder {
@@ -95,6 +96,7 @@ class FrameBuilder {
   std::map<DroneId, VioBuffer> vio_;
   std::vector<UwbRange> pending_ranges_;
   std::vector<Detection> pending_detections_;
+  std::vector<HeightSample> pending_heights_;
   Time next_t_ = -1.0;
   // Per drone, from each stamp on, the correction of its VIO (cumulative).
   std::map<DroneId, std::map<Time, Pose4>> corrections_;

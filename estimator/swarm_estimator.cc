@@ -235,6 +235,7 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   // The initializer uses only the sightings that can be of nothing but
   // `drone` (else, in a symmetric swarm, another drone's sightings support a
   // wrong alignment as well as the drone's own support the right one).
+  initializer_.SetMeasuredFloors(factors_.heights().Floors());
   const std::optional<InitResult> r =
       initializer_.TryAlignment(drone, t, window_, graph_, drones_, sightings_);
   if (!r) return;

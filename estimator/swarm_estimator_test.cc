@@ -1317,5 +1317,78 @@ TEST(InitObservabilityTest, HeightReferenceResolvesTheMirrorOfHorizontalMotion) 
   EXPECT_LT(PosError(pred[0].pose, truth), 0.4);
 }
 
+// Two drones in horizontal planes: drone 0 at 1.7 m, drone 1 at z1, each
+// VIO frame with its z origin at its drone's flight height. Drone 1 at
+// 1.7 ± 1.2 m gives the same ranges and VIO: only a height sensor (30 Hz,
+// floor at world z = 0, σ 2 cm, every 8th sample of drone 1 an obstacle top
+// 0.5 m short) tells the two apart.
+SwarmLog MirrorLog(double z1, SynthDrone* d0, SynthDrone* d1) {
+  d0->id = 0;
+  d0->world = [](Time t) {
+    return Pose4(1.5 * std::cos(0.6 * t), 1.0 * std::sin(0.6 * t), 1.7, 0.4 * std::sin(0.3 * t));
+  };
+  d0->vio_from_world = Pose4(1.0, -2.0, -1.7, 0.7);
+  d1->id = 1;
+  d1->world = [z1](Time t) {
+    return Pose4(3.5 + 1.2 * std::cos(0.5 * t + 1.0), 0.5 + 1.5 * std::sin(0.7 * t), z1,
+                 2.0 + 0.6 * std::sin(0.25 * t));
+  };
+  d1->vio_from_world = Pose4(-3.0, 4.0, -z1, -1.3);
+  SwarmLog log = MakeLog({*d0, *d1}, WithSensors(Sensors::kRanges, 20.0));
+  int n = 0;
+  for (Time t = 0.0; t <= 20.0; t += 1.0 / 30.0, ++n) {
+    for (const SynthDrone* d : {d0, d1}) {
+      HeightSample h;
+      h.t = t;
+      h.drone = d->id;
+      h.range_m = d->world(t).p().z() + 0.02 * std::sin(7.3 * n + d->id);
+      if (d->id == 1 && n % 8 == 0) h.range_m -= 0.5;
+      log.heights.push_back(h);
+    }
+  }
+  return log;
+}
+
+// The relative pose of drone 1 at 20 s, from drone 0's estimator without any
+// height oracle; nullopt when drone 1 never initialized.
+std::optional<Pose4> HeightSensorRun(const SwarmLog& log, bool use_height) {
+  EstimatorOptions o;
+  o.self = 0;
+  o.factors.height.use = use_height;
+  SwarmEstimator est(o);
+  Driver drv(&est, log);
+  drv.RunUntil(20.0);
+  if (!est.IsInitialized(1)) return std::nullopt;
+  std::vector<RelativeEstimate> pred;
+  est.Predict(20.0, &pred);
+  if (pred.size() != 1) return std::nullopt;
+  return pred[0].pose;
+}
+
+TEST(InitObservabilityTest, HeightSensorResolvesTheMirrorWithoutAnOracle) {
+  std::vector<std::optional<Pose4>> without;
+  for (double z1 : {0.5, 2.9}) {
+    SynthDrone d0, d1;
+    const SwarmLog log = MirrorLog(z1, &d0, &d1);
+    const Pose4 truth = TrueRelative(d0, d1, 20.0);
+    const std::optional<Pose4> with = HeightSensorRun(log, /*use_height=*/true);
+    ASSERT_TRUE(with.has_value()) << "drone 1 at " << z1 << " m never initialized";
+    std::printf("drone 1 at %.1f m with height sensors: z %.3f (true %.3f), error %.3f m\n", z1,
+                with->p().z(), truth.p().z(), PosError(*with, truth));
+    // The right side of the mirror (2.4 m away), and z held by the height
+    // factors: tighter than the oracle test above, where only the ranges
+    // hold z after the start (measured error 0.05 m).
+    EXPECT_NEAR(with->p().z(), truth.p().z(), 0.1) << z1;
+    EXPECT_LT(PosError(*with, truth), 0.2) << z1;
+    without.push_back(HeightSensorRun(log, /*use_height=*/false));
+  }
+  // Without the sensor the two logs are one and the same to the estimator:
+  // whatever it makes of them, one of them is on the wrong side.
+  ASSERT_TRUE(without[0] && without[1]);
+  std::printf("the same without height: z %.3f and %.3f\n", without[0]->p().z(),
+              without[1]->p().z());
+  EXPECT_NEAR(without[0]->p().z(), without[1]->p().z(), 1e-6);
+}
+
 }  // namespace
 }  // namespace swarmfuse

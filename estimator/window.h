@@ -38,6 +38,9 @@ struct Keyframe {
   // graph's to say (SlidingWindowGraph::FactorOf(id)).
   std::vector<RangeObservation> ranges;
   std::vector<DetectionObservation> detections;
+  // Height samples of the drones whose variable this keyframe made (their
+  // floor_m is set when the factor goes in).
+  std::vector<HeightObservation> heights;
   std::set<MeasurementId> refused;  // ranges the gate refused: outliers for good
   UnprunedCounts unpruned;
 };

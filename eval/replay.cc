@@ -24,11 +24,12 @@ struct Delivery {
 
 std::vector<BroadcastMessage> BroadcastsOf(const SwarmLog& log) {
   std::vector<BroadcastMessage> out;
-  out.reserve(log.vio.size() + log.uwb.size() + log.detections.size());
+  out.reserve(log.vio.size() + log.uwb.size() + log.detections.size() + log.heights.size());
   for (const auto& v : log.vio) out.push_back({v.drone, v.t, v});
   // A range is broadcast by the drone that initiated it.
   for (const auto& r : log.uwb) out.push_back({r.from, r.t, r});
   for (const auto& d : log.detections) out.push_back({d.observer, d.t, d});
+  for (const auto& h : log.heights) out.push_back({h.drone, h.t, h});
   std::stable_sort(out.begin(), out.end(),
                    [](const BroadcastMessage& a, const BroadcastMessage& b) { return a.t < b.t; });
   return out;

@@ -45,6 +45,8 @@ void Packetizer::Due(Time now, std::vector<Packet>* out) {
     }
     if (const auto* r = std::get_if<UwbRange>(&m.payload)) pending_.ranges.push_back(*r);
     if (const auto* d = std::get_if<Detection>(&m.payload)) pending_.detections.push_back(*d);
+    // The wire format (packet.h) has no heights yet: a node over the network
+    // estimates without them.
     if (static_cast<int>(pending_.ranges.size()) >= options_.max_ranges ||
         static_cast<int>(pending_.detections.size()) >= options_.max_detections) {
       Emit(out);
