@@ -126,6 +126,7 @@ void CropLog(SwarmLog& log, Time t_end) {
   Crop(log.vio, t_end);
   Crop(log.uwb, t_end);
   Crop(log.detections, t_end);
+  Crop(log.heights, t_end);
 }
 
 std::string DescribeVio(const VioSynthesisOptions& o, const VioSynthesisInfo& info) {

@@ -1,6 +1,7 @@
 #include "io/importers/miluv_importer.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -243,6 +244,48 @@ void ReadUwbRanges(const fs::path& path, const TagConfig& tags, const std::set<i
   out.insert(out.end(), rows.begin(), rows.end());
 }
 
+// σ of height.csv's range against mocap z minus each drone's median offset,
+// airborne samples of cirObstacles_3_random_0 pooled (1.4826·MAD; the RMS,
+// with obstacle tops and ifo002's uneven readings, is 0.067 m).
+constexpr double kHeightStdM = 0.045;
+// Below its minimum range the sensor reports 0.29 m (on the ground it reads
+// 0.29 m where mocap puts it 0.11–0.13 m up): such readings are dropped.
+constexpr double kHeightMinRangeM = 0.3;
+
+// height.csv (optional): a downward range sensor. false when absent.
+bool ReadHeights(const fs::path& path, DroneId drone, std::vector<HeightSample>& out,
+                 StreamStats& stats) {
+  if (!fs::exists(path)) return false;
+  TableReader r(path);
+  const int ct = r.Require("timestamp"), crange = r.Require("range");
+  std::vector<HeightSample> rows;
+  size_t too_low = 0, no_value = 0;
+  while (r.Next()) {
+    ++stats.read;
+    HeightSample h;
+    h.t = r.Stamp(ct);
+    h.drone = drone;
+    h.range_m = r.OptionalDouble(crange, kUnknown);
+    h.std_m = kHeightStdM;
+    if (std::isnan(h.range_m)) {
+      ++no_value;
+      continue;
+    }
+    r.RequireRangeWithinLimit(crange, h.range_m);
+    if (h.range_m < kHeightMinRangeM) {
+      ++too_low;
+      continue;
+    }
+    rows.push_back(h);
+  }
+  stats.dropped["height below the sensor's minimum range (0.3 m)"] += too_low;
+  stats.dropped["no height value"] += no_value;
+  stats.out_of_order += CountOutOfOrder(
+      rows, [](const auto& h) { return h.t; }, [](const auto& h) { return h.drone; });
+  out.insert(out.end(), rows.begin(), rows.end());
+  return true;
+}
+
 // Checks what uwb_passive.csv would add: ranges between drone tags that the
 // two-way files lack. Its own content (reception times at a third tag) is a
 // time-difference measurement the log has no row type for.
@@ -312,17 +355,24 @@ std::vector<DroneId> FindDrones(const fs::path& seq, const TagConfig& tags,
   return drones;
 }
 
-// Reads every drone's mocap.csv and uwb_range.csv into the log and cleans them.
+// Reads every drone's mocap.csv, uwb_range.csv and height.csv into the log
+// and cleans them.
 void ReadStreams(const MiluvOptions& o, const fs::path& seq, const TagConfig& tags,
                  const std::set<int>& anchors, const std::vector<DroneId>& drones, SwarmLog& log,
-                 StreamStats& gt_stats, StreamStats& uwb_stats) {
+                 StreamStats& gt_stats, StreamStats& uwb_stats, StreamStats& height_stats,
+                 std::vector<std::string>& no_height) {
   UwbCounts counts;
   for (size_t i = 0; i < drones.size(); ++i) {
     const fs::path dir = seq / tags.names.at(drones[i]);
     Progress(o, 0.5 * i / drones.size(), "reading " + tags.names.at(drones[i]));
     ReadMocap(dir / "mocap.csv", drones[i], log.groundtruth, gt_stats);
     ReadUwbRanges(dir / "uwb_range.csv", tags, anchors, o.raw_range, log.uwb, uwb_stats, counts);
+    if (!ReadHeights(dir / "height.csv", drones[i], log.heights, height_stats)) {
+      no_height.push_back(tags.names.at(drones[i]));
+    }
   }
+  std::stable_sort(log.heights.begin(), log.heights.end(),
+                   [](const HeightSample& a, const HeightSample& b) { return a.t < b.t; });
   CleanGroundTruth(log.groundtruth, gt_stats);
   // Vicon rows are stamped on reception: without this the VIO velocities
   // synthesized from them have spikes of tens of m/s.
@@ -376,7 +426,8 @@ void FillMeta(const MiluvOptions& o, const std::vector<DroneId>& drones, const T
     ids += fmt::format("{}{}={}", ids.empty() ? "" : ", ", id, tags.names.at(id));
   p.notes = fmt::format(
       "Drones {}. UWB: {} two-way ranges between drone tags (antennas = tags by increasing id, "
-      "lever arms from tags.yaml); fixed anchors excluded; uwb_passive.csv not imported. "
+      "lever arms from tags.yaml); fixed anchors excluded; uwb_passive.csv not imported. Height: "
+      "height.csv (readings below 0.3 m dropped). "
       "Ground truth: mocap.csv. VIO: synthetic, seed {}, k {:.4f} m/sqrt(m), yaw {} deg/sqrt(min).",
       ids, o.raw_range ? "uncalibrated 'range_raw'" : "calibrated 'range'", o.vio.seed,
       drift.pos_drift_m_per_sqrt_m, drift.yaw_drift_deg_per_sqrt_min);
@@ -385,7 +436,7 @@ void FillMeta(const MiluvOptions& o, const std::vector<DroneId>& drones, const T
 // Drone names (only the imported drones) and the per-stream counts.
 void FillReportStreams(const std::vector<DroneId>& drones, const TagConfig& tags,
                        const SwarmLog& log, StreamStats gt_stats, StreamStats uwb_stats,
-                       ImportReport& report) {
+                       StreamStats height_stats, ImportReport& report) {
   report.drone_names = tags.names;
   for (auto it = report.drone_names.begin(); it != report.drone_names.end();) {
     it = std::find(drones.begin(), drones.end(), it->first) == drones.end()
@@ -394,10 +445,34 @@ void FillReportStreams(const std::vector<DroneId>& drones, const TagConfig& tags
   }
   gt_stats.kept = log.groundtruth.size();
   uwb_stats.kept = log.uwb.size();
+  height_stats.kept = log.heights.size();
   report.streams = {gt_stats, uwb_stats};
+  if (height_stats.read > 0) report.streams.push_back(height_stats);
   StreamStats vio_stats{"vio (synthesized)"};
   vio_stats.kept = log.vio.size();
   report.streams.push_back(vio_stats);
+}
+
+// height.csv against mocap: range − (z − the drone's median z − range), the
+// offset absorbing the sensor's mount; and the share reading 0.15 m short
+// (obstacle tops).
+std::string HeightNote(const SwarmLog& log, const TruthTrack& truth) {
+  std::map<DroneId, std::vector<double>> by_drone;
+  for (const HeightSample& h : log.heights) {
+    if (const auto p = truth.At(h.drone, h.t)) by_drone[h.drone].push_back(p->p.z() - h.range_m);
+  }
+  std::vector<double> errors;
+  for (auto& [d, offsets] : by_drone) {
+    const double median = ComputeErrorStats(offsets).median;
+    for (double o : offsets) errors.push_back(median - o);
+  }
+  size_t short_reads = 0;
+  for (double e : errors) short_reads += e < -0.15;
+  return fmt::format(
+      "height.csv range − (mocap z − the drone's median offset) [m]: {}; {:.1f}% read over "
+      "0.15 m short (obstacle tops, clutter); std_m = {} m",
+      FormatErrorStats(ComputeErrorStats(errors)),
+      errors.empty() ? 0.0 : 100.0 * short_reads / errors.size(), kHeightStdM);
 }
 
 // Measured facts: range error against truth, the std column, the passive file.
@@ -420,6 +495,7 @@ void AddNotes(const MiluvOptions& o, const SwarmLog& log, const PassiveCheck& pa
       "from uwb_range.csv; not imported (its reception times at a third tag are a TDOA "
       "measurement the log has no row for)",
       passive.rows, passive.drone_pairs, passive.missing));
+  if (!log.heights.empty()) report.notes.push_back(HeightNote(log, truth));
   report.notes.push_back(DescribeVio(o.vio, vio_info));
   const size_t outside =
       CountOutsideVio(log.uwb, log.vio, [](const UwbRange& u) { return u.from; });
@@ -449,7 +525,9 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
   SwarmLog& log = result.log;
   StreamStats gt_stats{"mocap.csv (ground truth)"};
   StreamStats uwb_stats{"uwb_range.csv"};
-  ReadStreams(o, seq, tags, anchors, drones, log, gt_stats, uwb_stats);
+  StreamStats height_stats{"height.csv"};
+  std::vector<std::string> no_height;
+  ReadStreams(o, seq, tags, anchors, drones, log, gt_stats, uwb_stats, height_stats, no_height);
 
   Progress(o, 0.6, "checking uwb_passive.csv");
   const PassiveCheck passive = CheckPassiveFiles(seq, tags, drones, log.uwb);
@@ -461,8 +539,12 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
   log.vio = SynthesizeSwarmVio(log.groundtruth, drones, o.vio, &vio_info);
 
   FillMeta(o, drones, tags, vio_info, report.sequence, log.meta);
-  FillReportStreams(drones, tags, log, gt_stats, uwb_stats, report);
+  FillReportStreams(drones, tags, log, gt_stats, uwb_stats, height_stats, report);
   AddNotes(o, log, passive, vio_info, report);
+  if (!no_height.empty()) {
+    report.notes.push_back(fmt::format("no height.csv for {}: no height stream of those drones",
+                                       fmt::join(no_height, ", ")));
+  }
   Progress(o, 1.0, "done");
   return result;
 }

@@ -64,9 +64,23 @@ TEST(MiluvImporterTest, ImportsCirObstacles) {
   EXPECT_EQ(with_vio.size(), 3u);
   EXPECT_GT((log.vio.front().p - log.groundtruth.front().p).norm(), 0.5);
 
+  // ~30 Hz heights per drone, those below the sensor's minimum range dropped.
+  const StreamStats& height = Stream(r.report, "height");
+  EXPECT_GT(height.read, 7000u);
+  EXPECT_GT(height.dropped.at("height below the sensor's minimum range (0.3 m)"), 500u);
+  EXPECT_EQ(log.heights.size(), height.kept);
+  std::set<DroneId> with_height;
+  for (const HeightSample& h : log.heights) {
+    with_height.insert(h.drone);
+    EXPECT_GE(h.range_m, 0.3);
+    EXPECT_GT(h.std_m, 0.0);
+  }
+  EXPECT_EQ(with_height.size(), 3u);
+
   const fs::path dir = testing::TempDir("miluv");
   io::WriteLog(log, dir);
   const SwarmLog back = io::ReadLog(dir);
+  EXPECT_EQ(back.heights.size(), log.heights.size());
   EXPECT_EQ(back.uwb.size(), log.uwb.size());
   EXPECT_EQ(back.vio.size(), log.vio.size());
   EXPECT_EQ(back.groundtruth.size(), log.groundtruth.size());
@@ -204,6 +218,40 @@ TEST_F(MiluvSyntheticTest, SortsDeduplicatesAndCounts) {
   const fs::path out = root_ / "log";
   io::WriteLog(r.log, out);
   EXPECT_EQ(io::ReadLog(out).uwb.size(), 4u);
+  // No height.csv: no height stream, and a note says so.
+  EXPECT_TRUE(r.log.heights.empty());
+  EXPECT_FALSE(fs::exists(out / "height.csv"));
+  bool noted = false;
+  for (const auto& n : r.report.notes) noted = noted || n.find("no height.csv for ifo001") == 0;
+  EXPECT_TRUE(noted);
+}
+
+TEST_F(MiluvSyntheticTest, ReadsHeightsAndDropsThoseBelowTheMinimumRange) {
+  Write("seq/ifo001/height.csv", "timestamp,range\n0.1,0.29\n0.3,1.0\n0.2,0.9\n0.4,\n");
+  MiluvOptions o;
+  o.src = root_ / "seq";
+  const ImportResult r = ImportMiluv(o);
+  const StreamStats& h = Stream(r.report, "height");
+  EXPECT_EQ(h.read, 4u);
+  EXPECT_EQ(h.out_of_order, 1u);
+  EXPECT_EQ(h.dropped.at("height below the sensor's minimum range (0.3 m)"), 1u);
+  EXPECT_EQ(h.dropped.at("no height value"), 1u);
+  ASSERT_EQ(r.log.heights.size(), 2u);
+  EXPECT_EQ(r.log.heights[0].t, 0.2);  // sorted
+  EXPECT_EQ(r.log.heights[1].range_m, 1.0);
+  EXPECT_EQ(r.log.heights[1].drone, 1);
+  const fs::path out = root_ / "log";
+  io::WriteLog(r.log, out);
+  EXPECT_EQ(io::ReadLog(out).heights.size(), 2u);
+  // ifo002 has none: noted.
+  bool noted = false;
+  for (const auto& n : r.report.notes) noted = noted || n.find("no height.csv for ifo002") == 0;
+  EXPECT_TRUE(noted);
+}
+
+TEST_F(MiluvSyntheticTest, BadHeightNamesFileLineAndColumn) {
+  Write("seq/ifo001/height.csv", "timestamp,range\n0.1,1.0\n0.2,high\n");
+  ExpectImportError("ifo001/height.csv", 3, "range", "'high'");
 }
 
 TEST_F(MiluvSyntheticTest, BadNumberNamesFileLineAndColumn) {
