@@ -203,7 +203,9 @@ std::string Notes() {
       "and original configurations get the same heights, as init.height_offsets: their "
       "initialization holds the alignment's z there, which picks the side of the z mirror "
       "that drones moving in horizontal planes leave (MURP: agents at fixed heights 1.25 m "
-      "apart); after that only the measurements hold z.\n"
+      "apart); after that only the measurements hold z. Logs with a downward height sensor "
+      "(MiLUV's height.csv) get no such oracle: the sensor picks the side and holds z "
+      "(`--start-heights` of `swarmfuse results`).\n"
       "- MURP ranges and poses come at 1 Hz (1 s averages). Its VIO is synthesized at 100 Hz "
       "from the interpolated poses, and truth is interpolated the same way for scoring. "
       "In trials 13–15 agent 1 never moves: seen from it, the others can turn freely "
@@ -233,6 +235,7 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
   auto method_list = std::make_shared<std::vector<std::string>>();
   auto verbose = std::make_shared<bool>(false);
   auto dump = std::make_shared<std::string>();
+  auto start_heights = std::make_shared<std::string>("auto");
   cmd->add_option("--data", *data,
                   "Dataset root holding miluv/, murp/, mrclam/ (default: $SWARMFUSE_DATA, then "
                   "../shared/datasets)");
@@ -246,6 +249,11 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--dump", *dump,
                   "Also write each run's estimates under DIR/<dataset>/<method>/ (as `swarmfuse "
                   "run` does) and each log under DIR/<dataset>/log/");
+  cmd->add_option("--start-heights", *start_heights,
+                  "The true start heights as an oracle for the proposed and original rows: "
+                  "auto (on logs without a height sensor), always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->capture_default_str();
   cmd->add_flag("--verbose", *verbose, "Print every pair's RMSE and initialization time");
   cmd->add_option("--methods", *method_list,
                   "Run only these presets (proposed, paper, ekf, vio_only; default: all)");
@@ -262,8 +270,10 @@ void AddResultsCommand(CLI::App& app, int& exit_code) {
         RunConfig config = PresetConfig(m.preset);
         if (m.preset == "proposed" || m.preset == "paper") {
           // The same start heights the EKF gets, to pick the side of the z
-          // mirror that horizontal motion leaves (docs/results.md notes).
-          config.oracle.start_heights = true;
+          // mirror that horizontal motion leaves (docs/results.md notes);
+          // by default not where a height sensor resolves it.
+          config.oracle.start_heights =
+              *start_heights == "always" || (*start_heights == "auto" && log.heights.empty());
         }
         ProgressBar bar(fmt::format("{} / {}", ds.name, m.preset));
         const eval::ReplayResult r = RunMethod(log, config, [&](double f) { bar.Update(f); });
