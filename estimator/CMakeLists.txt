@@ -27,6 +27,7 @@ swarmfuse_test(estimator_test
     factor_builder_test.cc
     frame_builder_test.cc
     health_monitor_test.cc
+    height_tracker_test.cc
     keyframe_policy_test.cc
     swarm_estimator_test.cc
     vio_buffer_test.cc
