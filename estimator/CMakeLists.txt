@@ -6,6 +6,7 @@ add_library(swarmfuse_estimator
   factor_builder.cc
   frame_builder.cc
   health_monitor.cc
+  height_tracker.cc
   keyframe_policy.cc
   swarm_estimator.cc
   telemetry.cc
@@ -26,6 +27,7 @@ swarmfuse_test(estimator_test
     factor_builder_test.cc
     frame_builder_test.cc
     health_monitor_test.cc
+    height_tracker_test.cc
     keyframe_policy_test.cc
     swarm_estimator_test.cc
     vio_buffer_test.cc
