@@ -36,6 +36,9 @@ struct Dataset {
   // VIO synthesized from motion capture with a drift seed (MiLUV, MURP): run
   // once per seed. MRCLAM's odometry is real: one run.
   bool synthetic_vio = true;
+  // The dataset's odometry noise for the graph estimators, where it is not
+  // VIO's (MRCLAM's wheel odometry).
+  std::function<void(RunConfig&)> sensor_config;
 };
 
 struct Method {
@@ -94,7 +97,10 @@ std::vector<Dataset> Datasets(const fs::path& root, double max_s) {
                    o.max_duration_s = max_s;
                    return importers::ImportMrclam(o).log;
                  },
-                 eval::EvalOptions{}, false});
+                 eval::EvalOptions{}, false,
+                 [](RunConfig& c) {
+                   c.estimator.factors.vio_noise.c_psi = importers::kMrclamOdometryYawVarPerM;
+                 }});
   return out;
 }
 
@@ -263,30 +269,44 @@ std::string Notes() {
   md +=
       "\nNotes\n\n"
       "- \"oracle\": the ground truth a row's estimators were given (the run config's "
-      "`oracle` inputs, docs/estimator-config.md); no real system has it.\n"
+      "`oracle` inputs, docs/estimator-config.md); no real system has it. The proposed "
+      "and original rows have none.\n"
       "- MiLUV and MURP have no VIO: it is synthesized from motion capture with the "
       "simulator's drift model (about 1% of distance, each drone in its own random frame; "
-      "docs/datasets.md). MRCLAM uses the robots' real wheel odometry.\n"
+      "docs/datasets.md), once per drift seed. MRCLAM uses the robots' real wheel "
+      "odometry.\n"
       "- VIO only is given the true start alignment, which no real system has. On short "
       "logs with little drift it can win; it is a reference, not a competitor.\n"
-      "- The EKF is given each drone's true start height (docs/baselines.md). The proposed "
-      "and original configurations get the same heights, as init.height_offsets: their "
-      "initialization holds the alignment's z there, which picks the side of the z mirror "
-      "that drones moving in horizontal planes leave (MURP: agents at fixed heights 1.25 m "
-      "apart); after that only the measurements hold z.\n"
-      "- MURP ranges and poses come at 1 Hz (1 s averages). Its VIO is synthesized at 100 Hz "
-      "from the interpolated poses, and truth is interpolated the same way for scoring. "
-      "In trials 13–15 agent 1 never moves: seen from it, the others can turn freely "
-      "about it (no detections in MURP), so its two pairs never initialize; its own yaw "
-      "is unobservable from ranges, so the yaw RMSE of pairs involving it is meaningless.\n"
+      "- The z mirror. Ranges between drones that move in horizontal planes cannot tell "
+      "whether the other is above or below. MiLUV's downward range sensor (height.csv, "
+      "the log's height stream) resolves it: each drone's floor in its VIO frame fixes the "
+      "alignment's z, and height factors hold it (docs/estimator-config.md, "
+      "estimator.use_height). MURP has no such sensor and its antennas lie in one "
+      "horizontal ring, so nothing in the data resolves it: without an oracle each pair "
+      "lands on one side by chance, which is the z of the proposed MURP rows. The row "
+      "\"+ true start heights\" gets each drone's true start height as init.height_offsets "
+      "(an oracle, as the EKF has) and shows the error once the side is right.\n"
+      "- MURP: all 36 antenna-pair ranges per agent pair and second, with the lever arms "
+      "and each agent pair's range bias calibrated on another trial (14 for 13, else 13), "
+      "σ 0.9 m (their common error, σ 0.15 m, counted once when the factors take them as "
+      "independent). They make the relative yaw of the stationary agent of trials 13–15 "
+      "observable. Ranges and poses come at 1 Hz (1 s averages); VIO is synthesized at "
+      "100 Hz from the interpolated poses, and truth is interpolated the same way for "
+      "scoring.\n"
       "- The original configuration uses only the measurements of each keyframe's own "
-      "frame (within 65 ms). With MiLUV's ~0.5 Hz and MURP's 1 Hz ranges per drone pair, "
-      "keyframes almost never hold one, and it never gathers enough to initialize (with "
-      "the intermediate measurements of the proposed configuration it does). This is the "
-      "method's design meeting sparse ranges, not a failure of its optimization.\n"
-      "- \"n/a\": no estimate was scored (no pair initialized). \"init\" for VIO only "
-      "counts pairs without an initialization event: it needs none and is scored from the "
-      "start.\n";
+      "frame (within 65 ms). With MiLUV's ~0.5 Hz ranges per drone pair, keyframes almost "
+      "never hold one, and it never gathers enough to initialize (with the intermediate "
+      "measurements of the proposed configuration it does). This is the method's design "
+      "meeting sparse ranges, not a failure of its optimization.\n"
+      "- Nothing here was tuned on these recordings: σ values are measured on the data or "
+      "calibrated on another trial, everything else is the presets' defaults. MRCLAM's "
+      "wheel odometry gets its own yaw noise (estimator.vio_noise.c_psi 1e-2 rad²/m, "
+      "measured on Dataset6 against the truth, so Dataset6 is not held out for it; the "
+      "VIO default is 3e-6).\n"
+      "- \"n/a\": no estimate was scored (no pair initialized). \"init\": the latest first "
+      "initialization over all pairs (mean over seeds), or the pairs never initialized in "
+      "each seed's run; for VIO only it counts pairs without an initialization event: it "
+      "needs none and is scored from the start.\n";
   return md;
 }
 
@@ -328,6 +348,9 @@ std::string RunDataset(const ResultsArgs& a, const Dataset& ds,
       // The same start heights the EKF gets, to pick the side of the z
       // mirror that horizontal motion leaves (docs/results.md notes).
       if (m.start_heights) configs[i].oracle.start_heights = true;
+      if (ds.sensor_config && (m.preset == "proposed" || m.preset == "paper")) {
+        ds.sensor_config(configs[i]);
+      }
       ProgressBar bar(fmt::format("{} / {}", ds.name, m.name));
       const eval::ReplayResult r = RunMethod(log, configs[i], [&](double f) { bar.Update(f); });
       bar.Finish();

@@ -27,6 +27,11 @@ add_test(NAME version_command
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/version_test.sh $<TARGET_FILE:swarmfuse>
     ${PROJECT_VERSION})
 
+# `swarmfuse results` on 40 s of one MURP trial, two drift seeds (skips without the data).
+add_test(NAME results_command
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/results_test.sh $<TARGET_FILE:swarmfuse>)
+set_tests_properties(results_command PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # The installed CMake package, used by a project outside this tree (tests/consumer).
 add_test(NAME cmake_package_consumer
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_GENERATOR}
@@ -35,4 +40,4 @@ set_tests_properties(cmake_package_consumer PROPERTIES TIMEOUT 600)
 
 # The script tests drive the swarmfuse CLI (label `cli`); both passes run them.
 set_tests_properties(notebook_strategies outputs_export_evo outputs_rosbag_roundtrip
-  version_command cmake_package_consumer PROPERTIES LABELS cli)
+  version_command results_command cmake_package_consumer PROPERTIES LABELS cli)

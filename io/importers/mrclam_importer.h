@@ -14,6 +14,13 @@ namespace swarmfuse::importers {
 
 inline constexpr const char* kMrclamDefaultSequence = "MRCLAM_Dataset6";
 
+// The wheel odometry's yaw drift, as the estimator's VIO noise models it
+// (estimator.vio_noise.c_psi, rad² per metre): the robust variance per metre
+// of the odometry's yaw change minus the truth's over 5 s windows of
+// Dataset6 (5.6e-3 over 2 s, 1.4e-2 over 10 s; docs/datasets.md). The VIO
+// default, 3e-6, is 3000× too confident for it.
+inline constexpr double kMrclamOdometryYawVarPerM = 1e-2;
+
 // Camera noise, fitted to the robot-to-robot measurements of Dataset6 against
 // ground truth: robust σ (1.4826·MAD) in ten true-range bins, then σ_r = a + b·r
 // by weighted least squares (docs/datasets.md).
