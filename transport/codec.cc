@@ -127,6 +127,45 @@ bool DecodeDetections(const WireBroadcast& w, const DecodeContext& c, Packet* p,
   return true;
 }
 
+bool DecodeHeights(const WireBroadcast& w, const DecodeContext& c, Packet* p, DecodeResult* r) {
+  for (uint32_t i = 0; i < w.heights._length; ++i) {
+    const WireHeight& x = w.heights._buffer[i];
+    if (!std::isfinite(x.dt) || !std::isfinite(x.range_m) || !std::isfinite(x.std_m)) {
+      return Fail(r, Reject::kNonFinite, fmt::format("height {}: a non-finite number", i));
+    }
+    if (std::abs(x.dt) > c.max_dt_s || x.range_m < 0 || x.range_m > c.max_range_m ||
+        x.std_m > c.max_range_m) {
+      return Fail(
+          r, Reject::kOutOfRange,
+          fmt::format("height {}: dt={} s, range={} m, std={} m", i, x.dt, x.range_m, x.std_m));
+    }
+    HeightSample h;
+    h.t = w.t + x.dt;
+    h.drone = p->sender;
+    h.range_m = x.range_m;
+    h.std_m = x.std_m > 0 ? x.std_m : kUnknown;
+    p->heights.push_back(h);
+  }
+  return true;
+}
+
+// The sequences' lengths within the wire limits, each with its data.
+bool CheckSequences(const WireBroadcast& w, DecodeResult* r) {
+  if (w.ranges._length > kMaxRangesPerPacket || w.detections._length > kMaxDetectionsPerPacket ||
+      w.heights._length > kMaxHeightsPerPacket) {
+    return Fail(r, Reject::kOversize,
+                fmt::format("{} ranges, {} detections and {} heights (at most {}, {} and {})",
+                            w.ranges._length, w.detections._length, w.heights._length,
+                            kMaxRangesPerPacket, kMaxDetectionsPerPacket, kMaxHeightsPerPacket));
+  }
+  if ((w.ranges._length > 0 && !w.ranges._buffer) ||
+      (w.detections._length > 0 && !w.detections._buffer) ||
+      (w.heights._length > 0 && !w.heights._buffer)) {
+    return Fail(r, Reject::kOversize, "a sequence with a length but no data");
+  }
+  return true;
+}
+
 }  // namespace
 
 const char* RejectName(Reject r) {
@@ -161,7 +200,8 @@ const char* RejectName(Reject r) {
 
 WireSample::WireSample(const Packet& packet) {
   if (packet.ranges.size() > kMaxRangesPerPacket ||
-      packet.detections.size() > kMaxDetectionsPerPacket) {
+      packet.detections.size() > kMaxDetectionsPerPacket ||
+      packet.heights.size() > kMaxHeightsPerPacket) {
     throw std::invalid_argument("packet holds more measurements than the wire allows");
   }
   sample_.t = packet.t;
@@ -196,6 +236,13 @@ WireSample::WireSample(const Packet& packet) {
                                            : static_cast<int16_t>(WireId(d.target, "target"));
     detections_.push_back(x);
   }
+  for (const auto& h : packet.heights) {
+    WireHeight x{};
+    x.dt = static_cast<float>(h.t - packet.t);
+    x.range_m = static_cast<float>(h.range_m);
+    x.std_m = std::isfinite(h.std_m) ? static_cast<float>(h.std_m) : 0.0f;
+    heights_.push_back(x);
+  }
   Relink();
 }
 
@@ -207,6 +254,9 @@ void WireSample::Relink() {
   sample_.detections._length = sample_.detections._maximum =
       static_cast<uint32_t>(detections_.size());
   sample_.detections._release = false;
+  sample_.heights._buffer = heights_.data();
+  sample_.heights._length = sample_.heights._maximum = static_cast<uint32_t>(heights_.size());
+  sample_.heights._release = false;
 }
 
 DecodeResult Decode(const WireBroadcast& w, const DecodeContext& c) {
@@ -215,17 +265,7 @@ DecodeResult Decode(const WireBroadcast& w, const DecodeContext& c) {
   p.sender = w.sender;
   p.seq = w.seq;
   p.t = w.t;
-  if (w.ranges._length > kMaxRangesPerPacket || w.detections._length > kMaxDetectionsPerPacket) {
-    Fail(&r, Reject::kOversize,
-         fmt::format("{} ranges and {} detections (at most {} and {})", w.ranges._length,
-                     w.detections._length, kMaxRangesPerPacket, kMaxDetectionsPerPacket));
-    return r;
-  }
-  if ((w.ranges._length > 0 && !w.ranges._buffer) ||
-      (w.detections._length > 0 && !w.detections._buffer)) {
-    Fail(&r, Reject::kOversize, "a sequence with a length but no data");
-    return r;
-  }
+  if (!CheckSequences(w, &r)) return r;
   if (!KnownPeer(c, p.sender)) {
     Fail(&r, Reject::kUnknownDrone,
          fmt::format("sender {} is not a drone of this swarm", p.sender));
@@ -243,14 +283,15 @@ DecodeResult Decode(const WireBroadcast& w, const DecodeContext& c) {
     Fail(&r, Reject::kNonFinite, "a non-finite stamp");
     return r;
   }
-  if (!DecodeVio(w, c, &p, &r) || !DecodeRanges(w, c, &p, &r) || !DecodeDetections(w, c, &p, &r)) {
+  if (!DecodeVio(w, c, &p, &r) || !DecodeRanges(w, c, &p, &r) || !DecodeDetections(w, c, &p, &r) ||
+      !DecodeHeights(w, c, &p, &r)) {
     return r;
   }
   r.packet = std::move(p);
   return r;
 }
 
-size_t SerializedSize(size_t ranges, size_t detections) {
+size_t SerializedSize(size_t ranges, size_t detections, size_t heights) {
   // XCDR1 aligns each primitive to its size, from the start of the data.
   auto align = [](size_t off, size_t a) { return (off + a - 1) / a * a; };
   size_t off = 8 + 4 + 2 + 1;             // t, seq, sender, flags
@@ -259,6 +300,8 @@ size_t SerializedSize(size_t ranges, size_t detections) {
   off += 16 * ranges;                     // dt, range, std, to, antennas: no padding
   off = align(off, 4) + 4;                // detections length
   for (size_t i = 0; i < detections; ++i) off = align(off, 4) + 4 * (1 + 3 + 6) + 2;
+  off = align(off, 4) + 4;  // heights length
+  off += 12 * heights;      // dt, range, std: no padding
   // The encapsulation header, and padding to a multiple of 4 (DDS pads the
   // serialized data; measured in dds_bus_test).
   return 4 + align(off, 4);

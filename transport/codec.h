@@ -19,15 +19,17 @@ namespace swarmfuse::transport {
 using WireBroadcast = swarmfuse_msgs_msg_dds__Broadcast_;
 using WireRange = swarmfuse_msgs_msg_dds__UwbRange_;
 using WireDetection = swarmfuse_msgs_msg_dds__Detection_;
+using WireHeight = swarmfuse_msgs_msg_dds__Height_;
 
 inline constexpr int kMaxRangesPerPacket = 32;
 inline constexpr int kMaxDetectionsPerPacket = 16;
+inline constexpr int kMaxHeightsPerPacket = 8;
 inline constexpr DroneId kMaxWireDroneId = 65535;  // uint16 on the wire
 inline constexpr unsigned kFlagHasVio = 1u;
 
 // Why a received sample was dropped. Counted per reason (LinkStats).
 enum class Reject {
-  kOversize,       // more ranges or detections than a packet may hold
+  kOversize,       // more ranges, detections or heights than a packet may hold
   kUnknownDrone,   // sender, range peer or detection target not in the swarm
   kOwnId,          // a sample claiming to come from this very drone
   kNonFinite,      // NaN or infinity anywhere
@@ -58,12 +60,14 @@ class WireSample {
   WireBroadcast& mutable_sample() { return sample_; }
   std::vector<WireRange>& ranges() { return ranges_; }
   std::vector<WireDetection>& detections() { return detections_; }
-  void Relink();  // after editing ranges() or detections()
+  std::vector<WireHeight>& heights() { return heights_; }
+  void Relink();  // after editing ranges(), detections() or heights()
 
  private:
   WireBroadcast sample_{};
   std::vector<WireRange> ranges_;
   std::vector<WireDetection> detections_;
+  std::vector<WireHeight> heights_;
 };
 
 // What the receiver knows: the swarm's drones and its own id.
@@ -88,7 +92,7 @@ DecodeResult Decode(const WireBroadcast& wire, const DecodeContext& context);
 
 // Bytes of the serialized sample (XCDR1, with its 4-byte encapsulation
 // header, padded to a multiple of 4), as DDS puts it in a DATA submessage.
-size_t SerializedSize(size_t ranges, size_t detections);
+size_t SerializedSize(size_t ranges, size_t detections, size_t heights = 0);
 
 }  // namespace swarmfuse::transport
 

@@ -171,11 +171,46 @@ TEST(CodecTest, RejectsOversizedAndHollowSequences) {
 
 TEST(CodecTest, SerializedSizeOfTheLayout) {
   // 4 header + 56 VIO block + 4 + 16/range + 4 + 44/detection (42 bytes and
-  // 2 of padding before the next one or the end).
-  EXPECT_EQ(SerializedSize(0, 0), 68u);
-  EXPECT_EQ(SerializedSize(2, 0), 100u);
-  EXPECT_EQ(SerializedSize(0, 1), 112u);
-  EXPECT_EQ(SerializedSize(1, 2), 172u);
+  // 2 of padding before the next one or the end) + 4 + 12/height.
+  EXPECT_EQ(SerializedSize(0, 0), 72u);
+  EXPECT_EQ(SerializedSize(2, 0), 104u);
+  EXPECT_EQ(SerializedSize(0, 1), 116u);
+  EXPECT_EQ(SerializedSize(1, 2), 176u);
+  EXPECT_EQ(SerializedSize(0, 0, 2), 96u);
+}
+
+// A downward range sensor's heights travel like ranges: stamp offset, value,
+// σ (≤ 0 on the wire: unknown); refused when not finite or absurd.
+TEST(CodecTest, HeightsRoundTripAndBadOnesAreRefused) {
+  Packet in = SamplePacket();
+  HeightSample h;
+  h.t = in.t - 0.02;
+  h.drone = 1;
+  h.range_m = 1.25;
+  h.std_m = 0.045;
+  in.heights = {h, h};
+  in.heights[1].std_m = kUnknown;
+  const WireSample w(in);
+  const DecodeResult r = Decode(w.sample(), Context());
+  ASSERT_TRUE(r.packet) << r.detail;
+  ASSERT_EQ(r.packet->heights.size(), 2u);
+  const HeightSample& out = r.packet->heights[0];
+  EXPECT_EQ(out.drone, 1);
+  EXPECT_NEAR(out.t, h.t, 1e-7);
+  EXPECT_NEAR(out.range_m, 1.25, 1e-6);
+  EXPECT_NEAR(out.std_m, 0.045, 1e-7);
+  EXPECT_TRUE(std::isnan(r.packet->heights[1].std_m));
+  EXPECT_EQ(r.packet->Messages().size(), 5u);  // VIO, range, detection, 2 heights
+
+  WireSample bad(in);
+  bad.heights()[0].range_m = -1.0f;
+  bad.Relink();
+  ExpectReject(bad, Reject::kOutOfRange);
+  bad.heights()[0].range_m = std::numeric_limits<float>::quiet_NaN();
+  ExpectReject(bad, Reject::kNonFinite);
+  WireSample many(in);
+  many.heights().assign(kMaxHeightsPerPacket + 1, many.heights()[0]);
+  ExpectReject(many, Reject::kOversize);
 }
 
 }  // namespace

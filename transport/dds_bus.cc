@@ -169,7 +169,7 @@ DdsBus::~DdsBus() {
 size_t DdsBus::Publish(const Packet& packet) {
   const WireSample w(packet);
   PublishRaw(w.sample());
-  return SerializedSize(packet.ranges.size(), packet.detections.size());
+  return SerializedSize(packet.ranges.size(), packet.detections.size(), packet.heights.size());
 }
 
 void DdsBus::PublishRaw(const WireBroadcast& sample) {

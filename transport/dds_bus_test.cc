@@ -27,7 +27,7 @@ DdsOptions Loopback(const std::string& tag) {
   return o;
 }
 
-Packet MakePacket(uint32_t seq, int ranges, int detections) {
+Packet MakePacket(uint32_t seq, int ranges, int detections, int heights = 0) {
   Packet p = testing::VioPacket(1, seq, 100.0 + 0.01 * seq);
   for (int i = 0; i < ranges; ++i) {
     UwbRange r;
@@ -43,6 +43,13 @@ Packet MakePacket(uint32_t seq, int ranges, int detections) {
     d.observer = 1;
     d.target = 0;
     p.detections.push_back(d);
+  }
+  for (int i = 0; i < heights; ++i) {
+    HeightSample h;
+    h.t = p.t;
+    h.drone = 1;
+    h.range_m = 1.0;
+    p.heights.push_back(h);
   }
   return p;
 }
@@ -124,9 +131,13 @@ TEST(DdsBusTest, SerializedSizeMatchesTheBytesOnTheWire) {
   dds_delete_qos(qos);
   ASSERT_GT(rd, 0);
   ASSERT_TRUE(WaitFor([&] { return a.MatchedReaders() == 1; }, 10));
-  const std::vector<std::pair<int, int>> shapes = {{0, 0}, {1, 0}, {3, 0}, {0, 1}, {2, 3}};
+  struct Shape {
+    int ranges, detections, heights;
+  };
+  const std::vector<Shape> shapes = {{0, 0, 0}, {1, 0, 0}, {3, 0, 0}, {0, 1, 0},
+                                     {2, 3, 0}, {0, 0, 1}, {1, 1, 3}};
   for (size_t i = 0; i < shapes.size(); ++i) {
-    a.Publish(MakePacket(i, shapes[i].first, shapes[i].second));
+    a.Publish(MakePacket(i, shapes[i].ranges, shapes[i].detections, shapes[i].heights));
   }
   std::vector<uint32_t> sizes;
   WaitFor(
@@ -143,8 +154,9 @@ TEST(DdsBusTest, SerializedSizeMatchesTheBytesOnTheWire) {
       5);
   ASSERT_EQ(sizes.size(), shapes.size());
   for (size_t i = 0; i < shapes.size(); ++i) {
-    EXPECT_EQ(sizes[i], SerializedSize(shapes[i].first, shapes[i].second))
-        << shapes[i].first << " ranges, " << shapes[i].second << " detections";
+    const Shape& s = shapes[i];
+    EXPECT_EQ(sizes[i], SerializedSize(s.ranges, s.detections, s.heights))
+        << s.ranges << " ranges, " << s.detections << " detections, " << s.heights << " heights";
   }
   dds_delete(pp);
 }

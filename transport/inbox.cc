@@ -105,7 +105,7 @@ void Inbox::OnSample(const WireBroadcast& wire, Time now) {
   }
   const Packet& p = *r.packet;
   if (!CheckTime(p, now)) return;
-  Account(p, SerializedSize(p.ranges.size(), p.detections.size()), now);
+  Account(p, SerializedSize(p.ranges.size(), p.detections.size(), p.heights.size()), now);
   Time at = now;
   if (comm_) {
     const std::optional<Time> arrival = comm_->Arrival(p.sender, context_.self, p.t);

@@ -1,6 +1,6 @@
 // One DDS sample of the swarm broadcast, as the transport sees it: a drone's
-// VIO sample and the ranges and detections it measured since its previous
-// broadcast (transport/swarmfuse_msgs.idl). The estimators never see packets,
+// VIO sample and the ranges, detections and heights it measured since its
+// previous broadcast (transport/swarmfuse_msgs.idl). The estimators never see packets,
 // only the BroadcastMessages they carry.
 #ifndef SWARMFUSE_TRANSPORT_PACKET_H_
 #define SWARMFUSE_TRANSPORT_PACKET_H_
@@ -20,7 +20,8 @@ struct Packet {
   std::optional<VioSample> vio;
   std::vector<UwbRange> ranges;       // from == sender
   std::vector<Detection> detections;  // observer == sender
-  // One message per VIO sample, range and detection, in that order.
+  std::vector<HeightSample> heights;  // drone == sender
+  // One message per VIO sample, range, detection and height, in that order.
   std::vector<BroadcastMessage> Messages() const;
 };
 

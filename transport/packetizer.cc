@@ -27,6 +27,7 @@ void Packetizer::Emit(std::vector<Packet>* out) {
     pending_.t = -1e300;
     for (const auto& r : pending_.ranges) pending_.t = std::max(pending_.t, r.t);
     for (const auto& d : pending_.detections) pending_.t = std::max(pending_.t, d.t);
+    for (const auto& h : pending_.heights) pending_.t = std::max(pending_.t, h.t);
   }
   out->push_back(std::move(pending_));
   pending_ = Packet{};
@@ -45,10 +46,10 @@ void Packetizer::Due(Time now, std::vector<Packet>* out) {
     }
     if (const auto* r = std::get_if<UwbRange>(&m.payload)) pending_.ranges.push_back(*r);
     if (const auto* d = std::get_if<Detection>(&m.payload)) pending_.detections.push_back(*d);
-    // The wire format (packet.h) has no heights yet: a node over the network
-    // estimates without them.
+    if (const auto* h = std::get_if<HeightSample>(&m.payload)) pending_.heights.push_back(*h);
     if (static_cast<int>(pending_.ranges.size()) >= options_.max_ranges ||
-        static_cast<int>(pending_.detections.size()) >= options_.max_detections) {
+        static_cast<int>(pending_.detections.size()) >= options_.max_detections ||
+        static_cast<int>(pending_.heights.size()) >= kMaxHeightsPerPacket) {
       Emit(out);
     }
   }

@@ -34,7 +34,9 @@ class Packetizer {
   bool done() const { return cursor_ >= own_.size() && Empty(); }
 
  private:
-  bool Empty() const { return pending_.ranges.empty() && pending_.detections.empty(); }
+  bool Empty() const {
+    return pending_.ranges.empty() && pending_.detections.empty() && pending_.heights.empty();
+  }
   void Emit(std::vector<Packet>* out);
 
   DroneId self_;

@@ -37,6 +37,25 @@ TEST(PacketizerTest, OnePacketPerVioSampleCarryingTheMeasurementsBeforeIt) {
   EXPECT_TRUE(p.done());
 }
 
+// A downward range sensor's heights ride with the next VIO sample, like
+// ranges, and Messages() hands them back to the receiver's estimator.
+TEST(PacketizerTest, HeightsTravelWithTheNextVioSample) {
+  HeightSample h;
+  h.t = 0.004;
+  h.drone = 3;
+  h.range_m = 1.5;
+  Packetizer p(3, {Vio(0.00), {3, h.t, h}, Range(0.006), Vio(0.01)});
+  std::vector<Packet> out;
+  p.Due(0.01, &out);
+  ASSERT_EQ(out.size(), 2u);
+  ASSERT_EQ(out[1].heights.size(), 1u);
+  EXPECT_DOUBLE_EQ(out[1].heights[0].range_m, 1.5);
+  const std::vector<BroadcastMessage> m = out[1].Messages();
+  ASSERT_EQ(m.size(), 3u);  // VIO, range, height
+  EXPECT_TRUE(std::holds_alternative<HeightSample>(m[2].payload));
+  EXPECT_TRUE(p.done());
+}
+
 TEST(PacketizerTest, MeasurementsGoAloneWhenNoVioComes) {
   Packetizer p(3, {Vio(0.0), Range(0.01), Range(0.015), Vio(1.0)});
   std::vector<Packet> out;

@@ -29,9 +29,9 @@ std::string Read(const std::string& path) {
 // "type name" per field, in the IDL's spelling of ROS 2 types.
 std::vector<std::string> MsgFields(const std::string& name) {
   static const std::map<std::string, std::string> types = {
-      {"float32", "float"},      {"float64", "double"},      {"uint8", "uint8"},
-      {"int16", "int16"},        {"uint16", "uint16"},       {"uint32", "uint32"},
-      {"UwbRange", "UwbRange_"}, {"Detection", "Detection_"}};
+      {"float32", "float"},      {"float64", "double"},       {"uint8", "uint8"},
+      {"int16", "int16"},        {"uint16", "uint16"},        {"uint32", "uint32"},
+      {"UwbRange", "UwbRange_"}, {"Detection", "Detection_"}, {"Height", "Height_"}};
   std::vector<std::string> out;
   std::istringstream in(Read(SourceDir() + "/transport/ros2/swarmfuse_msgs/msg/" + name + ".msg"));
   const std::regex field(R"(^\s*([A-Za-z0-9_]+)(\[(\d*)\])?\s+([a-z0-9_]+)\s*(#.*)?$)");
@@ -65,7 +65,7 @@ std::vector<std::string> IdlFields(const std::string& name) {
 }
 
 TEST(Ros2MsgsTest, MessageFilesMatchTheIdl) {
-  for (const char* name : {"UwbRange", "Detection", "Broadcast"}) {
+  for (const char* name : {"UwbRange", "Detection", "Height", "Broadcast"}) {
     const auto idl = IdlFields(name);
     EXPECT_FALSE(idl.empty()) << name;
     EXPECT_EQ(MsgFields(name), idl) << name;

@@ -8,6 +8,7 @@ find_package(rosidl_default_generators REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/UwbRange.msg"
   "msg/Detection.msg"
+  "msg/Height.msg"
   "msg/Broadcast.msg"
 )
 ament_export_dependencies(rosidl_default_runtime)
