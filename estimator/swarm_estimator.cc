@@ -88,7 +88,11 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
 
   bool unplaced = false;
   for (DroneId d : seen_) unplaced = unplaced || !IsInitialized(d);
-  if (unplaced) ForgetPlacedSightings();
+  if (unplaced) {
+    ForgetPlacedSightings();
+    // Once per keyframe, not per drone tried: a median over each drone's window.
+    initializer_.SetMeasuredFloors(factors_.heights().Floors());
+  }
   for (DroneId d : seen_) {
     if (!IsInitialized(d)) TryInitialize(d, tf);
   }
@@ -235,7 +239,6 @@ void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
   // The initializer uses only the sightings that can be of nothing but
   // `drone` (else, in a symmetric swarm, another drone's sightings support a
   // wrong alignment as well as the drone's own support the right one).
-  initializer_.SetMeasuredFloors(factors_.heights().Floors());
   const std::optional<InitResult> r =
       initializer_.TryAlignment(drone, t, window_, graph_, drones_, sightings_);
   if (!r) return;

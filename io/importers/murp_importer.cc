@@ -117,15 +117,15 @@ GroundTruthSample Pose(const TableReader& r, const int cols[6], DroneId id, Time
   return s;
 }
 
-// range − centre distance of each range, by unordered agent pair.
+// UwbRangeError of each range (to the centres when the log has no lever
+// arms), by unordered agent pair.
 std::map<std::pair<DroneId, DroneId>, std::vector<double>> RangeErrorsByPair(
     const SwarmLog& log, const TruthTrack& truth) {
   std::map<std::pair<DroneId, DroneId>, std::vector<double>> out;
   for (const UwbRange& u : log.uwb) {
-    const auto a = truth.At(u.from, u.t), b = truth.At(u.to, u.t);
-    if (!a || !b) continue;
-    out[{std::min(u.from, u.to), std::max(u.from, u.to)}].push_back(u.range_m -
-                                                                    (a->p - b->p).norm());
+    if (const auto e = UwbRangeError(log, truth, u)) {
+      out[{std::min(u.from, u.to), std::max(u.from, u.to)}].push_back(*e);
+    }
   }
   return out;
 }
@@ -315,19 +315,10 @@ void ArmsFromTrial(const MurpOptions& o, LogMeta& meta, ImportReport& report) {
           o.calibration_trial, d, o.trial));
     }
   }
-  meta.antennas = std::move(cal.log.meta.antennas);
   // Each agent pair's range bias, as with the mean range: the median of
   // its antenna-pair errors there (non-line-of-sight pairs reach 8 m).
-  const TruthTrack truth(cal.log.groundtruth, 1.5);
-  std::map<std::pair<DroneId, DroneId>, std::vector<double>> errors;
-  for (const UwbRange& u : cal.log.uwb) {
-    const auto a = truth.At(u.from, u.t), b = truth.At(u.to, u.t);
-    if (!a || !b) continue;
-    const Eigen::Vector3d pa = a->p + a->q * meta.antennas.at(u.from)[u.from_antenna];
-    const Eigen::Vector3d pb = b->p + b->q * meta.antennas.at(u.to)[u.to_antenna];
-    errors[{std::min(u.from, u.to), std::max(u.from, u.to)}].push_back(u.range_m -
-                                                                       (pa - pb).norm());
-  }
+  const auto errors = RangeErrorsByPair(cal.log, TruthTrack(cal.log.groundtruth, 1.5));
+  meta.antennas = std::move(cal.log.meta.antennas);
   std::string biases;
   for (const auto& [pair, e] : errors) {
     meta.range_calibration[pair].bias_m = ComputeErrorStats(e).median;
@@ -435,12 +426,7 @@ std::string PairErrorSplit(const SwarmLog& log, const TruthTrack& truth) {
     std::vector<double> e;
     while (j < log.uwb.size() && log.uwb[j].t == log.uwb[i].t &&
            log.uwb[j].from == log.uwb[i].from && log.uwb[j].to == log.uwb[i].to) {
-      const UwbRange& u = log.uwb[j++];
-      const auto a = truth.At(u.from, u.t), b = truth.At(u.to, u.t);
-      if (!a || !b) continue;
-      const Eigen::Vector3d pa = a->p + a->q * log.meta.antennas.at(u.from)[u.from_antenna];
-      const Eigen::Vector3d pb = b->p + b->q * log.meta.antennas.at(u.to)[u.to_antenna];
-      e.push_back(u.range_m - (pa - pb).norm());
+      if (const auto err = UwbRangeError(log, truth, log.uwb[j++])) e.push_back(*err);
     }
     if (!e.empty()) {
       double mean = 0;

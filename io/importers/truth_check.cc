@@ -71,7 +71,8 @@ std::string FormatErrorStats(const ErrorStats& s, int d) {
       s.median, d, s.robust_sigma, d, s.mean, d, s.stddev, d, s.p95_abs, d, s.max_abs, d, s.count);
 }
 
-std::vector<double> UwbRangeErrors(const SwarmLog& log, const TruthTrack& truth) {
+std::optional<double> UwbRangeError(const SwarmLog& log, const TruthTrack& truth,
+                                    const UwbRange& u) {
   const auto arm = [&](DroneId id, int index) -> Eigen::Vector3d {
     const auto it = log.meta.antennas.find(id);
     if (it == log.meta.antennas.end() || index < 0 ||
@@ -80,14 +81,18 @@ std::vector<double> UwbRangeErrors(const SwarmLog& log, const TruthTrack& truth)
     }
     return it->second[index];
   };
+  const auto a = truth.At(u.from, u.t), b = truth.At(u.to, u.t);
+  if (!a || !b) return std::nullopt;
+  const Eigen::Vector3d pa = a->p + a->q * arm(u.from, u.from_antenna);
+  const Eigen::Vector3d pb = b->p + b->q * arm(u.to, u.to_antenna);
+  return u.range_m - (pa - pb).norm();
+}
+
+std::vector<double> UwbRangeErrors(const SwarmLog& log, const TruthTrack& truth) {
   std::vector<double> out;
   out.reserve(log.uwb.size());
   for (const UwbRange& u : log.uwb) {
-    const auto a = truth.At(u.from, u.t), b = truth.At(u.to, u.t);
-    if (!a || !b) continue;
-    const Eigen::Vector3d pa = a->p + a->q * arm(u.from, u.from_antenna);
-    const Eigen::Vector3d pb = b->p + b->q * arm(u.to, u.to_antenna);
-    out.push_back(u.range_m - (pa - pb).norm());
+    if (const auto e = UwbRangeError(log, truth, u)) out.push_back(*e);
   }
   return out;
 }

@@ -43,7 +43,11 @@ ErrorStats ComputeErrorStats(std::vector<double> errors);
 std::string FormatErrorStats(const ErrorStats& s, int decimals = 3);
 
 // range − true distance between the two antennas (lever arms from
-// meta.antennas), for each range whose drones both have truth at its time.
+// meta.antennas, the drone origin without them); nullopt unless both drones
+// have truth at its time.
+std::optional<double> UwbRangeError(const SwarmLog& log, const TruthTrack& truth,
+                                    const UwbRange& u);
+// UwbRangeError of each range that has one.
 std::vector<double> UwbRangeErrors(const SwarmLog& log, const TruthTrack& truth);
 
 // Errors of detections against the truth relative position in the
