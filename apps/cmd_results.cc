@@ -161,8 +161,8 @@ std::string TableHeader(const fs::path& root, int seeds, double max_s) {
       max_s > 0 ? fmt::format(", first {:.0f} s of each log", max_s) : std::string());
   md +=
       "| dataset | method | oracle | x [m] | y [m] | z [m] | yaw [°] | pos [m] | pos MAE [m] | "
-      "yaw MAE [°] | solve ms (median / p95) | init [s] |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "yaw MAE [°] | xy [m] | z ambiguous | solve ms (median / p95) | init [s] |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   return md;
 }
 
@@ -182,6 +182,13 @@ std::string Cell(const std::vector<eval::EvalReport>& reps,
   if (reps.size() > 1) out += fmt::format(" ± {:.{}f}", std::sqrt(var), digits);
   if (v.size() < reps.size()) out += fmt::format(" ({} of {} runs)", v.size(), reps.size());
   return out;
+}
+
+// A Cell of percentages: "%" after the figure, none after "n/a".
+std::string Percent(std::string cell) {
+  if (cell.rfind("n/a", 0) == 0) return cell;
+  const size_t end = cell.find(" (");
+  return end == std::string::npos ? cell + "%" : cell.insert(end, "%");
 }
 
 // The init column: the mean latest first initialization, or the pairs never
@@ -228,26 +235,31 @@ std::string TableRow(const Dataset& ds, const Method& m, const RunConfig& config
   }
   std::sort(med.begin(), med.end());
   std::sort(p95.begin(), p95.end());
-  return fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name,
-                     m.title, OracleLabel(config.oracle),
-                     Cell(
-                         reps, [](const S& s) { return s.rmse_x_m; }, 3),
-                     Cell(
-                         reps, [](const S& s) { return s.rmse_y_m; }, 3),
-                     Cell(
-                         reps, [](const S& s) { return s.rmse_z_m; }, 3),
-                     Cell(
-                         reps, [](const S& s) { return s.rmse_yaw_deg; }, 2),
-                     Cell(
-                         reps, [](const S& s) { return s.rmse_pos_m; }, 3),
-                     Cell(
-                         reps, [](const S& s) { return s.mae_pos_m; }, 3),
-                     Cell(
-                         reps, [](const S& s) { return s.mae_yaw_deg; }, 2),
-                     has_solves
-                         ? fmt::format("{:.1f} / {:.1f}", med[med.size() / 2], p95[p95.size() / 2])
-                         : std::string("–"),
-                     InitCell(reps));
+  return fmt::format(
+      "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ds.name, m.title,
+      OracleLabel(config.oracle),
+      Cell(
+          reps, [](const S& s) { return s.rmse_x_m; }, 3),
+      Cell(
+          reps, [](const S& s) { return s.rmse_y_m; }, 3),
+      Cell(
+          reps, [](const S& s) { return s.rmse_z_m; }, 3),
+      Cell(
+          reps, [](const S& s) { return s.rmse_yaw_deg; }, 2),
+      Cell(
+          reps, [](const S& s) { return s.rmse_pos_m; }, 3),
+      Cell(
+          reps, [](const S& s) { return s.mae_pos_m; }, 3),
+      Cell(
+          reps, [](const S& s) { return s.mae_yaw_deg; }, 2),
+      Cell(
+          reps, [](const S& s) { return s.rmse_xy_m; }, 3),
+      has_solves ? Percent(Cell(
+                       reps, [](const S& s) { return 100.0 * s.z_ambiguous_share; }, 0))
+                 : std::string("–"),
+      has_solves ? fmt::format("{:.1f} / {:.1f}", med[med.size() / 2], p95[p95.size() / 2])
+                 : std::string("–"),
+      InitCell(reps));
 }
 
 // The hand-kept part of the file being replaced, from this line on (the
@@ -286,6 +298,14 @@ std::string Notes() {
       "lands on one side by chance, which is the z of the proposed MURP rows. The row "
       "\"+ true start heights\" gets each drone's true start height as init.height_offsets "
       "(an oracle, as the EKF has) and shows the error once the side is right.\n"
+      "- \"xy\": the RMSE of the horizontal position alone, which the z mirror does not "
+      "touch. \"z ambiguous\": the share of scored estimates the estimator flagged as "
+      "ambiguous in z (the estimates' z_ambiguous column): its mirror test "
+      "(init.mirror_check_interval_s) had not yet found the window's ranges, detections "
+      "and heights to fit the mirror image worse than the alignment. MURP's proposed rows "
+      "are flagged throughout: their z is a side taken by chance, and xy is what they "
+      "measure. Drones at about one height (MiLUV) stay flagged too, where the two sides "
+      "lie close (docs/simulator.md, the height-change scenario).\n"
       "- MURP: all 36 antenna-pair ranges per agent pair and second, with the lever arms "
       "and each agent pair's range bias calibrated on another trial (14 for 13, else 13), "
       "σ 0.9 m (their common error, σ 0.15 m, counted once when the factors take them as "

@@ -282,6 +282,23 @@ void AddInitOptions(std::vector<Option>* t) {
       "(σ height_sigma_m). Resolves the z mirror of drones moving in horizontal planes"));
   t->push_back(Scalar(i + "height_sigma_m", SF_MEMBER(estimator.init.height_sigma_m), Above(0),
                       "σ of the height_offsets constraint"));
+  t->push_back(Scalar(i + "mirror_check_interval_s",
+                      SF_MEMBER(estimator.init.mirror_check_interval_s), Any(),
+                      "how often a placed drone's z mirror is tested until resolved; its "
+                      "estimates are flagged z_ambiguous until then (< 0: never, no flags)"));
+  t->push_back(Scalar(i + "mirror_min_cost_gap", SF_MEMBER(estimator.init.mirror_min_cost_gap),
+                      Above(0),
+                      "resolved once its mirror image (it and the drones not yet resolved "
+                      "reflected through k's mean height, refitted on that side) costs this "
+                      "much more than its alignment (10.83/2: χ²₁ at 99.9%)"));
+  t->push_back(Scalar(i + "mirror_min_separation_m",
+                      SF_MEMBER(estimator.init.mirror_min_separation_m), AtLeast(0),
+                      "not flagged while the drone's height stays this close to k's at every "
+                      "keyframe: its mirror image is itself (ground robots at z = 0)"));
+  t->push_back(Scalar(i + "mirror_flip", SF_MEMBER(estimator.init.mirror_flip), Any(),
+                      "re-install a drone (and the drones reflected with it) at its mirror "
+                      "image when that fits better by mirror_min_cost_gap (health event "
+                      "z_mirror_flip)"));
 }
 
 // Anonymous sightings in the initialization (estimator/alignment_initializer.h).

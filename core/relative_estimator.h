@@ -25,6 +25,10 @@ struct RelativeEstimate {
   // The marginal covariance of `pose` in its ⊞ tangent [x, y, z, ψ] (m², rad²),
   // when the estimator computes one (solve outputs, on request).
   std::optional<Matrix4> covariance;
+  // The data cannot yet tell `target` above `observer` from its mirror image
+  // below (or the reverse): drones ranging in horizontal planes. x, y and ψ
+  // are estimated; z is one of two values.
+  bool z_ambiguous = false;
 };
 
 // A drone's initialization (or re-initialization) of another drone.

@@ -63,6 +63,15 @@ struct AlignmentInitializer::Constraints {
   size_t first_sighting = 0;
   std::vector<size_t> sighting_index;  // of each sighting cost, into the sightings
   std::vector<std::pair<Eigen::Vector3d, Pose4>> sighting_starts;
+  // Added to the z of the placed partners' poses (TestMirror's hypothesis).
+  std::map<DroneId, double> partner_z_shift;
+
+  Pose4 Partner(const SlidingWindowGraph& graph, const VariableKey& key) const {
+    const Pose4 P = graph.Value(key);
+    const auto s = partner_z_shift.find(key.drone);
+    if (s == partner_z_shift.end()) return P;
+    return Pose4(P.p() + Eigen::Vector3d(0, 0, s->second), P.yaw());
+  }
 };
 
 AlignmentInitializer::AlignmentInitializer(DroneId self, InitializationOptions options,
@@ -81,7 +90,7 @@ void AlignmentInitializer::GatherRanges(DroneId drone, const Keyframe& kf, const
     if (!drones.IsInitialized(other) || !graph.HasVariable(kf.var.at(other))) continue;
     c->costs.push_back(std::make_unique<AlignmentCost>(std::make_unique<UwbRangeFactor>(m),
                                                        m.i == drone ? 0 : 1, V,
-                                                       graph.Value(kf.var.at(other))));
+                                                       c->Partner(graph, kf.var.at(other))));
     ++c->n_ranges;
   }
 }
@@ -99,7 +108,7 @@ void AlignmentInitializer::GatherDetections(DroneId drone, const Keyframe& kf, c
     auto at_detection = [&](const Pose4& P) {
       return Pose4(P.p() + P.R() * m.target_delta, P.yaw());
     };
-    const Pose4 P_other = graph.Value(kf.var.at(other));
+    const Pose4 P_other = c->Partner(graph, kf.var.at(other));
     const bool is_target = m.target == drone;
     const Pose4 V_det = is_target ? at_detection(V) : V;
     const Pose4 P_other_det = is_target ? P_other : at_detection(P_other);
@@ -223,10 +232,11 @@ std::vector<size_t> AlignmentInitializer::ExplainedBy(
   return ExplainedSightings(drone, T, sightings, all);
 }
 
-AlignmentInitializer::Constraints AlignmentInitializer::Gather(DroneId drone, const Window& window,
-                                                               const SlidingWindowGraph& graph,
-                                                               const DroneStates& drones) const {
+AlignmentInitializer::Constraints AlignmentInitializer::Gather(
+    DroneId drone, const Window& window, const SlidingWindowGraph& graph, const DroneStates& drones,
+    std::map<DroneId, double> z_shift) const {
   Constraints c;
+  c.partner_z_shift = std::move(z_shift);
   for (const auto& kf : window) {
     if (!kf.var.count(drone)) continue;
     if (c.ref) {
@@ -253,6 +263,47 @@ std::optional<double> AlignmentInitializer::KnownZ(DroneId drone) const {
   return fk->second - fi->second;
 }
 
+std::unique_ptr<ceres::CostFunction> AlignmentInitializer::HeightPrior(DroneId drone) const {
+  const std::optional<double> known_z = KnownZ(drone);
+  if (!known_z) return nullptr;
+  if (!(options_.height_sigma_m > 0))
+    throw std::invalid_argument("init.height_sigma_m must be > 0");
+  return std::make_unique<ceres::AutoDiffCostFunction<AlignmentHeightPrior, 1, 4>>(
+      new AlignmentHeightPrior(*known_z, options_.height_sigma_m));
+}
+
+AlignmentInitializer::Trial AlignmentInitializer::SolveTrial(const Constraints& c,
+                                                             std::array<double, 4> x,
+                                                             ceres::CostFunction* height_prior,
+                                                             std::optional<ZBound> z_bound) {
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  std::vector<ceres::ResidualBlockId> base_blocks;
+  for (size_t i = 0; i < c.costs.size(); ++i) {
+    const ceres::ResidualBlockId id = problem.AddResidualBlock(
+        c.costs[i].get(), new ceres::CauchyLoss(kTrialCauchyScale), x.data());
+    if (i < c.first_sighting) base_blocks.push_back(id);
+  }
+  if (height_prior)
+    base_blocks.push_back(problem.AddResidualBlock(height_prior, nullptr, x.data()));
+  if (z_bound && z_bound->below) problem.SetParameterUpperBound(x.data(), 2, z_bound->z);
+  if (z_bound && !z_bound->below) problem.SetParameterLowerBound(x.data(), 2, z_bound->z);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;  // 4 unknowns: dense is exact and fastest
+  so.max_num_iterations = kTrialMaxIterations;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  double base_cost = summary.final_cost;
+  if (c.first_sighting < c.costs.size()) {
+    ceres::Problem::EvaluateOptions eo;
+    eo.residual_blocks = base_blocks;
+    problem.Evaluate(eo, &base_cost, nullptr, nullptr, nullptr);
+  }
+  return {Pose4(x[0], x[1], x[2], x[3]), summary.final_cost, base_cost};
+}
+
 std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId drone,
                                                                          const Constraints& c,
                                                                          const Window& window) {
@@ -270,12 +321,7 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
     }
   }
   const std::optional<double> known_z = KnownZ(drone);
-  std::unique_ptr<ceres::CostFunction> height_prior;
-  if (known_z) {
-    if (!(io.height_sigma_m > 0)) throw std::invalid_argument("init.height_sigma_m must be > 0");
-    height_prior = std::make_unique<ceres::AutoDiffCostFunction<AlignmentHeightPrior, 1, 4>>(
-        new AlignmentHeightPrior(*known_z, io.height_sigma_m));
-  }
+  const std::unique_ptr<ceres::CostFunction> height_prior = HeightPrior(drone);
   for (int h = 0; h < n_yaw; ++h) {
     const double yaw0 = io.small_yaw_assumption ? 0.0 : -M_PI + (h + 0.5) * 2.0 * M_PI / n_yaw;
     const int n_trans = c.det_anchor_world ? 1 : std::max(1, io.translation_trials);
@@ -292,40 +338,13 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
         Eigen::Vector3d u(unit(rng_), unit(rng_), 0.3 * unit(rng_));
         p_start = P_self_ref.p() + ref_range * u.normalized();
       }
-      double x[4];
       // yaw0 is the drone's heading in k's frame, so T.yaw = yaw0 − ψ(V0);
       // the small-yaw assumption is about the frames instead: T.yaw = 0.
       // Then T.p = p_start − R(T.yaw)·p(V0) puts T·V0 at p_start.
       const double T_yaw = io.small_yaw_assumption ? 0.0 : yaw0 - V0.yaw();
       const Eigen::Vector3d tp = p_start - YawRotation(T_yaw) * V0.p();
-      x[0] = tp.x();
-      x[1] = tp.y();
-      x[2] = known_z ? *known_z : tp.z();
-      x[3] = T_yaw;
-      ceres::Problem::Options po;
-      po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-      ceres::Problem problem(po);
-      std::vector<ceres::ResidualBlockId> base_blocks;
-      for (size_t i = 0; i < c.costs.size(); ++i) {
-        const ceres::ResidualBlockId id =
-            problem.AddResidualBlock(c.costs[i].get(), new ceres::CauchyLoss(kTrialCauchyScale), x);
-        if (i < c.first_sighting) base_blocks.push_back(id);
-      }
-      if (height_prior)
-        base_blocks.push_back(problem.AddResidualBlock(height_prior.get(), nullptr, x));
-      ceres::Solver::Options so;
-      so.linear_solver_type = ceres::DENSE_QR;  // 4 unknowns: dense is exact and fastest
-      so.max_num_iterations = kTrialMaxIterations;
-      so.logging_type = ceres::SILENT;
-      ceres::Solver::Summary summary;
-      ceres::Solve(so, &problem, &summary);
-      double base_cost = summary.final_cost;
-      if (c.first_sighting < c.costs.size()) {
-        ceres::Problem::EvaluateOptions eo;
-        eo.residual_blocks = base_blocks;
-        problem.Evaluate(eo, &base_cost, nullptr, nullptr, nullptr);
-      }
-      trials.push_back({Pose4(x[0], x[1], x[2], x[3]), summary.final_cost, base_cost});
+      trials.push_back(
+          SolveTrial(c, {tp.x(), tp.y(), known_z ? *known_z : tp.z(), T_yaw}, height_prior.get()));
     }
   }
   std::sort(trials.begin(), trials.end(),
@@ -449,6 +468,71 @@ std::optional<InitResult> AlignmentInitializer::Accept(
   if (!explained.empty())
     explained = ExplainedSightings(drone, trials.front().T, sightings, usable);
   return InitResult{trials.front().T, normalized, std::move(explained)};
+}
+
+double AlignmentInitializer::MeanZ(DroneId d, const Window& window,
+                                   const SlidingWindowGraph& graph) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& kf : window) {
+    const auto v = kf.var.find(d);
+    if (v == kf.var.end() || !graph.HasVariable(v->second)) continue;
+    sum += graph.Value(v->second).p().z();
+    ++n;
+  }
+  return n ? sum / n : std::nan("");
+}
+
+double AlignmentInitializer::MirrorDistance(DroneId d, const Window& window,
+                                            const SlidingWindowGraph& graph) const {
+  double worst = 0;
+  for (const auto& kf : window) {
+    const auto v = kf.var.find(d), k = kf.var.find(self_);
+    if (v == kf.var.end() || k == kf.var.end() || !graph.HasVariable(v->second) ||
+        !graph.HasVariable(k->second)) {
+      continue;
+    }
+    worst =
+        std::max(worst, std::abs(graph.Value(v->second).p().z() - graph.Value(k->second).p().z()));
+  }
+  return 2 * worst;
+}
+
+std::optional<MirrorTest> AlignmentInitializer::TestMirror(
+    DroneId drone, const Pose4& T, const Window& window, const SlidingWindowGraph& graph,
+    const DroneStates& drones, const std::set<DroneId>& unresolved) const {
+  // The mirror: every drone whose side is unresolved reflected through k's
+  // mean height, as a z offset of its alignment. With all of them in
+  // horizontal planes, it keeps every range among them and to k; vertical
+  // VIO motion, detections and height references break it.
+  const double plane = MeanZ(self_, window, graph);
+  std::map<DroneId, double> shift;
+  for (DroneId d : unresolved) {
+    const double z = MeanZ(d, window, graph);
+    // A drone with a height reference keeps its side: its prior is not in
+    // this test, so reflecting it would go unpunished.
+    if (d != self_ && d != drone && std::isfinite(z) && !KnownZ(d)) shift[d] = 2.0 * (plane - z);
+  }
+  const Constraints here_c = Gather(drone, window, graph, drones);
+  const Constraints mirror_c = Gather(drone, window, graph, drones, shift);
+  const double z = MeanZ(drone, window, graph);
+  if (here_c.costs.empty() || !std::isfinite(plane) || !std::isfinite(z)) return std::nullopt;
+  // Each side is fitted held to its half-space of T.z: a free refit from the
+  // mirror image would slide back to T wherever the cost has one minimum.
+  const std::unique_ptr<ceres::CostFunction> prior = HeightPrior(drone);
+  const Eigen::Vector3d& p = T.p();
+  const double T_plane = p.z() + (plane - z);  // puts the drone at k's mean height
+  const bool below = z < plane;
+  const Trial here =
+      SolveTrial(here_c, {p.x(), p.y(), p.z(), T.yaw()}, prior.get(), ZBound{T_plane, below});
+  const Trial mirror = SolveTrial(mirror_c, {p.x(), p.y(), 2.0 * T_plane - p.z(), T.yaw()},
+                                  prior.get(), ZBound{T_plane, !below});
+  return MirrorTest{here.T,
+                    mirror.T,
+                    mirror.base_cost - here.base_cost,
+                    std::move(shift),
+                    MirrorDistance(drone, window, graph),
+                    prior != nullptr};
 }
 
 }  // namespace swarmfuse

@@ -11,11 +11,13 @@
 #ifndef SWARMFUSE_ESTIMATOR_ALIGNMENT_INITIALIZER_H_
 #define SWARMFUSE_ESTIMATOR_ALIGNMENT_INITIALIZER_H_
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <optional>
 #include <random>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -62,6 +64,22 @@ struct InitializationOptions {
   // ambiguity (i above or below k) that ranges cannot resolve.
   std::map<DroneId, double> height_offsets;
   double height_sigma_m = 0.1;
+  // The z mirror of a placed drone is resolved once the window's ranges,
+  // detections and height reference fit its mirror image (reflected through
+  // the mean height of the drones it was measured with, then refitted) worse
+  // than its alignment by mirror_min_cost_gap: 10.83/2, χ²₁ at 99.9% in the
+  // trials' cost units. Until then its estimates are flagged z-ambiguous.
+  // Tested every mirror_check_interval_s per drone (< 0: never, no flags).
+  double mirror_check_interval_s = 2.0;
+  double mirror_min_cost_gap = 5.41;
+  // Not flagged while the drone's mirror image lies closer than this to its
+  // estimate (MirrorTest::mirror_distance_m): the mirror image is the drone
+  // itself (ground robots, all at z = 0).
+  double mirror_min_separation_m = 0.01;
+  // When the mirror image fits better by mirror_min_cost_gap, the drone and
+  // the others reflected with it are re-installed there (health event
+  // "z_mirror_flip"); not with a height reference, which holds the side.
+  bool mirror_flip = true;
   // Anonymous detections that no placed drone explains (CandidateSighting)
   // join the trials with the robust loss, when they can only be of the
   // drone being placed: they seed translation starts and break the
@@ -108,6 +126,22 @@ struct InitSensors {
   bool detections = true;
 };
 
+// The z mirror test of a placed drone (AlignmentInitializer::TestMirror).
+struct MirrorTest {
+  Pose4 here;             // its alignment, refitted to the window
+  Pose4 mirror;           // the mirror image's, refitted
+  double cost_gap = 0.0;  // cost(mirror) − cost(here); > 0 when the data prefers `here`
+  // The z offsets of the other drones reflected with it.
+  std::map<DroneId, double> partner_z_shift;
+  // 2 max |z − z_k| over the window's keyframes: how far the drone's mirror
+  // image may lie from its estimate (0 for drones at k's height throughout,
+  // e.g. ground robots; not for one crossing k's height).
+  double mirror_distance_m = 0.0;
+  // A height reference holds the drone's z in the test (KnownZ): the side
+  // is its to say, and a flip would only undo the window solve's z.
+  bool height_referenced = false;
+};
+
 struct InitResult {
   Pose4 alignment;
   double normalized_cost = 0.0;
@@ -137,6 +171,15 @@ class AlignmentInitializer {
   std::vector<size_t> ExplainedBy(DroneId drone, const Pose4& T,
                                   const std::vector<CandidateSighting>& sightings) const;
 
+  // The z mirror test of placed `drone` at alignment T, on the window's
+  // ranges and detections between it and other placed drones (and the height
+  // reference): its fit against that of the mirror image, in which it and
+  // the `unresolved` drones are reflected through k's mean height. nullopt
+  // when it has no such measurement.
+  std::optional<MirrorTest> TestMirror(DroneId drone, const Pose4& T, const Window& window,
+                                       const SlidingWindowGraph& graph, const DroneStates& drones,
+                                       const std::set<DroneId>& unresolved) const;
+
   // Each drone's floor height in its own VIO frame, measured by its
   // downward range sensor (HeightTracker): they serve as height_offsets
   // where those give none.
@@ -152,8 +195,13 @@ class AlignmentInitializer {
     double base_cost;  // without them: the normalized cost
   };
 
+  // z_shift: added to the z of those partners' poses.
   Constraints Gather(DroneId drone, const Window& window, const SlidingWindowGraph& graph,
-                     const DroneStates& drones) const;
+                     const DroneStates& drones, std::map<DroneId, double> z_shift = {}) const;
+  // MirrorTest::mirror_distance_m of drone d.
+  double MirrorDistance(DroneId d, const Window& window, const SlidingWindowGraph& graph) const;
+  // The mean z of drone d's poses in the window (NaN without any).
+  static double MeanZ(DroneId d, const Window& window, const SlidingWindowGraph& graph);
   void GatherRanges(DroneId drone, const Keyframe& kf, const Pose4& V,
                     const SlidingWindowGraph& graph, const DroneStates& drones,
                     Constraints* c) const;
@@ -186,6 +234,17 @@ class AlignmentInitializer {
       DroneId drone, const Constraints& c, const Pose4& T,
       const std::vector<CandidateSighting>& sightings) const;
   std::vector<Trial> RunTrials(DroneId drone, const Constraints& c, const Window& window);
+  // A half-space of the alignment's z: T.z ≤ z when `below`, else ≥ z.
+  struct ZBound {
+    double z;
+    bool below;
+  };
+  // One trial: the robust fit of the alignment [x, y, z, ψ] from x.
+  static Trial SolveTrial(const Constraints& c, std::array<double, 4> x,
+                          ceres::CostFunction* height_prior,
+                          std::optional<ZBound> z_bound = std::nullopt);
+  // The KnownZ constraint on the alignment, or null.
+  std::unique_ptr<ceres::CostFunction> HeightPrior(DroneId drone) const;
   // Runs the trials on `c` and returns the best one if it passes every test
   // (and its alignment in *best, whether it passes or not).
   std::optional<InitResult> Accept(DroneId drone, const Constraints& c, const Window& window,

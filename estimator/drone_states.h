@@ -3,6 +3,7 @@
 #ifndef SWARMFUSE_ESTIMATOR_DRONE_STATES_H_
 #define SWARMFUSE_ESTIMATOR_DRONE_STATES_H_
 
+#include <limits>
 #include <map>
 #include <optional>
 
@@ -16,6 +17,12 @@ struct DroneState {
   Pose4 alignment;  // T_i: drone i's VIO frame → drone k's
   // Set when an initialization was dropped: the next one is a re-init.
   bool reinit_pending = false;
+  // Whether the data has resolved the z mirror of the alignment
+  // (AlignmentInitializer::TestMirror), and when it was last tested.
+  bool z_resolved = false;
+  Time z_tested_at = -1e300;
+  // The distance to its mirror image at the last test (∞ before the first).
+  double z_side_gap_m = std::numeric_limits<double>::infinity();
 };
 
 class DroneStates {

@@ -102,6 +102,7 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
   const SolveReport r = SolveNow();
   CheckHealth();
   RefreshAlignments();
+  TestMirrors(tf);
   HoldBack(r);
   EmitSolve(window_.back(), solves);
 }
@@ -254,6 +255,9 @@ void SwarmEstimator::InstallDrone(DroneId drone, const Pose4& alignment) {
   st.initialized = true;
   st.alignment = alignment;
   st.reinit_pending = false;
+  st.z_resolved = false;
+  st.z_tested_at = -1e300;
+  st.z_side_gap_m = std::numeric_limits<double>::infinity();
   health_.Reset(drone);
   for (const auto& [key, anchor] : window_.anchors()) {
     if (key.drone == drone && !graph_.HasVariable(key)) {
@@ -405,6 +409,52 @@ void SwarmEstimator::RefreshAlignments() {
   }
 }
 
+void SwarmEstimator::TestMirrors(Time t) {
+  const InitializationOptions& io = options_.init;
+  if (io.mirror_check_interval_s < 0) return;
+  std::set<DroneId> unresolved;
+  for (const auto& [d, st] : drones_.all()) {
+    if (st.initialized && !st.z_resolved) unresolved.insert(d);
+  }
+  for (auto& [d, st] : drones_.all()) {
+    if (!unresolved.count(d) || t - st.z_tested_at < io.mirror_check_interval_s) continue;
+    st.z_tested_at = t;
+    const auto test =
+        initializer_.TestMirror(d, st.alignment, window_, graph_, drones_, unresolved);
+    st.z_resolved = test && test->cost_gap > io.mirror_min_cost_gap;
+    if (test) st.z_side_gap_m = test->mirror_distance_m;
+    if (test && io.mirror_flip && !test->height_referenced &&
+        test->cost_gap < -io.mirror_min_cost_gap) {
+      FlipToMirror(t, d, *test);
+      return;  // the others' alignments changed: test them at the next frame
+    }
+  }
+}
+
+void SwarmEstimator::FlipToMirror(Time t, DroneId d, const MirrorTest& test) {
+  std::map<DroneId, Pose4> to{{d, test.mirror}};
+  for (const auto& [j, dz] : test.partner_z_shift) {
+    const Pose4 T = *drones_.Alignment(j);
+    to[j] = Pose4(T.p() + Eigen::Vector3d(0, 0, dz), T.yaw());
+  }
+  // Out first, then in: each is installed against the others' new values.
+  for (const auto& [j, T] : to) UninstallDrone(j);
+  for (const auto& [j, T] : to) InstallDrone(j, T);
+  telemetry_.RecordHealth(HealthEvent{
+      t, options_.self, d, "z_mirror_flip", test.mirror.p().z() - test.here.p().z(),
+      fmt::format("drone {}'s mirror image fits the window better (cost {:.1f} lower): drone {} "
+                  "moved {:+.2f} m in z{}",
+                  d, -test.cost_gap, d, test.mirror.p().z() - test.here.p().z(),
+                  to.size() > 1 ? fmt::format(", with {} other(s)", to.size() - 1) : "")});
+}
+
+bool SwarmEstimator::ZAmbiguous(DroneId d) const {
+  if (options_.init.mirror_check_interval_s < 0) return false;
+  const auto it = drones_.all().find(d);
+  return it != drones_.all().end() && !it->second.z_resolved &&
+         !(it->second.z_side_gap_m < options_.init.mirror_min_separation_m);
+}
+
 void SwarmEstimator::EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) {
   if (!out) return;
   const size_t first = out->size();
@@ -417,6 +467,7 @@ void SwarmEstimator::EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>
     e.target = d;
     e.pose = Between(P_self, *drones_.Alignment(d) * ToPose4(s));
     e.kind = RelativeEstimate::Kind::kSolve;
+    e.z_ambiguous = ZAmbiguous(d);
     out->push_back(e);
   }
   if (options_.output_covariance) AddCovariances(kf, out, first);
@@ -476,6 +527,7 @@ void SwarmEstimator::Predict(Time now, std::vector<RelativeEstimate>* out) const
     e.target = d;
     e.pose = Between(P_self, *T * ToPose4(*s));
     e.kind = RelativeEstimate::Kind::kPrediction;
+    e.z_ambiguous = ZAmbiguous(d);
     out->push_back(e);
   }
 }

@@ -113,6 +113,12 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   // Silent and returning streams, and clocks.
   void CheckStreams(Time now);
   void RefreshAlignments();
+  // The z mirror test of every placed drone not yet resolved, when due.
+  void TestMirrors(Time t);
+  // Re-installs d at its mirror image, with the drones reflected with it.
+  void FlipToMirror(Time t, DroneId d, const MirrorTest& test);
+  // Whether drone d's estimates are flagged z-ambiguous.
+  bool ZAmbiguous(DroneId d) const;
   // compute_slowdown > 0: the alignments of the solve just run become the
   // prediction's at now_ + F × its time; Publish makes those due by `now` so.
   void HoldBack(const SolveReport& r);

@@ -1279,34 +1279,64 @@ TEST(InitObservabilityTest, StationaryDroneInitializesWithItsYawFree) {
   EXPECT_LT(err, 0.05);  // measured 0.023 m
 }
 
+// Drone o.self's prediction of its one other drone at t_end, fed the log up
+// to then; nullopt when that drone never initialized. *flips: its
+// z_mirror_flip events; *init_t: its last initialization.
+std::optional<RelativeEstimate> PredictionAt(const SwarmLog& log, const EstimatorOptions& o,
+                                             Time t_end, int* flips = nullptr,
+                                             Time* init_t = nullptr) {
+  SwarmEstimator est(o);
+  Driver drv(&est, log);
+  drv.RunUntil(t_end);
+  for (const auto& e : est.TakeHealthEvents()) {
+    if (flips) *flips += e.kind == "z_mirror_flip";
+  }
+  for (const auto& e : est.TakeInitEvents()) {
+    if (init_t) *init_t = e.t;
+  }
+  std::vector<RelativeEstimate> pred;
+  est.Predict(t_end, &pred);
+  if (pred.size() != 1) return std::nullopt;
+  return pred[0];
+}
+
+// Drone 0 circling at 1.7 m, its VIO frame's z origin at that height.
+SynthDrone LevelDrone0() {
+  SynthDrone d;
+  d.id = 0;
+  d.world = [](Time t) {
+    return Pose4(1.5 * std::cos(0.6 * t), 1.0 * std::sin(0.6 * t), 1.7, 0.4 * std::sin(0.3 * t));
+  };
+  d.vio_from_world = Pose4(1.0, -2.0, -1.7, 0.7);
+  return d;
+}
+
+// Drone 1 circling about 3.5 m away at height z(t), its VIO frame's z origin
+// at z(0).
+SynthDrone LevelDrone1(std::function<double(Time)> z) {
+  SynthDrone d;
+  d.id = 1;
+  d.vio_from_world = Pose4(-3.0, 4.0, -z(0.0), -1.3);
+  d.world = [z = std::move(z)](Time t) {
+    return Pose4(3.5 + 1.2 * std::cos(0.5 * t + 1.0), 0.5 + 1.5 * std::sin(0.7 * t), z(t),
+                 2.0 + 0.6 * std::sin(0.25 * t));
+  };
+  return d;
+}
+
 TEST(InitObservabilityTest, HeightReferenceResolvesTheMirrorOfHorizontalMotion) {
   // Both drones move in horizontal planes, 1.2 m apart in height: every range
   // fits drone 1 above drone 0 as well as below. A height reference (each
   // VIO frame's z origin in a shared height) picks the right side.
-  SynthDrone d0, d1;
-  d0.id = 0;
-  d0.world = [](Time t) {
-    return Pose4(1.5 * std::cos(0.6 * t), 1.0 * std::sin(0.6 * t), 1.7, 0.4 * std::sin(0.3 * t));
-  };
-  d0.vio_from_world = Pose4(1.0, -2.0, -1.7, 0.7);
-  d1.id = 1;
-  d1.world = [](Time t) {
-    return Pose4(3.5 + 1.2 * std::cos(0.5 * t + 1.0), 0.5 + 1.5 * std::sin(0.7 * t), 0.5,
-                 2.0 + 0.6 * std::sin(0.25 * t));
-  };
-  d1.vio_from_world = Pose4(-3.0, 4.0, -0.5, -1.3);
+  const SynthDrone d0 = LevelDrone0(), d1 = LevelDrone1([](Time) { return 0.5; });
   const SwarmLog log = MakeLog({d0, d1}, WithSensors(Sensors::kRanges, 20.0));
   EstimatorOptions o;
   o.self = 0;
   // world z = VIO z + o_d, and VIO z = world z + vio_from_world.z here.
   o.init.height_offsets = {{0, 1.7}, {1, 0.5}};
-  SwarmEstimator est(o);
-  Driver drv(&est, log);
-  drv.RunUntil(20.0);
-  ASSERT_TRUE(est.IsInitialized(1));
-  std::vector<RelativeEstimate> pred;
-  est.Predict(20.0, &pred);
-  ASSERT_EQ(pred.size(), 1u);
+  const std::optional<RelativeEstimate> e = PredictionAt(log, o, 20.0);
+  ASSERT_TRUE(e.has_value());
+  const std::vector<RelativeEstimate> pred = {*e};
   const Pose4 truth = TrueRelative(d0, d1, 20.0);
   std::printf("horizontal motion with a height reference: z %.3f (true %.3f), error %.3f m\n",
               pred[0].pose.p().z(), truth.p().z(), PosError(pred[0].pose, truth));
@@ -1315,6 +1345,35 @@ TEST(InitObservabilityTest, HeightReferenceResolvesTheMirrorOfHorizontalMotion) 
   // horizontal distance: measured −0.91 for −1.20, position error 0.31 m.
   EXPECT_NEAR(pred[0].pose.p().z(), truth.p().z(), 0.4);
   EXPECT_LT(PosError(pred[0].pose, truth), 0.4);
+  // The height prior makes the mirror cost more: not flagged.
+  EXPECT_FALSE(pred[0].z_ambiguous);
+}
+
+TEST(InitObservabilityTest, VerticalMotionResolvesTheMirrorFromRangesAlone) {
+  // Drone 1 climbs and descends by 1 m while both circle: ranges then see
+  // the sign of Δz, and the mirror image fits them worse.
+  SynthDrone d0 = LoopDrone0(), d1;
+  d1.id = 1;
+  d1.world = [](Time t) {
+    return Pose4(3.5 + 1.2 * std::cos(0.5 * t + 1.0), 0.5 + 1.5 * std::sin(0.7 * t),
+                 1.2 + 0.5 * std::sin(0.8 * t), 2.0 + 0.6 * std::sin(0.25 * t));
+  };
+  d1.vio_from_world = Pose4(-3.0, 4.0, -0.5, -1.3);
+  const SwarmLog log = MakeLog({d0, d1}, WithSensors(Sensors::kRanges, 20.0));
+  EstimatorOptions o;
+  o.self = 0;
+  const std::optional<RelativeEstimate> e = PredictionAt(log, o, 20.0);
+  ASSERT_TRUE(e.has_value());
+  const Pose4 truth = TrueRelative(d0, d1, 20.0);
+  std::printf("vertical motion, ranges only: z %.3f (true %.3f), flagged %d\n", e->pose.p().z(),
+              truth.p().z(), e->z_ambiguous);
+  EXPECT_FALSE(e->z_ambiguous);
+  EXPECT_NEAR(e->pose.p().z(), truth.p().z(), 0.3);
+  // Off, no estimate is ever flagged, whatever the data.
+  o.init.mirror_check_interval_s = -1;
+  const std::optional<RelativeEstimate> bare = PredictionAt(log, o, 20.0);
+  ASSERT_TRUE(bare.has_value());
+  EXPECT_FALSE(bare->z_ambiguous);
 }
 
 // Two drones in horizontal planes: drone 0 at 1.7 m, drone 1 at z1, each
@@ -1323,17 +1382,8 @@ TEST(InitObservabilityTest, HeightReferenceResolvesTheMirrorOfHorizontalMotion) 
 // floor at world z = 0, σ 2 cm, every 8th sample of drone 1 an obstacle top
 // 0.5 m short) tells the two apart.
 SwarmLog MirrorLog(double z1, SynthDrone* d0, SynthDrone* d1) {
-  d0->id = 0;
-  d0->world = [](Time t) {
-    return Pose4(1.5 * std::cos(0.6 * t), 1.0 * std::sin(0.6 * t), 1.7, 0.4 * std::sin(0.3 * t));
-  };
-  d0->vio_from_world = Pose4(1.0, -2.0, -1.7, 0.7);
-  d1->id = 1;
-  d1->world = [z1](Time t) {
-    return Pose4(3.5 + 1.2 * std::cos(0.5 * t + 1.0), 0.5 + 1.5 * std::sin(0.7 * t), z1,
-                 2.0 + 0.6 * std::sin(0.25 * t));
-  };
-  d1->vio_from_world = Pose4(-3.0, 4.0, -z1, -1.3);
+  *d0 = LevelDrone0();
+  *d1 = LevelDrone1([z1](Time) { return z1; });
   SwarmLog log = MakeLog({*d0, *d1}, WithSensors(Sensors::kRanges, 20.0));
   int n = 0;
   for (Time t = 0.0; t <= 20.0; t += 1.0 / 30.0, ++n) {
@@ -1349,20 +1399,13 @@ SwarmLog MirrorLog(double z1, SynthDrone* d0, SynthDrone* d1) {
   return log;
 }
 
-// The relative pose of drone 1 at 20 s, from drone 0's estimator without any
-// height oracle; nullopt when drone 1 never initialized.
-std::optional<Pose4> HeightSensorRun(const SwarmLog& log, bool use_height) {
+// Drone 0's prediction of drone 1 at 20 s, without any height oracle;
+// nullopt when drone 1 never initialized.
+std::optional<RelativeEstimate> HeightSensorRun(const SwarmLog& log, bool use_height) {
   EstimatorOptions o;
   o.self = 0;
   o.factors.height.use = use_height;
-  SwarmEstimator est(o);
-  Driver drv(&est, log);
-  drv.RunUntil(20.0);
-  if (!est.IsInitialized(1)) return std::nullopt;
-  std::vector<RelativeEstimate> pred;
-  est.Predict(20.0, &pred);
-  if (pred.size() != 1) return std::nullopt;
-  return pred[0].pose;
+  return PredictionAt(log, o, 20.0);
 }
 
 TEST(InitObservabilityTest, HeightSensorResolvesTheMirrorWithoutAnOracle) {
@@ -1371,8 +1414,11 @@ TEST(InitObservabilityTest, HeightSensorResolvesTheMirrorWithoutAnOracle) {
     SynthDrone d0, d1;
     const SwarmLog log = MirrorLog(z1, &d0, &d1);
     const Pose4 truth = TrueRelative(d0, d1, 20.0);
-    const std::optional<Pose4> with = HeightSensorRun(log, /*use_height=*/true);
-    ASSERT_TRUE(with.has_value()) << "drone 1 at " << z1 << " m never initialized";
+    const std::optional<RelativeEstimate> e = HeightSensorRun(log, /*use_height=*/true);
+    ASSERT_TRUE(e.has_value()) << "drone 1 at " << z1 << " m never initialized";
+    const std::optional<Pose4> with = e->pose;
+    // The floors fix the side: the estimate is not flagged.
+    EXPECT_FALSE(e->z_ambiguous) << z1;
     std::printf("drone 1 at %.1f m with height sensors: z %.3f (true %.3f), error %.3f m\n", z1,
                 with->p().z(), truth.p().z(), PosError(*with, truth));
     // The right side of the mirror (2.4 m away), and z held by the height
@@ -1380,7 +1426,10 @@ TEST(InitObservabilityTest, HeightSensorResolvesTheMirrorWithoutAnOracle) {
     // hold z after the start (measured error 0.05 m).
     EXPECT_NEAR(with->p().z(), truth.p().z(), 0.1) << z1;
     EXPECT_LT(PosError(*with, truth), 0.2) << z1;
-    without.push_back(HeightSensorRun(log, /*use_height=*/false));
+    const std::optional<RelativeEstimate> bare = HeightSensorRun(log, /*use_height=*/false);
+    // Without the sensor nothing tells the sides apart: flagged, on either.
+    if (bare) EXPECT_TRUE(bare->z_ambiguous) << z1;
+    without.push_back(bare ? std::optional<Pose4>(bare->pose) : std::nullopt);
   }
   // Without the sensor the two logs are one and the same to the estimator:
   // it makes the same of both, nothing (the mirror left ambiguous; so in the
@@ -1393,6 +1442,40 @@ TEST(InitObservabilityTest, HeightSensorResolvesTheMirrorWithoutAnOracle) {
   std::printf("the same without height: z %.3f and %.3f\n", without[0]->p().z(),
               without[1]->p().z());
   EXPECT_NEAR(without[0]->p().z(), without[1]->p().z(), 1e-6);
+}
+
+TEST(InitObservabilityTest, AClimbPlacesBothMirrorLogsOnTheirSide) {
+  // Drone 1 flies level 1.2 m above or below drone 0 (one log and its
+  // mirror: the same ranges, at MURP's 1 Hz and σ 9 cm), then climbs 1 m at
+  // 40–45 s. Level, the initializer sees two distinct minima and waits; the
+  // climb tells them apart: each log ends on its own side, unflagged. (The
+  // flip of a drone placed on the wrong side is tested end to end, in
+  // EndToEndTest.HeightChangeLeavesNoWrongSideUnflagged.)
+  for (double z1 : {0.5, 2.9}) {
+    const SynthDrone d0 = LevelDrone0(), d1 = LevelDrone1([z1](Time t) {
+                                           return z1 + std::clamp((t - 40.0) / 5.0, 0.0, 1.0);
+                                         });
+    // MURP's ranges: 1 Hz, σ 9 cm; at 20 Hz the window solve itself moves
+    // drone 1 across once the climb makes the cost one-sided.
+    SynthOptions so = WithSensors(Sensors::kRanges, 60.0);
+    so.uwb_hz = 1.0;
+    so.uwb_std_m = 0.09;
+    const SwarmLog log = MakeLog({d0, d1}, so);
+    EstimatorOptions o;
+    o.self = 0;
+    int flips = 0;
+    Time init_t = -1;
+    const std::optional<RelativeEstimate> e = PredictionAt(log, o, 60.0, &flips, &init_t);
+    ASSERT_TRUE(e.has_value()) << z1;
+    const std::vector<RelativeEstimate> pred = {*e};
+    const Pose4 truth = TrueRelative(d0, d1, 60.0);
+    std::printf(
+        "drone 1 at %.1f m, then a climb: placed at %.1f s, z %.3f (true %.3f), flagged "
+        "%d, %d flip(s)\n",
+        z1, init_t, pred[0].pose.p().z(), truth.p().z(), pred[0].z_ambiguous, flips);
+    EXPECT_NEAR(pred[0].pose.p().z(), truth.p().z(), 0.3) << z1;
+    EXPECT_FALSE(pred[0].z_ambiguous) << z1;
+  }
 }
 
 }  // namespace

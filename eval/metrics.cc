@@ -11,7 +11,7 @@
 
 namespace swarmfuse::eval {
 
-void ErrorAccumulator::Add(const Pose4& estimate, const Pose4& truth) {
+void ErrorAccumulator::Add(const Pose4& estimate, const Pose4& truth, bool z_ambiguous) {
   const Vector4 e = estimate.Boxminus(truth);
   sx_ += e[0] * e[0];
   sy_ += e[1] * e[1];
@@ -19,6 +19,8 @@ void ErrorAccumulator::Add(const Pose4& estimate, const Pose4& truth) {
   syaw_ += e[3] * e[3];
   abs_pos_ += e.head<3>().norm();
   abs_yaw_ += std::abs(e[3]);
+  abs_xy_ += e.head<2>().norm();
+  n_z_ambiguous_ += z_ambiguous ? 1 : 0;
   ++n_;
 }
 
@@ -30,6 +32,8 @@ void ErrorAccumulator::Merge(const ErrorAccumulator& o) {
   syaw_ += o.syaw_;
   abs_pos_ += o.abs_pos_;
   abs_yaw_ += o.abs_yaw_;
+  abs_xy_ += o.abs_xy_;
+  n_z_ambiguous_ += o.n_z_ambiguous_;
 }
 
 ErrorStats ErrorAccumulator::Finish() const {
@@ -43,6 +47,9 @@ ErrorStats ErrorAccumulator::Finish() const {
   s.rmse_pos_m = std::sqrt((sx_ + sy_ + sz_) / n_);
   s.mae_pos_m = abs_pos_ / n_;
   s.mae_yaw_deg = abs_yaw_ / n_ * 180.0 / M_PI;
+  s.rmse_xy_m = std::sqrt((sx_ + sy_) / n_);
+  s.mae_xy_m = abs_xy_ / n_;
+  s.z_ambiguous_share = static_cast<double>(n_z_ambiguous_) / n_;
   return s;
 }
 
@@ -134,7 +141,10 @@ nlohmann::json StatsJson(const ErrorStats& s) {
           {"rmse_yaw_deg", s.rmse_yaw_deg},
           {"rmse_pos_m", s.rmse_pos_m},
           {"mae_pos_m", s.mae_pos_m},
-          {"mae_yaw_deg", s.mae_yaw_deg}};
+          {"mae_yaw_deg", s.mae_yaw_deg},
+          {"rmse_xy_m", s.rmse_xy_m},
+          {"mae_xy_m", s.mae_xy_m},
+          {"z_ambiguous_share", s.z_ambiguous_share}};
 }
 
 }  // namespace
@@ -227,7 +237,8 @@ EvalReport Evaluate(const SwarmLog& log, const ReplayResult& result, const EvalO
     const auto truth = gt.Relative(e.observer, e.target, e.t);
     if (!truth) continue;
     auto& a = acc[key];
-    (e.kind == RelativeEstimate::Kind::kSolve ? a.second : a.first).Add(e.pose, *truth);
+    (e.kind == RelativeEstimate::Kind::kSolve ? a.second : a.first)
+        .Add(e.pose, *truth, e.z_ambiguous);
     if (e.covariance) nees[key].Add(e.pose, *e.covariance, *truth);
     if (e.kind == RelativeEstimate::Kind::kPrediction) {
       coverage.try_emplace(key, t0, std::max(t0, t1)).first->second.Add(e.t);
@@ -372,6 +383,12 @@ std::string FormatReport(const EvalReport& r) {
   row("all", "", r.realtime, r.solve, r.init_time_s, r.scored_fraction);
   s += fmt::format("solves: {}  solve time median {:.2f} ms, p95 {:.2f} ms, max {:.2f} ms\n",
                    r.solves, r.solve_ms_median, r.solve_ms_p95, r.solve_ms_max);
+  if (r.realtime.z_ambiguous_share > 0) {
+    s += fmt::format(
+        "z ambiguous: {:.1f}% of the real-time samples flagged (above or below not yet told "
+        "apart); horizontal RMSE {:.3f} m\n",
+        100 * r.realtime.z_ambiguous_share, r.realtime.rmse_xy_m);
+  }
   if (r.nees.n > 0) s += FormatNees(r.nees);
   if (r.uninitialized_pairs > 0) {
     s += fmt::format("warning: {} pair(s) never initialized\n", r.uninitialized_pairs);

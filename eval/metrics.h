@@ -20,19 +20,25 @@ struct ErrorStats {
   // Mean absolute errors: mean ‖position error‖ and mean |yaw error|, as
   // MURP (Fishberg et al. 2024) reports them.
   double mae_pos_m = 0, mae_yaw_deg = 0;
+  // Horizontal errors alone, ‖(e_x, e_y)‖: what is left to score where the
+  // data leaves the z mirror unresolved.
+  double rmse_xy_m = 0, mae_xy_m = 0;
+  // The share of samples the estimator flagged z-ambiguous.
+  double z_ambiguous_share = 0;
 };
 
 // Accumulates squared errors; Finish() turns sums into RMSEs.
 class ErrorAccumulator {
  public:
-  void Add(const Pose4& estimate, const Pose4& truth);
+  void Add(const Pose4& estimate, const Pose4& truth, bool z_ambiguous = false);
   void Merge(const ErrorAccumulator& other);
   ErrorStats Finish() const;
 
  private:
   size_t n_ = 0;
   double sx_ = 0, sy_ = 0, sz_ = 0, syaw_ = 0;
-  double abs_pos_ = 0, abs_yaw_ = 0;
+  double abs_pos_ = 0, abs_yaw_ = 0, abs_xy_ = 0;
+  size_t n_z_ambiguous_ = 0;
 };
 
 // Consistency of the estimates that carry a covariance (solve outputs with

@@ -78,5 +78,28 @@ TEST(ErrorAccumulatorTest, MeanAbsoluteErrorsBesideTheRmse) {
   EXPECT_NEAR(s.rmse_yaw_deg, std::sqrt(500.0), 1e-9);
 }
 
+// The horizontal error leaves z out, and the flagged share counts samples:
+// errors (3, 4, 12) m flagged and (0, 0, −2) m not give xy RMSE √12.5 m, xy
+// MAE 2.5 m and a share of ½ (merged from two accumulators).
+TEST(ErrorAccumulatorTest, HorizontalErrorsAndTheZAmbiguousShare) {
+  ErrorAccumulator a, b;
+  const Pose4 truth(1, 2, 3, 0.5);
+  a.Add(truth * Pose4(3, 4, 12, 0), truth, /*z_ambiguous=*/true);
+  b.Add(truth * Pose4(0, 0, -2, 0), truth);
+  a.Merge(b);
+  const ErrorStats s = a.Finish();
+  EXPECT_NEAR(s.rmse_xy_m, std::sqrt(12.5), 1e-12);
+  EXPECT_NEAR(s.mae_xy_m, 2.5, 1e-12);
+  EXPECT_NEAR(s.rmse_z_m, std::sqrt(74.0), 1e-12);
+  EXPECT_DOUBLE_EQ(s.z_ambiguous_share, 0.5);
+  EvalReport report;
+  report.realtime = s;
+  EXPECT_NE(FormatReport(report).find("z ambiguous: 50.0% of the real-time samples"),
+            std::string::npos)
+      << FormatReport(report);
+  report.realtime.z_ambiguous_share = 0;
+  EXPECT_EQ(FormatReport(report).find("z ambiguous"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace swarmfuse::eval

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kEstimatesHeader = "t,observer,target,x,y,z,yaw,kind\n";
+constexpr const char* kEstimatesHeader = "t,observer,target,x,y,z,yaw,kind,z_ambiguous\n";
 constexpr const char* kSolvesHeader =
     "t,observer,solve_ms,iterations,residuals_before_pruning,residuals,"
     "variables_before_pruning,variables,keyframes\n";
@@ -46,9 +46,10 @@ std::string EstimatesHeader(bool with_covariance) {
 }
 
 std::string EstimateRow(const RelativeEstimate& e, bool with_covariance = false) {
-  std::string row = fmt::format("{},{},{},{},{},{},{},{}", e.t, e.observer, e.target,
+  std::string row = fmt::format("{},{},{},{},{},{},{},{},{}", e.t, e.observer, e.target,
                                 e.pose.p().x(), e.pose.p().y(), e.pose.p().z(), e.pose.yaw(),
-                                e.kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction");
+                                e.kind == RelativeEstimate::Kind::kSolve ? "solve" : "prediction",
+                                e.z_ambiguous ? 1 : 0);
   if (with_covariance) {
     for (int i = 0; i < 10; ++i) {
       row += e.covariance ? fmt::format(",{}", (*e.covariance)(kCovRow[i], kCovCol[i])) : ",";
@@ -234,6 +235,7 @@ void ReadEstimatesFile(const fs::path& path, io::IssueSink& sink, ReplayResult* 
   const int ct = csv.Require("t"), co = csv.Require("observer"), cg = csv.Require("target"),
             cx = csv.Require("x"), cy = csv.Require("y"), cz = csv.Require("z"),
             cw = csv.Require("yaw"), ck = csv.Require("kind");
+  const int cza = csv.Find("z_ambiguous");  // optional: older files lack it
   int cov[10];
   bool has_cov = true;
   for (int i = 0; i < 10; ++i) has_cov = (cov[i] = csv.Find(kCovColumns[i])) >= 0 && has_cov;
@@ -255,6 +257,15 @@ void ReadEstimatesFile(const fs::path& path, io::IssueSink& sink, ReplayResult* 
       continue;
     }
     if (has_cov && !ReadCovariance(csv, cov, &e.covariance)) continue;
+    int za = 0;
+    if (cza >= 0 && !csv.Field(cza).empty()) {
+      if (!csv.GetInt(cza, za)) continue;
+      if (za != 0 && za != 1) {
+        csv.Error(cza, "expected 0 or 1, got " + std::to_string(za));
+        continue;
+      }
+    }
+    e.z_ambiguous = za == 1;
     e.pose = Pose4(x, y, z, yaw);
     r->estimates.push_back(e);
   }

@@ -1,5 +1,7 @@
 // The on-disk form of a run's results (written by `swarmfuse run`):
-//   estimates_<observer>.csv  t,observer,target,x,y,z,yaw,kind   (kind: solve|prediction)
+//   estimates_<observer>.csv  t,observer,target,x,y,z,yaw,kind,z_ambiguous
+//                             (kind: solve|prediction; z_ambiguous: 1 while the data
+//                             leaves the z mirror unresolved, optional when read)
 //                             [,cov_xx,cov_xy,cov_xz,cov_xyaw,cov_yy,cov_yz,cov_yyaw,
 //                              cov_zz,cov_zyaw,cov_yawyaw: when the run has covariances;
 //                              empty on rows without one]

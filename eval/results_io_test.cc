@@ -83,13 +83,13 @@ TEST(ResultsIoTest, CovariancesRoundTrip) {
   EXPECT_FALSE(back.estimates[0].covariance.has_value());
   ASSERT_TRUE(back.estimates[1].covariance.has_value());
   EXPECT_EQ(*back.estimates[1].covariance, *r.estimates[1].covariance);
-  // Without covariances the file keeps its eight columns.
+  // Without covariances the file keeps its nine columns.
   r.estimates[1].covariance.reset();
   WriteResults(r, "swarmfuse", dir);
   std::ifstream plain(dir / "estimates_2.csv");
   std::string header;
   std::getline(plain, header);
-  EXPECT_EQ(header, "t,observer,target,x,y,z,yaw,kind");
+  EXPECT_EQ(header, "t,observer,target,x,y,z,yaw,kind,z_ambiguous");
   // Half a covariance.
   std::ofstream(dir / "estimates_2.csv")
       << "t,observer,target,x,y,z,yaw,kind,cov_xx,cov_xy,cov_xz,cov_xyaw,cov_yy,cov_yz,cov_yyaw,"
@@ -102,6 +102,37 @@ TEST(ResultsIoTest, CovariancesRoundTrip) {
     EXPECT_EQ(e.issue().line, 2) << e.what();
     EXPECT_NE(std::string(e.what()).find("covariance entry is missing"), std::string::npos)
         << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+// The z-ambiguous flag goes out as 0/1 and comes back; files written before
+// the column existed read as unflagged; any other value names file and line.
+TEST(ResultsIoTest, ZAmbiguousFlagRoundTrips) {
+  const fs::path dir = fs::temp_directory_path() / ("swarmfuse_zamb_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  ReplayResult r;
+  r.estimates = {Estimate(1.0, RelativeEstimate::Kind::kPrediction),
+                 Estimate(1.5, RelativeEstimate::Kind::kSolve)};
+  r.estimates[0].z_ambiguous = true;
+  WriteResults(r, "swarmfuse", dir);
+  const ReplayResult back = ReadResults(dir);
+  ASSERT_EQ(back.estimates.size(), 2u);
+  EXPECT_TRUE(back.estimates[0].z_ambiguous);
+  EXPECT_FALSE(back.estimates[1].z_ambiguous);
+  std::ofstream(dir / "estimates_2.csv") << "t,observer,target,x,y,z,yaw,kind\n"
+                                         << "1.5,2,0,1,2,3,0,solve\n";
+  const ReplayResult old = ReadResults(dir);
+  ASSERT_EQ(old.estimates.size(), 1u);
+  EXPECT_FALSE(old.estimates[0].z_ambiguous);
+  std::ofstream(dir / "estimates_2.csv") << "t,observer,target,x,y,z,yaw,kind,z_ambiguous\n"
+                                         << "1.5,2,0,1,2,3,0,solve,2\n";
+  try {
+    ReadResults(dir);
+    FAIL() << "z_ambiguous 2 was read";
+  } catch (const io::LogError& e) {
+    EXPECT_EQ(e.issue().line, 2) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected 0 or 1"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
 }

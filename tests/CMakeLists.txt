@@ -6,6 +6,8 @@ target_link_libraries(swarmfuse_testing INTERFACE Ceres::ceres Eigen3::Eigen GTe
 
 swarmfuse_test(end_to_end_test SOURCES end_to_end/estimator_end_to_end_test.cc
   LIBS swarmfuse_estimator swarmfuse_sim swarmfuse_eval)
+target_compile_definitions(end_to_end_test PRIVATE
+  SWARMFUSE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
 
 # Executes notebooks/strategies.ipynb on a tiny experiment (skips without Debian's jupyter stack).
 add_test(NAME notebook_strategies

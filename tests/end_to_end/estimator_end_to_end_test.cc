@@ -20,6 +20,7 @@
 #include "estimator/swarm_estimator.h"
 #include "eval/metrics.h"
 #include "eval/replay.h"
+#include "eval/samples.h"
 #include "sim/comm_model.h"
 #include "sim/faults.h"
 #include "sim/simulator.h"
@@ -250,6 +251,38 @@ void ExpectVioJumpRepaired(double jump_m, bool reset) {
   const double after = RealtimeRmse(log, run.result, 16.0, kSliceS);
   std::printf("VIO %s: RMSE over [16, 30] s %.4f m\n", reset ? "reset" : "jump", after);
   EXPECT_LT(after, 0.08);  // clean: 0.036 m over the whole slice
+}
+
+// murp_height_change (docs/simulator.md): three drones in horizontal planes
+// with 1 Hz ranges, on a side of the z mirror by chance until drone 3 climbs
+// at 57 s. Whatever side each pair lands on, no estimate left unflagged is
+// off by a mirror (2.5 m here): every one within 1 m in z. (`swarmfuse run`
+// on seeds 2 and 5: 3 and 2 flips after the climb; unflagged z RMSE 0.142
+// and 0.150 m, none off by 1 m; flagged 1.97 and 2.09 m.)
+TEST(EndToEndTest, HeightChangeLeavesNoWrongSideUnflagged) {
+  for (uint64_t seed : {2, 5}) {
+    const SwarmLog log = sim::Simulate(
+        sim::LoadScenarioFile(SWARMFUSE_SCENARIO_DIR "/murp_height_change.yaml"), seed);
+    const SimRun run = RunProposed(log);
+    int flips = 0;
+    for (const auto& e : run.result.health_events) flips += e.kind == "z_mirror_flip";
+    eval::ReplayResult unflagged = run.result;
+    auto& v = unflagged.estimates;
+    v.erase(std::remove_if(v.begin(), v.end(), [](const auto& e) { return e.z_ambiguous; }),
+            v.end());
+    size_t n = 0;
+    double worst = 0;
+    for (const auto& sample : eval::ScoredSamples(log, unflagged)) {
+      worst = std::max(worst, std::abs(eval::SampleError(sample)[2]));
+      ++n;
+    }
+    std::printf(
+        "height change, seed %d: %d flip(s), %zu unflagged samples, worst z error %.3f m, "
+        "all-sample z RMSE %.3f m\n",
+        static_cast<int>(seed), flips, n, worst, run.report.realtime.rmse_z_m);
+    EXPECT_GT(n, 0u) << seed;
+    EXPECT_LT(worst, 1.0) << seed;
+  }
 }
 
 TEST(EndToEndTest, VioJumpIsFoundAndRepaired) { ExpectVioJumpRepaired(3.0, false); }
