@@ -513,10 +513,14 @@ std::optional<MirrorTest> AlignmentInitializer::TestMirror(
     // this test, so reflecting it would go unpunished.
     if (d != self_ && d != drone && std::isfinite(z) && !KnownZ(d)) shift[d] = 2.0 * (plane - z);
   }
-  const Constraints here_c = Gather(drone, window, graph, drones);
-  const Constraints mirror_c = Gather(drone, window, graph, drones, shift);
   const double z = MeanZ(drone, window, graph);
-  if (here_c.costs.empty() || !std::isfinite(plane) || !std::isfinite(z)) return std::nullopt;
+  if (!std::isfinite(plane) || !std::isfinite(z)) return std::nullopt;
+  const Constraints here_c = Gather(drone, window, graph, drones);
+  if (here_c.costs.empty()) return std::nullopt;
+  // With no other drone reflected (two drones), the mirror's costs are these.
+  const Constraints shifted_c =
+      shift.empty() ? Constraints{} : Gather(drone, window, graph, drones, shift);
+  const Constraints& mirror_c = shift.empty() ? here_c : shifted_c;
   // Each side is fitted held to its half-space of T.z: a free refit from the
   // mirror image would slide back to T wherever the cost has one minimum.
   const std::unique_ptr<ceres::CostFunction> prior = HeightPrior(drone);

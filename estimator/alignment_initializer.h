@@ -65,8 +65,8 @@ struct InitializationOptions {
   std::map<DroneId, double> height_offsets;
   double height_sigma_m = 0.1;
   // The z mirror of a placed drone is resolved once the window's ranges,
-  // detections and height reference fit its mirror image (reflected through
-  // the mean height of the drones it was measured with, then refitted) worse
+  // detections and height reference fit its mirror image (it and the drones
+  // not yet resolved reflected through k's mean height, then refitted) worse
   // than its alignment by mirror_min_cost_gap: 10.83/2, χ²₁ at 99.9% in the
   // trials' cost units. Until then its estimates are flagged z-ambiguous.
   // Tested every mirror_check_interval_s per drone (< 0: never, no flags).

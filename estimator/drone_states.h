@@ -17,12 +17,14 @@ struct DroneState {
   Pose4 alignment;  // T_i: drone i's VIO frame → drone k's
   // Set when an initialization was dropped: the next one is a re-init.
   bool reinit_pending = false;
-  // Whether the data has resolved the z mirror of the alignment
-  // (AlignmentInitializer::TestMirror), and when it was last tested.
-  bool z_resolved = false;
-  Time z_tested_at = -1e300;
-  // The distance to its mirror image at the last test (∞ before the first).
-  double z_side_gap_m = std::numeric_limits<double>::infinity();
+  // The z mirror of the alignment (AlignmentInitializer::TestMirror):
+  // whether the data has resolved it, when it was last tested, and the
+  // drone's distance to its mirror image then (∞ before the first test).
+  struct Mirror {
+    bool resolved = false;
+    Time tested_at = -1e300;
+    double distance_m = std::numeric_limits<double>::infinity();
+  } mirror;
 };
 
 class DroneStates {

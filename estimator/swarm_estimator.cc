@@ -255,9 +255,7 @@ void SwarmEstimator::InstallDrone(DroneId drone, const Pose4& alignment) {
   st.initialized = true;
   st.alignment = alignment;
   st.reinit_pending = false;
-  st.z_resolved = false;
-  st.z_tested_at = -1e300;
-  st.z_side_gap_m = std::numeric_limits<double>::infinity();
+  st.mirror = {};
   health_.Reset(drone);
   for (const auto& [key, anchor] : window_.anchors()) {
     if (key.drone == drone && !graph_.HasVariable(key)) {
@@ -414,15 +412,15 @@ void SwarmEstimator::TestMirrors(Time t) {
   if (io.mirror_check_interval_s < 0) return;
   std::set<DroneId> unresolved;
   for (const auto& [d, st] : drones_.all()) {
-    if (st.initialized && !st.z_resolved) unresolved.insert(d);
+    if (st.initialized && !st.mirror.resolved) unresolved.insert(d);
   }
   for (auto& [d, st] : drones_.all()) {
-    if (!unresolved.count(d) || t - st.z_tested_at < io.mirror_check_interval_s) continue;
-    st.z_tested_at = t;
+    if (!unresolved.count(d) || t - st.mirror.tested_at < io.mirror_check_interval_s) continue;
+    st.mirror.tested_at = t;
     const auto test =
         initializer_.TestMirror(d, st.alignment, window_, graph_, drones_, unresolved);
-    st.z_resolved = test && test->cost_gap > io.mirror_min_cost_gap;
-    if (test) st.z_side_gap_m = test->mirror_distance_m;
+    st.mirror.resolved = test && test->cost_gap > io.mirror_min_cost_gap;
+    if (test) st.mirror.distance_m = test->mirror_distance_m;
     if (test && io.mirror_flip && !test->height_referenced &&
         test->cost_gap < -io.mirror_min_cost_gap) {
       FlipToMirror(t, d, *test);
@@ -451,8 +449,8 @@ void SwarmEstimator::FlipToMirror(Time t, DroneId d, const MirrorTest& test) {
 bool SwarmEstimator::ZAmbiguous(DroneId d) const {
   if (options_.init.mirror_check_interval_s < 0) return false;
   const auto it = drones_.all().find(d);
-  return it != drones_.all().end() && !it->second.z_resolved &&
-         !(it->second.z_side_gap_m < options_.init.mirror_min_separation_m);
+  return it != drones_.all().end() && !it->second.mirror.resolved &&
+         !(it->second.mirror.distance_m < options_.init.mirror_min_separation_m);
 }
 
 void SwarmEstimator::EmitSolve(const Keyframe& kf, std::vector<RelativeEstimate>* out) {

@@ -258,12 +258,10 @@ void ReadEstimatesFile(const fs::path& path, io::IssueSink& sink, ReplayResult* 
     }
     if (has_cov && !ReadCovariance(csv, cov, &e.covariance)) continue;
     int za = 0;
-    if (cza >= 0 && !csv.Field(cza).empty()) {
-      if (!csv.GetInt(cza, za)) continue;
-      if (za != 0 && za != 1) {
-        csv.Error(cza, "expected 0 or 1, got " + std::to_string(za));
-        continue;
-      }
+    if (!csv.GetOptionalInt(cza, za)) continue;
+    if (za != 0 && za != 1) {
+      csv.Error(cza, "expected 0 or 1, got " + std::to_string(za));
+      continue;
     }
     e.z_ambiguous = za == 1;
     e.pose = Pose4(x, y, z, yaw);
