@@ -90,6 +90,12 @@ swarmfuse_test(frontend_loop_test SOURCES frontend_loop_test.cc LIBS swarmfuse_a
 # About a minute of rendering: `long`, which the sanitizer pass skips.
 swarmfuse_test(frontend_five_drone_test SOURCES frontend_five_drone_test.cc
   LIBS swarmfuse_app_support LABELS long)
+swarmfuse_test(frontend_crossing_test SOURCES frontend_crossing_test.cc
+  LIBS swarmfuse_app_support LABELS long)
+if(SWARMFUSE_BUILD_TESTS)
+  target_compile_definitions(frontend_crossing_test PRIVATE
+    SWARMFUSE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
+endif()
 swarmfuse_test(run_config_test SOURCES run_config_test.cc options_table_test.cc
   LIBS swarmfuse_app_support)
 

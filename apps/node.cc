@@ -50,8 +50,10 @@ double Percentile(const std::vector<double>& v, double q) {
 // The per-node state a run needs, built from the options.
 struct NodeSetup {
   SwarmLog log;
-  std::vector<BroadcastMessage> own;  // this drone's messages, by stamp
-  Time t0 = 0, t1 = 0;                // the log's first and last stamp
+  std::vector<BroadcastMessage> own;   // this drone's messages, by stamp
+  std::vector<BroadcastMessage> send;  // ... of them, those broadcast as they are
+  bool labelled_broadcast = false;     // anonymous detections go out labelled
+  Time t0 = 0, t1 = 0;                 // the log's first and last stamp
 };
 
 NodeSetup Prepare(const NodeOptions& o) {
@@ -75,8 +77,14 @@ NodeSetup Prepare(const NodeOptions& o) {
   if (all.empty()) throw ConfigError(o.log_dir.string() + ": the log holds no measurements");
   s.t0 = all.front().t;
   s.t1 = all.back().t;
+  // With labelled broadcast, the estimator sends its anonymous detections
+  // once it has labelled them (NodeLoop::Tick), not as measured.
+  s.labelled_broadcast = LabelledBroadcast(o.config, s.log);
   for (const auto& m : all) {
-    if (m.sender == o.drone) s.own.push_back(m);
+    if (m.sender != o.drone) continue;
+    s.own.push_back(m);
+    const auto* d = std::get_if<Detection>(&m.payload);
+    if (!(s.labelled_broadcast && d && d->target == kAnonymousDrone)) s.send.push_back(m);
   }
   return s;
 }
@@ -174,7 +182,7 @@ class NodeLoop {
         inbox_(inbox),
         bus_(bus),
         clock_(clock),
-        packetizer_(o.drone, s.own),
+        packetizer_(o.drone, s.send),
         writer_(o.out_dir, o.drone, o.config.estimator.output_covariance) {}
 
   const NodeCounters& counters() const { return c_; }
@@ -227,6 +235,9 @@ class NodeLoop {
     const size_t before = estimates_.size();
     est.Advance(t, &estimates_);
     const double w = Since(w0);
+    for (Detection& d : est.TakeOutgoingDetections()) {
+      if (s_.labelled_broadcast) packetizer_.Push({o_.drone, t, std::move(d)});
+    }
     if (estimates_.size() > before) c_.advance_ms.push_back(1e3 * w);
     if (o_.compute_slowdown > 1.0) {
       std::this_thread::sleep_for(std::chrono::duration<double>((o_.compute_slowdown - 1.0) * w));

@@ -325,6 +325,17 @@ void AddSightingOptions(std::vector<Option>* t) {
                       "at most this many sightings per attempt, spread over the window"));
   t->push_back(Scalar(i + "min_sightings", SF_MEMBER(estimator.init.min_sightings), AtLeast(1),
                       "this many usable sightings start an attempt before the ranges alone would"));
+  t->push_back(
+      Scalar(i + "joint_pairs", SF_MEMBER(estimator.init.joint_pairs), Any(),
+             "with exactly two drones unplaced, fit both alignments at once, each "
+             "sighting of whichever drone explains it best (estimator/joint_initializer.h)"));
+  t->push_back(Scalar(i + "joint_candidates", SF_MEMBER(estimator.init.joint_candidates),
+                      AtLeast(1),
+                      "the joint fits start from this many distinct single-drone trials of each "
+                      "drone, paired"));
+  t->push_back(Scalar(i + "joint_translation_trials",
+                      SF_MEMBER(estimator.init.joint_translation_trials), AtLeast(1),
+                      "random translation starts per yaw hypothesis of those single-drone trials"));
 }
 
 // The fault detectors of issue 16 (estimator/health_monitor.h, vio_jump.h).
@@ -451,6 +462,11 @@ void AddFactorOptions(std::vector<Option>* t) {
                       "σ of the prediction, added to the detection gate's covariance"));
   t->push_back(Scalar(e + "anonymous_match_gate_m", SF_MEMBER(estimator.association.match_gate_m),
                       Above(0), "largest disparity of an anonymous detection matched to a drone"));
+  t->push_back(Scalar(e + "broadcast_labels", SF_MEMBER(estimator.association.broadcast_labels),
+                      Any(),
+                      "each observer broadcasts its anonymous detections with the label its ID "
+                      "matching gave, when it gave it; the others use that label and do not match "
+                      "them again (replay in lockstep, one thread)"));
   AddLoss(t, e + "uwb_loss", SF_MEMBER(estimator.factors.uwb_loss), "ranges");
   AddLoss(t, e + "detection_loss", SF_MEMBER(estimator.factors.detection_loss), "detections");
   const std::string h = e + "height_";

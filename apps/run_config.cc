@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -209,6 +210,15 @@ bool CalibrateRangesForMethod(const RunConfig& config, SwarmLog* log) {
   return true;
 }
 
+bool LabelledBroadcast(const RunConfig& config, const SwarmLog& log) {
+  // Only our estimators label; a log without anonymous detections needs no
+  // lockstep.
+  const bool ours = config.method == "swarmfuse" || config.method == "paper";
+  return ours && config.estimator.association.broadcast_labels &&
+         std::any_of(log.detections.begin(), log.detections.end(),
+                     [](const Detection& d) { return d.target == kAnonymousDrone; });
+}
+
 eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
                              const std::function<void(double)>& progress,
                              const std::map<DroneId, double>& clock_shift_s) {
@@ -235,10 +245,14 @@ eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
   }
   const eval::EstimatorFactory factory = MakeEstimatorFactory(log, config);
   const bool calibrate = config.method == "ekf" && !log.meta.range_calibration.empty();
-  if (!calibrate && !config.oracle.detection_labels) return eval::Replay(log, factory, ro);
+  if (!calibrate && !config.oracle.detection_labels) {
+    ro.labelled_broadcast = LabelledBroadcast(config, log);
+    return eval::Replay(log, factory, ro);
+  }
   SwarmLog changed = log;
   CalibrateRangesForMethod(config, &changed);
   if (config.oracle.detection_labels) ApplyTrueLabels(&changed);
+  ro.labelled_broadcast = LabelledBroadcast(config, changed);
   return eval::Replay(changed, factory, ro);
 }
 

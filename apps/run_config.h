@@ -93,6 +93,11 @@ bool CalibrateRangesForMethod(const RunConfig& config, SwarmLog* log);
 // `clock_shift_s`: per drone, how far its clock runs ahead of true time (a
 // clock fault): the link model sends each message at its true time and it
 // arrives on the receiver's clock.
+// Whether the estimators of `config` label their anonymous detections of
+// `log` for the others (association.broadcast_labels): replay and nodes then
+// send those labelled copies in place of the raw ones.
+bool LabelledBroadcast(const RunConfig& config, const SwarmLog& log);
+
 eval::ReplayResult RunMethod(const SwarmLog& log, const RunConfig& config,
                              const std::function<void(double)>& progress = {},
                              const std::map<DroneId, double>& clock_shift_s = {});

@@ -93,6 +93,12 @@ class RelativeEstimatorInterface {
   // Faults the estimator noticed (VIO jumps, silent streams, clocks).
   virtual std::vector<HealthEvent> TakeHealthEvents() { return {}; }
   virtual std::vector<DetectionLabel> TakeDetectionLabels() { return {}; }
+  // This drone's anonymous detections as it broadcasts them, since the last
+  // call: with the label its ID matching gave, or still anonymous. A
+  // transport that sends these (in place of the raw ones) lets the others
+  // use the observer's labels as given. Empty when the estimator does not
+  // label its detections.
+  virtual std::vector<Detection> TakeOutgoingDetections() { return {}; }
   virtual std::string name() const = 0;
 };
 

@@ -7,6 +7,7 @@ add_library(swarmfuse_estimator
   frame_builder.cc
   health_monitor.cc
   height_tracker.cc
+  joint_initializer.cc
   keyframe_policy.cc
   swarm_estimator.cc
   telemetry.cc

@@ -306,7 +306,8 @@ AlignmentInitializer::Trial AlignmentInitializer::SolveTrial(const Constraints& 
 
 std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId drone,
                                                                          const Constraints& c,
-                                                                         const Window& window) {
+                                                                         const Window& window,
+                                                                         int translation_trials) {
   const auto& io = options_;
   std::vector<Trial> trials;
   const int n_yaw = io.small_yaw_assumption ? 1 : std::max(1, io.yaw_hypotheses);
@@ -324,7 +325,10 @@ std::vector<AlignmentInitializer::Trial> AlignmentInitializer::RunTrials(DroneId
   const std::unique_ptr<ceres::CostFunction> height_prior = HeightPrior(drone);
   for (int h = 0; h < n_yaw; ++h) {
     const double yaw0 = io.small_yaw_assumption ? 0.0 : -M_PI + (h + 0.5) * 2.0 * M_PI / n_yaw;
-    const int n_trans = c.det_anchor_world ? 1 : std::max(1, io.translation_trials);
+    const int n_trans =
+        c.det_anchor_world
+            ? 1
+            : std::max(1, translation_trials < 0 ? io.translation_trials : translation_trials);
     const size_t n_seen = c.sighting_starts.size();
     for (int k = 0; k < n_trans; ++k) {
       Eigen::Vector3d p_start;
@@ -468,6 +472,41 @@ std::optional<InitResult> AlignmentInitializer::Accept(
   if (!explained.empty())
     explained = ExplainedSightings(drone, trials.front().T, sightings, usable);
   return InitResult{trials.front().T, normalized, std::move(explained)};
+}
+
+std::vector<Pose4> AlignmentInitializer::CandidateAlignments(
+    DroneId drone, const Window& window, const SlidingWindowGraph& graph, const DroneStates& drones,
+    const std::vector<CandidateSighting>& sightings, size_t max_n) {
+  Constraints c = Gather(drone, window, graph, drones);
+  if (!c.ref) return {};
+  std::vector<size_t> by_self;
+  for (size_t k = 0; k < sightings.size(); ++k) {
+    if (sightings[k].observer == self_ && Connects(sightings[k], drone)) by_self.push_back(k);
+  }
+  GatherSightings(drone, sightings, by_self, &c);
+  if (c.costs.empty()) return {};
+  const std::vector<Trial> trials = RunTrials(drone, c, window, options_.joint_translation_trials);
+  const std::vector<Pose4> V_window = WindowVio(drone, window);
+  std::vector<Pose4> out;
+  for (const Trial& trial : trials) {
+    if (out.size() >= max_n) break;
+    // Distinct in yaw even where the drone's own motion cannot show it: the
+    // other drone's sightings and ranges may.
+    bool is_new = true;
+    for (const Pose4& T : out) is_new = is_new && Distinct(trial.T, T, V_window, true);
+    if (is_new) out.push_back(trial.T);
+  }
+  return out;
+}
+
+bool AlignmentInitializer::DistinctPlacements(DroneId drone, const Pose4& a, const Pose4& b,
+                                              const Window& window) const {
+  const std::vector<Pose4> V_window = WindowVio(drone, window);
+  return Distinct(a, b, V_window, PositionSpan(V_window) >= options_.yaw_free_below_m);
+}
+
+bool AlignmentInitializer::YawObservable(DroneId drone, const Window& window) const {
+  return PositionSpan(WindowVio(drone, window)) >= options_.yaw_free_below_m;
 }
 
 double AlignmentInitializer::MeanZ(DroneId d, const Window& window,

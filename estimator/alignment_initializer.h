@@ -105,6 +105,15 @@ struct InitializationOptions {
   // This many labelled sightings start an attempt even before the ranges
   // alone would (min_ranges, min_motion_m).
   int min_sightings = 10;
+  // With exactly two drones left unplaced, place them together when neither
+  // can be placed alone (estimator/joint_initializer.h): each sighting is of
+  // whichever drone explains it best. joint_candidates alignments of each
+  // (the best distinct single-drone trials) seed the joint fits.
+  bool joint_pairs = true;
+  int joint_candidates = 4;
+  // Random starts per yaw hypothesis of those single-drone trials: more than
+  // translation_trials, since the sightings of both drones are in them.
+  int joint_translation_trials = 8;
 };
 
 // An anonymous detection that no initialized drone explains: maybe a
@@ -186,6 +195,25 @@ class AlignmentInitializer {
   void SetMeasuredFloors(std::map<DroneId, double> floors) { floors_ = std::move(floors); }
 
   const InitializationOptions& options() const { return options_; }
+  DroneId self() const { return self_; }
+  // Whether ranges serve the initialization.
+  bool UsesRanges() const { return sensors_.ranges || options_.uses_uwb; }
+
+  // Up to max_n distinct alignments of `drone`, best first: the trials on
+  // the window's ranges and detections with placed drones and every sighting
+  // by k that could be of it (JointInitializer's starts).
+  std::vector<Pose4> CandidateAlignments(DroneId drone, const Window& window,
+                                         const SlidingWindowGraph& graph, const DroneStates& drones,
+                                         const std::vector<CandidateSighting>& sightings,
+                                         size_t max_n);
+  // Whether alignments a and b put `drone` in distinct places over the
+  // window (Hypotheses' test).
+  bool DistinctPlacements(DroneId drone, const Pose4& a, const Pose4& b,
+                          const Window& window) const;
+  // Whether `drone` moved enough in the window for its yaw to be seen.
+  bool YawObservable(DroneId drone, const Window& window) const;
+  // The KnownZ constraint on the alignment, or null.
+  std::unique_ptr<ceres::CostFunction> HeightPrior(DroneId drone) const;
 
  private:
   struct Constraints;
@@ -233,7 +261,9 @@ class AlignmentInitializer {
   std::pair<std::vector<size_t>, double> SightingInliers(
       DroneId drone, const Constraints& c, const Pose4& T,
       const std::vector<CandidateSighting>& sightings) const;
-  std::vector<Trial> RunTrials(DroneId drone, const Constraints& c, const Window& window);
+  // translation_trials < 0: options_.translation_trials.
+  std::vector<Trial> RunTrials(DroneId drone, const Constraints& c, const Window& window,
+                               int translation_trials = -1);
   // A half-space of the alignment's z: T.z ≤ z when `below`, else ≥ z.
   struct ZBound {
     double z;
@@ -243,8 +273,6 @@ class AlignmentInitializer {
   static Trial SolveTrial(const Constraints& c, std::array<double, 4> x,
                           ceres::CostFunction* height_prior,
                           std::optional<ZBound> z_bound = std::nullopt);
-  // The KnownZ constraint on the alignment, or null.
-  std::unique_ptr<ceres::CostFunction> HeightPrior(DroneId drone) const;
   // Runs the trials on `c` and returns the best one if it passes every test
   // (and its alignment in *best, whether it passes or not).
   std::optional<InitResult> Accept(DroneId drone, const Constraints& c, const Window& window,

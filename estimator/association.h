@@ -30,6 +30,10 @@ struct AssociationOptions {
   // A track's label is kept unless another drone is closer by more than this.
   double relabel_margin_m = 0.25;
   double forget_track_after_s = 5.0;  // a track unseen this long loses its label
+  // The observer broadcasts its own anonymous detections with the label its
+  // matching gave (SwarmEstimator::TakeOutgoingDetections); the others take
+  // that label as given and label only what it could not (issue #13).
+  bool broadcast_labels = true;
 };
 
 struct AssociationCounters {

@@ -36,6 +36,7 @@ SwarmEstimator::SwarmEstimator(EstimatorOptions options)
                drones_, frames_),
       initializer_(options_.self, options_.init,
                    {options_.factors.use_uwb, options_.factors.use_detections}),
+      joint_(options_.init),
       health_(options_.health, {options_.factors.use_uwb, options_.factors.use_detections}),
       telemetry_(options_.self, options_.pruning.enabled) {}
 
@@ -76,7 +77,10 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
   if (!frame) return;
   if (!options_.factors.use_detections) frame->detections.clear();
   std::vector<Detection> unresolved;
-  frame->detections = association_.Resolve(frame->detections, frame->vio, drones_, &unresolved);
+  std::vector<Detection> resolved =
+      association_.Resolve(frame->detections, frame->vio, drones_, &unresolved);
+  QueueOutgoing(frame->detections, resolved);
+  frame->detections = std::move(resolved);
   KeepSightings(*frame, unresolved);
   factors_.Collect(*frame);
   KeepRecent(*frame);
@@ -96,6 +100,7 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
   for (DroneId d : seen_) {
     if (!IsInitialized(d)) TryInitialize(d, tf);
   }
+  if (unplaced) TryJointInitialize(tf);
   while (static_cast<int>(window_.size()) > options_.keyframes.window_size) Marginalize();
 
   if (!drones_.AnyInitialized()) return;
@@ -105,6 +110,27 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
   TestMirrors(tf);
   HoldBack(r);
   EmitSolve(window_.back(), solves);
+}
+
+void SwarmEstimator::QueueOutgoing(const std::vector<Detection>& raw,
+                                   const std::vector<Detection>& resolved) {
+  if (!options_.association.broadcast_labels) return;
+  for (const Detection& d : raw) {
+    if (d.observer != options_.self || d.target != kAnonymousDrone) continue;
+    Detection out = d;
+    // The labelled copy is the same detection with a target: same stamp,
+    // track and position (a copy, so compared exactly).
+    for (const Detection& r : resolved) {
+      if (r.observer == d.observer && r.t == d.t && r.track_id == d.track_id && r.p == d.p) {
+        out.target = r.target;
+      }
+    }
+    outgoing_.push_back(out);
+  }
+}
+
+std::vector<Detection> SwarmEstimator::TakeOutgoingDetections() {
+  return std::exchange(outgoing_, {});
 }
 
 void SwarmEstimator::HoldBack(const SolveReport& r) {
@@ -236,18 +262,36 @@ void SwarmEstimator::ForgetExplained(DroneId drone, const Pose4& alignment) {
 }
 
 void SwarmEstimator::TryInitialize(DroneId drone, Time t) {
-  DroneState& state = drones_[drone];
   // The initializer uses only the sightings that can be of nothing but
   // `drone` (else, in a symmetric swarm, another drone's sightings support a
   // wrong alignment as well as the drone's own support the right one).
   const std::optional<InitResult> r =
       initializer_.TryAlignment(drone, t, window_, graph_, drones_, sightings_);
+  if (r) Place(drone, t, *r);
+}
+
+void SwarmEstimator::TryJointInitialize(Time t) {
+  if (!options_.init.joint_pairs) return;
+  std::vector<DroneId> unplaced;
+  for (DroneId d : seen_) {
+    if (!IsInitialized(d)) unplaced.push_back(d);
+  }
+  if (unplaced.size() != 2) return;
+  const std::optional<JointPlacement> r = joint_.TryPair(unplaced[0], unplaced[1], t, initializer_,
+                                                         window_, graph_, drones_, sightings_);
   if (!r) return;
-  const bool reinit = state.reinit_pending;
-  AttachSightings(drone, r->explained);
-  ForgetExplained(drone, r->alignment);
-  InstallDrone(drone, r->alignment);
-  telemetry_.RecordInit(t, drone, reinit, r->normalized_cost);
+  // Both attached before either is forgotten: the indices are into sightings_.
+  for (int i = 0; i < 2; ++i) AttachSightings(r->drones[i], r->results[i].explained);
+  for (int i = 0; i < 2; ++i)
+    Place(r->drones[i], t, InitResult{r->results[i].alignment, r->results[i].normalized_cost, {}});
+}
+
+void SwarmEstimator::Place(DroneId drone, Time t, const InitResult& r) {
+  const bool reinit = drones_[drone].reinit_pending;
+  AttachSightings(drone, r.explained);
+  ForgetExplained(drone, r.alignment);
+  InstallDrone(drone, r.alignment);
+  telemetry_.RecordInit(t, drone, reinit, r.normalized_cost);
 }
 
 void SwarmEstimator::InstallDrone(DroneId drone, const Pose4& alignment) {

@@ -38,6 +38,7 @@
 #include "estimator/factor_builder.h"
 #include "estimator/frame_builder.h"
 #include "estimator/health_monitor.h"
+#include "estimator/joint_initializer.h"
 #include "estimator/keyframe_policy.h"
 #include "estimator/options.h"
 #include "estimator/telemetry.h"
@@ -60,6 +61,7 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   std::vector<SolveStats> TakeSolveStats() override { return telemetry_.TakeSolveStats(); }
   std::vector<HealthEvent> TakeHealthEvents() override { return telemetry_.TakeHealthEvents(); }
   std::vector<DetectionLabel> TakeDetectionLabels() override;
+  std::vector<Detection> TakeOutgoingDetections() override;
   const AssociationCounters& association_counters() const { return association_.counters(); }
 
   // Introspection for tests and benchmarks.
@@ -88,6 +90,13 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   // when it hovers. Counts the variables and VIO factors pruning saves.
   void AssignVariables(Keyframe& kf);
   void TryInitialize(DroneId drone, Time t);
+  // Queues this drone's anonymous detections of `raw` for broadcast, with the
+  // labels `resolved` gave them.
+  void QueueOutgoing(const std::vector<Detection>& raw, const std::vector<Detection>& resolved);
+  // With exactly two seen drones unplaced, both at once (JointInitializer).
+  void TryJointInitialize(Time t);
+  // Places `drone` at r's alignment, its explained sightings attached.
+  void Place(DroneId drone, Time t, const InitResult& r);
   // Anonymous detections no initialized drone explains, kept over the
   // window for the initialization (CandidateSighting).
   void KeepSightings(const Frame& frame, const std::vector<Detection>& unresolved);
@@ -136,10 +145,12 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   Association association_;
   FactorBuilder factors_;
   AlignmentInitializer initializer_;
+  JointInitializer joint_;
   HealthMonitor health_;
   Telemetry telemetry_;
   std::set<DroneId> seen_;  // drones ever in the window
   std::vector<CandidateSighting> sightings_;
+  std::vector<Detection> outgoing_;  // TakeOutgoingDetections
   // The newest calibrated range of each pair (lower id first), with its time:
   // it labels sightings.
   std::map<std::pair<DroneId, DroneId>, std::pair<Time, double>> latest_range_;

@@ -966,6 +966,44 @@ TEST(AnonymousTest, MatchingRecoversIdentities) {
   EXPECT_LT(err["identified"], 0.05);
 }
 
+TEST(AnonymousTest, OwnDetectionsGoOutWithTheirLabels) {
+  // What drone 0 broadcasts of its anonymous detections: every one once, as
+  // it processed it, labelled by its ID matching (once it had placed the
+  // drones), never another observer's.
+  const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(-60 * kDeg), d2 = LoopDrone2();
+  SynthOptions so = WithSensors(Sensors::kBoth, 14.0);
+  so.anonymous = true;
+  const SwarmLog log = MakeLog({d0, d1, d2}, so);
+  const size_t own = std::count_if(log.detections.begin(), log.detections.end(),
+                                   [](const Detection& d) { return d.observer == 0; });
+  for (const bool broadcast : {true, false}) {
+    EstimatorOptions o;
+    o.self = 0;
+    o.association.broadcast_labels = broadcast;
+    SwarmEstimator est(o);
+    Driver drv(&est, log);
+    drv.RunUntil(14.0);
+    const std::vector<Detection> out = est.TakeOutgoingDetections();
+    if (!broadcast) {
+      EXPECT_TRUE(out.empty());
+      continue;
+    }
+    ASSERT_TRUE(est.IsInitialized(1) && est.IsInitialized(2));
+    EXPECT_GT(out.size(), own * 0.95);  // all but the last frame's
+    EXPECT_LE(out.size(), own);
+    size_t labelled = 0;
+    for (const Detection& d : out) {
+      ASSERT_EQ(d.observer, 0);
+      if (d.target == kAnonymousDrone) continue;
+      ++labelled;
+      const SynthDrone& target = d.target == 1 ? d1 : d2;
+      EXPECT_LT((d.p - TrueRelative(d0, target, d.t).p()).norm(), 0.2) << "at " << d.t;
+    }
+    EXPECT_GT(labelled, out.size() / 2);
+    EXPECT_TRUE(est.TakeOutgoingDetections().empty());
+  }
+}
+
 TEST(AnonymousTest, RangesLabelTheSightingsOfSeveralUnplacedDrones) {
   // Both other drones unplaced and every detection anonymous: a sighting by
   // k is of drone 1 or 2. Ranges alone may not start an initialization here
@@ -979,6 +1017,7 @@ TEST(AnonymousTest, RangesLabelTheSightingsOfSeveralUnplacedDrones) {
     EstimatorOptions o;
     o.self = 0;
     o.init.min_ranges = 1000000;
+    o.init.joint_pairs = false;  // the one-drone path is what labels serve
     if (!labels) o.init.sighting_range_gate_m = 0.0;
     SwarmEstimator est(o);
     Driver drv(&est, log);
@@ -1001,10 +1040,60 @@ TEST(AnonymousTest, RangesLabelTheSightingsOfSeveralUnplacedDrones) {
   }
 }
 
-TEST(AnonymousTest, DetectionsAlonePlaceOneOtherDroneButNotTwo) {
+// Three drones on the vertices of a triangle that turns about its centre:
+// every range is the side, all flight long, so no range tells drone 1's
+// sightings from drone 2's. Only the heights and each drone's own view do.
+std::vector<SynthDrone> InStepTriangle() {
+  std::vector<SynthDrone> out;
+  for (int i = 0; i < 3; ++i) {
+    SynthDrone d;
+    d.id = i;
+    d.world = [i](Time t) {
+      const double a = 0.35 * t + i * 2.0 * M_PI / 3.0;
+      return Pose4(2.0 * std::cos(a), 2.0 * std::sin(a), 1.0 + 0.4 * i, a + M_PI / 2);
+    };
+    d.vio_from_world = Pose4(0.5 * i, -1.0 + i, 0.1 * i, 0.9 * i - 0.4);
+    out.push_back(d);
+  }
+  return out;
+}
+
+TEST(AnonymousTest, DronesFlyingInStepArePlacedTogether) {
+  const std::vector<SynthDrone> swarm = InStepTriangle();
+  SynthOptions so = WithSensors(Sensors::kBoth, 14.0);
+  so.anonymous = true;
+  const SwarmLog log = MakeLog(swarm, so);
+  for (const bool joint : {true, false}) {
+    SCOPED_TRACE(joint ? "joint placement" : "one drone at a time");
+    EstimatorOptions o;
+    o.self = 0;
+    o.init.joint_pairs = joint;
+    SwarmEstimator est(o);
+    Driver drv(&est, log);
+    drv.RunUntil(14.0);
+    if (!joint) {
+      EXPECT_FALSE(est.IsInitialized(1));
+      EXPECT_FALSE(est.IsInitialized(2));
+      continue;
+    }
+    ASSERT_TRUE(est.IsInitialized(1));
+    ASSERT_TRUE(est.IsInitialized(2));
+    for (const auto& e : est.TakeInitEvents()) EXPECT_LT(e.t, 6.0) << "drone " << e.target;
+    std::vector<RelativeEstimate> pred;
+    est.Predict(14.0, &pred);
+    ASSERT_EQ(pred.size(), 2u);
+    for (const auto& p : pred) {
+      EXPECT_LT(PosError(p.pose, TrueRelative(swarm[0], swarm[p.target], 14.0)), 0.05)
+          << "drone " << p.target;
+    }
+  }
+}
+
+TEST(AnonymousTest, DetectionsAlonePlaceTwoOtherDronesOnlyTogether) {
   // Detections only, all anonymous. With one other drone, every sighting by
-  // k is of it (or clutter): they place it. With two, no range labels them,
-  // so nothing is placed and no detection becomes a factor.
+  // k is of it (or clutter): they place it. With two, no range labels them:
+  // one drone at a time, nothing is placed and no detection becomes a
+  // factor; the joint placement labels them by fitting both drones at once.
   const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(30 * kDeg), d2 = LoopDrone2();
   SynthOptions so = WithSensors(Sensors::kDetections, 8.0);
   so.anonymous = true;
@@ -1021,13 +1110,29 @@ TEST(AnonymousTest, DetectionsAlonePlaceOneOtherDroneButNotTwo) {
     EXPECT_LT(PosError(pred[0].pose, TrueRelative(d0, d1, 8.0)), 0.05);
     EXPECT_GT(CountDetections(est).total, 20);
   }
-  SwarmEstimator est(o);
-  Driver drv(&est, MakeLog({d0, d1, d2}, so));
-  drv.RunUntil(8.0);
-  EXPECT_FALSE(est.IsInitialized(1));
-  EXPECT_FALSE(est.IsInitialized(2));
-  EXPECT_EQ(CountDetections(est).total, 0);
-  EXPECT_GT(est.NumKeyframes(), 3u);
+  for (const bool joint : {false, true}) {
+    SCOPED_TRACE(joint ? "joint placement" : "one drone at a time");
+    o.init.joint_pairs = joint;
+    SwarmEstimator est(o);
+    Driver drv(&est, MakeLog({d0, d1, d2}, so));
+    drv.RunUntil(8.0);
+    EXPECT_GT(est.NumKeyframes(), 3u);
+    if (!joint) {
+      EXPECT_FALSE(est.IsInitialized(1));
+      EXPECT_FALSE(est.IsInitialized(2));
+      EXPECT_EQ(CountDetections(est).total, 0);
+      continue;
+    }
+    ASSERT_TRUE(est.IsInitialized(1));
+    ASSERT_TRUE(est.IsInitialized(2));
+    std::vector<RelativeEstimate> pred;
+    est.Predict(8.0, &pred);
+    ASSERT_EQ(pred.size(), 2u);
+    for (const auto& p : pred) {
+      EXPECT_LT(PosError(p.pose, TrueRelative(d0, p.target == 1 ? d1 : d2, 8.0)), 0.05)
+          << "drone " << p.target;
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------

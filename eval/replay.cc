@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -39,6 +40,32 @@ namespace {
 
 // Deliveries per observer, decided up front in a fixed order so a seeded
 // link model is reproducible whatever the thread schedule.
+// Whether m is an anonymous detection: with labelled_broadcast its
+// observer sends it only once labelled (TakeOutgoingDetections).
+bool AnonymousDetection(const BroadcastMessage& m) {
+  const auto* d = std::get_if<Detection>(&m.payload);
+  return d && d->target == kAnonymousDrone;
+}
+
+// The arrivals of a message from `from` sent at t to `to`: none (lost), one,
+// or two (duplicated).
+std::vector<Time> Arrivals(DroneId from, DroneId to, Time t, const ReplayOptions& options,
+                           ReplayResult& result) {
+  ++result.messages_sent;
+  const std::optional<Time> at = options.link ? options.link(from, to, t) : std::optional<Time>(t);
+  if (!at) {
+    ++result.messages_lost;
+    return {};
+  }
+  std::vector<Time> out = {std::max(*at, t)};
+  if (!options.duplicate_link) return out;
+  if (const std::optional<Time> again = options.duplicate_link(from, to, *at)) {
+    ++result.messages_duplicated;
+    out.push_back(std::max(*again, t));
+  }
+  return out;
+}
+
 std::vector<std::vector<Delivery>> Deliveries(const std::vector<BroadcastMessage>& msgs,
                                               const std::vector<DroneId>& observers,
                                               const ReplayOptions& options, ReplayResult& result) {
@@ -50,18 +77,13 @@ std::vector<std::vector<Delivery>> Deliveries(const std::vector<BroadcastMessage
         inbox[o].push_back({msgs[i].t, i});
         continue;
       }
-      ++result.messages_sent;
-      std::optional<Time> at = options.link ? options.link(Sender(msgs[i]), to, msgs[i].t)
-                                            : std::optional<Time>(msgs[i].t);
-      if (!at) {
-        ++result.messages_lost;
+      // Sent labelled by the sender's estimator, if it runs (else raw).
+      if (options.labelled_broadcast && AnonymousDetection(msgs[i]) &&
+          std::count(observers.begin(), observers.end(), Sender(msgs[i]))) {
         continue;
       }
-      inbox[o].push_back({std::max(*at, msgs[i].t), i});
-      if (!options.duplicate_link) continue;
-      if (const std::optional<Time> again = options.duplicate_link(Sender(msgs[i]), to, *at)) {
-        ++result.messages_duplicated;
-        inbox[o].push_back({std::max(*again, msgs[i].t), i});
+      for (Time at : Arrivals(Sender(msgs[i]), to, msgs[i].t, options, result)) {
+        inbox[o].push_back({at, i});
       }
     }
   }
@@ -104,6 +126,126 @@ void TakeOutputs(RelativeEstimatorInterface& est, ReplayResult& r) {
   r.detection_labels = est.TakeDetectionLabels();
 }
 
+// One estimator in the replay: its inbox, and the labelled broadcasts of the
+// others on their way to it (labelled_broadcast), by arrival.
+struct Runner {
+  std::unique_ptr<RelativeEstimatorInterface> est;
+  const std::vector<Delivery>* in = nullptr;
+  size_t cursor = 0;
+  std::multimap<Time, BroadcastMessage> live;  // equal arrivals keep their order
+  std::vector<RelativeEstimate> solves;
+};
+
+// Tick t of one estimator: the messages that have arrived, then Advance,
+// then (when `predict`) the real-time estimates.
+void Step(Runner& r, const std::vector<BroadcastMessage>& msgs, Time t, bool predict,
+          ReplayResult& out) {
+  while (r.cursor < r.in->size() && (*r.in)[r.cursor].arrival <= t + 1e-9) {
+    r.est->OnMessage(msgs[(*r.in)[r.cursor++].index]);
+  }
+  while (!r.live.empty() && r.live.begin()->first <= t + 1e-9) {
+    r.est->OnMessage(r.live.begin()->second);
+    r.live.erase(r.live.begin());
+  }
+  r.solves.clear();
+  r.est->Advance(t, &r.solves);
+  out.estimates.insert(out.estimates.end(), r.solves.begin(), r.solves.end());
+  if (predict) r.est->Predict(t, &out.estimates);
+}
+
+// The replay's clock: ticks first .. first + count − 1 of dt.
+struct Ticks {
+  double dt;
+  int64_t first, count;
+  int pred_every;  // a prediction every this many ticks
+};
+
+// labelled_broadcast: every estimator runs tick k before any runs k + 1, and
+// what each labelled in tick k is sent to the others at its time.
+void RunLockstep(const std::vector<BroadcastMessage>& msgs, const std::vector<DroneId>& observers,
+                 const std::vector<std::vector<Delivery>>& inbox, const EstimatorFactory& make,
+                 const ReplayOptions& options, const Ticks& ticks, std::vector<ReplayResult>& per,
+                 ReplayResult& result) {
+  std::vector<Runner> runners(observers.size());
+  size_t o = 0;
+  Time t = ticks.first * ticks.dt;
+  try {
+    for (o = 0; o < observers.size(); ++o) {
+      runners[o].est = make(observers[o]);
+      runners[o].in = &inbox[o];
+    }
+    for (int64_t k = 0; k < ticks.count; ++k) {
+      t = (ticks.first + k) * ticks.dt;
+      for (o = 0; o < observers.size(); ++o) {
+        Step(runners[o], msgs, t, k % ticks.pred_every == 0, per[o]);
+      }
+      for (o = 0; o < observers.size(); ++o) {
+        for (Detection& d : runners[o].est->TakeOutgoingDetections()) {
+          const BroadcastMessage m{observers[o], t, std::move(d)};
+          for (size_t to = 0; to < observers.size(); ++to) {
+            if (to == o) continue;  // it has its own raw detection
+            for (Time at : Arrivals(observers[o], observers[to], t, options, result)) {
+              runners[to].live.emplace(at, m);
+            }
+          }
+        }
+      }
+      if ((k & 1023) == 0 && options.progress) options.progress(double(k) / ticks.count);
+    }
+    for (o = 0; o < observers.size(); ++o) TakeOutputs(*runners[o].est, per[o]);
+  } catch (const std::exception& e) {
+    throw ReplayError(observers[std::min(o, observers.size() - 1)], t, e.what());
+  }
+}
+
+// Each estimator on its own, up to options.threads at once.
+void RunParallel(const std::vector<BroadcastMessage>& msgs, const std::vector<DroneId>& observers,
+                 const std::vector<std::vector<Delivery>>& inbox, const EstimatorFactory& make,
+                 const ReplayOptions& options, const Ticks& ticks, std::vector<ReplayResult>& per) {
+  std::atomic<int64_t> done{0};
+  const int64_t total = ticks.count * static_cast<int64_t>(observers.size());
+  std::atomic<size_t> next{0};
+  std::mutex mu;  // progress callback and the first error
+  // An exception escaping an estimator thread would end the process (rc 134,
+  // no context): the first one is kept with its drone and time, the other
+  // threads stop at their next tick, and Replay throws it as a ReplayError.
+  std::atomic<bool> failed{false};
+  std::optional<ReplayError> error;
+
+  auto run_one = [&](size_t o) {
+    Time t = ticks.first * ticks.dt;
+    try {
+      Runner r;
+      r.est = make(observers[o]);
+      r.in = &inbox[o];
+      for (int64_t k = 0; k < ticks.count && !failed; ++k) {
+        t = (ticks.first + k) * ticks.dt;
+        Step(r, msgs, t, k % ticks.pred_every == 0, per[o]);
+        if ((k & 1023) == 0 && options.progress) {
+          const int64_t d = done.fetch_add(1024) + 1024;
+          std::lock_guard<std::mutex> lock(mu);
+          options.progress(std::min(1.0, static_cast<double>(d) / total));
+        }
+      }
+      TakeOutputs(*r.est, per[o]);
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error.emplace(observers[o], t, e.what());
+      failed = true;
+    }
+  };
+
+  const int threads = std::max(1, std::min<int>(options.threads, observers.size()));
+  std::vector<std::thread> pool;
+  for (int w = 0; w < threads; ++w) {
+    pool.emplace_back([&]() {
+      for (size_t o = next++; o < observers.size() && !failed; o = next++) run_one(o);
+    });
+  }
+  for (auto& th : pool) th.join();
+  if (error) throw *error;
+}
+
 }  // namespace
 
 ReplayError::ReplayError(DroneId observer, Time t, const std::string& what)
@@ -129,63 +271,16 @@ ReplayResult Replay(const SwarmLog& log, const EstimatorFactory& make,
   const double dt = 1.0 / options.tick_hz;
   const int64_t first_tick = static_cast<int64_t>(std::ceil(t0 / dt));
   const int64_t last_tick = static_cast<int64_t>(std::floor(t1 / dt));
-  const int64_t ticks = std::max<int64_t>(1, last_tick - first_tick + 1);
-  const int pred_every =
-      std::max(1, static_cast<int>(std::lround(options.tick_hz / options.prediction_hz)));
+  const Ticks ticks{
+      dt, first_tick, std::max<int64_t>(1, last_tick - first_tick + 1),
+      std::max(1, static_cast<int>(std::lround(options.tick_hz / options.prediction_hz)))};
 
   std::vector<ReplayResult> per(observers.size());
-  std::atomic<int64_t> done{0};
-  const int64_t total = ticks * static_cast<int64_t>(observers.size());
-  std::atomic<size_t> next{0};
-  std::mutex mu;  // progress callback and the first error
-  // An exception escaping an estimator thread would end the process (rc 134,
-  // no context): the first one is kept with its drone and time, the other
-  // threads stop at their next tick, and Replay throws it as a ReplayError.
-  std::atomic<bool> failed{false};
-  std::optional<ReplayError> error;
-
-  auto run_one = [&](size_t o) {
-    Time t = first_tick * dt;
-    try {
-      std::unique_ptr<RelativeEstimatorInterface> est = make(observers[o]);
-      ReplayResult& r = per[o];
-      const auto& in = inbox[o];
-      size_t cursor = 0;
-      std::vector<RelativeEstimate> solves;
-      for (int64_t k = 0; k < ticks && !failed; ++k) {
-        t = (first_tick + k) * dt;
-        while (cursor < in.size() && in[cursor].arrival <= t + 1e-9) {
-          est->OnMessage(msgs[in[cursor].index]);
-          ++cursor;
-        }
-        solves.clear();
-        est->Advance(t, &solves);
-        r.estimates.insert(r.estimates.end(), solves.begin(), solves.end());
-        if (k % pred_every == 0) est->Predict(t, &r.estimates);
-        if ((k & 1023) == 0 && options.progress) {
-          const int64_t d = done.fetch_add(1024) + 1024;
-          std::lock_guard<std::mutex> lock(mu);
-          options.progress(std::min(1.0, static_cast<double>(d) / total));
-        }
-      }
-      TakeOutputs(*est, r);
-    } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!error) error.emplace(observers[o], t, e.what());
-      failed = true;
-    }
-  };
-
-  const int threads = std::max(1, std::min<int>(options.threads, observers.size()));
-  std::vector<std::thread> pool;
-  for (int w = 0; w < threads; ++w) {
-    pool.emplace_back([&]() {
-      for (size_t o = next++; o < observers.size() && !failed; o = next++) run_one(o);
-    });
+  if (options.labelled_broadcast) {
+    RunLockstep(msgs, observers, inbox, make, options, ticks, per, result);
+  } else {
+    RunParallel(msgs, observers, inbox, make, options, ticks, per);
   }
-  for (auto& th : pool) th.join();
-  if (error) throw *error;
-
   Append(per, result);
   if (options.progress) options.progress(1.0);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -38,6 +38,11 @@ struct ReplayOptions {
   // Optional: only these observers run (empty = all drones).
   std::vector<DroneId> observers;
   std::function<void(double)> progress;  // fraction done, from any thread
+  // Each observer broadcasts its anonymous detections as its estimator
+  // labelled them (RelativeEstimatorInterface::TakeOutgoingDetections),
+  // sent when it labelled them, in place of the raw ones. The estimators then
+  // run in lockstep, one tick for all before the next, in one thread.
+  bool labelled_broadcast = false;
 };
 
 struct ReplayResult {

@@ -7,6 +7,8 @@
 
 #include <map>
 #include <stdexcept>
+#include <utility>
+#include <variant>
 
 #include "eval/metrics.h"
 
@@ -86,6 +88,78 @@ TEST(ReplayTest, DuplicatedMessagesAreDeliveredTwice) {
   const ReplayResult r = Replay(TwoDrones(1), Fakes(1e9), o);
   EXPECT_EQ(r.messages_sent, 42u);  // each drone's 21 VIO samples to the other
   EXPECT_EQ(r.messages_duplicated, 42u);
+}
+
+// Labels its own anonymous detections as the other drone's (sent after its
+// next Advance) and records, in *received, the detections others sent it.
+class Labeller : public FakeEstimator {
+ public:
+  using Received = std::vector<std::pair<Time, Detection>>;  // stamp, detection
+  Labeller(DroneId self, Received* received) : FakeEstimator(self, 1e9), received_(received) {}
+  void OnMessage(const BroadcastMessage& m) override {
+    const auto* d = std::get_if<Detection>(&m.payload);
+    if (!d) return;
+    if (m.sender != self()) {
+      received_->push_back({m.t, *d});
+    } else if (d->target == kAnonymousDrone) {
+      pending_.push_back(*d);
+      pending_.back().target = 1 - self();
+    }
+  }
+  void Advance(Time, std::vector<RelativeEstimate>*) override {
+    outgoing_.insert(outgoing_.end(), pending_.begin(), pending_.end());
+    pending_.clear();
+  }
+  std::vector<Detection> TakeOutgoingDetections() override { return std::exchange(outgoing_, {}); }
+
+ private:
+  Received* received_;
+  std::vector<Detection> pending_, outgoing_;
+};
+
+TEST(ReplayTest, LabelledBroadcastSendsTheObserversLabelsWhenItLabelledThem) {
+  SwarmLog log = TwoDrones(2);
+  for (int k = 0; k < 10; ++k) {
+    Detection d;
+    d.t = 0.103 + 0.1 * k;  // between two ticks
+    d.observer = 0;
+    d.p = Eigen::Vector3d(0, 2, 0);
+    log.detections.push_back(d);
+  }
+  for (const bool labelled : {false, true}) {
+    SCOPED_TRACE(labelled ? "labelled broadcast" : "raw broadcast");
+    ReplayOptions o;
+    o.labelled_broadcast = labelled;
+    std::map<DroneId, Labeller::Received> received;
+    Replay(
+        log, [&](DroneId self) { return std::make_unique<Labeller>(self, &received[self]); }, o);
+    EXPECT_TRUE(received[0].empty());
+    ASSERT_EQ(received[1].size(), 10u);
+    for (size_t k = 0; k < received[1].size(); ++k) {
+      const auto& [stamp, d] = received[1][k];
+      EXPECT_NEAR(d.t, 0.103 + 0.1 * k, 1e-12);
+      if (!labelled) {
+        EXPECT_EQ(d.target, kAnonymousDrone);
+        EXPECT_EQ(stamp, d.t);
+        continue;
+      }
+      // Labelled by drone 0 at its first tick after the detection, and sent then.
+      EXPECT_EQ(d.target, 1);
+      EXPECT_NEAR(stamp, 0.11 + 0.1 * k, 1e-9);
+    }
+  }
+}
+
+TEST(ReplayTest, LabelledBroadcastReportsAThrowWithDroneAndTime) {
+  ReplayOptions o;
+  o.labelled_broadcast = true;
+  try {
+    Replay(TwoDrones(5), Fakes(2.0), o);
+    FAIL() << "expected a ReplayError";
+  } catch (const ReplayError& e) {
+    EXPECT_EQ(e.observer(), 1);
+    EXPECT_NEAR(e.t(), 2.0, 1e-9);
+  }
 }
 
 TEST(EvaluateTest, NothingScoredIsNotAnRmseOfZero) {

@@ -17,6 +17,13 @@ Packetizer::Packetizer(DroneId self, std::vector<BroadcastMessage> own, Packetiz
   pending_.sender = self_;
 }
 
+void Packetizer::Push(BroadcastMessage m) {
+  if (m.sender != self_) throw std::invalid_argument("packetizer: a message of another drone");
+  const auto at = std::upper_bound(own_.begin() + cursor_, own_.end(), m.t,
+                                   [](Time t, const BroadcastMessage& x) { return t < x.t; });
+  own_.insert(at, std::move(m));
+}
+
 void Packetizer::SkipBefore(Time t) {
   while (cursor_ < own_.size() && own_[cursor_].t < t) ++cursor_;
 }

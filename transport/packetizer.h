@@ -28,6 +28,9 @@ class Packetizer {
   // Forgets messages stamped before t (a node that starts mid-flight never
   // measured them).
   void SkipBefore(Time t);
+  // Queues a message made while running (a detection its estimator has just
+  // labelled), in stamp order among those not yet sent.
+  void Push(BroadcastMessage m);
   // The packets due by `now`, in order. Appends to `out`.
   void Due(Time now, std::vector<Packet>* out);
   // No message left to send.
