@@ -115,6 +115,11 @@ void SwarmEstimator::ProcessFrame(Time tf, std::vector<RelativeEstimate>* solves
 void SwarmEstimator::QueueOutgoing(const std::vector<Detection>& raw,
                                    const std::vector<Detection>& resolved) {
   if (!options_.association.broadcast_labels) return;
+  // Once k has placed a drone, a detection it leaves unlabelled is its
+  // refusal (clutter, or a drone it cannot tell yet): not sent, so that no
+  // one labels what the observer refused. Before, it cannot judge: the
+  // others may label it.
+  const bool judges = drones_.AnyInitialized();
   for (const Detection& d : raw) {
     if (d.observer != options_.self || d.target != kAnonymousDrone) continue;
     Detection out = d;
@@ -125,7 +130,7 @@ void SwarmEstimator::QueueOutgoing(const std::vector<Detection>& raw,
         out.target = r.target;
       }
     }
-    outgoing_.push_back(out);
+    if (out.target != kAnonymousDrone || !judges) outgoing_.push_back(out);
   }
 }
 

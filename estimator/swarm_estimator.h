@@ -91,7 +91,8 @@ class SwarmEstimator : public RelativeEstimatorInterface {
   void AssignVariables(Keyframe& kf);
   void TryInitialize(DroneId drone, Time t);
   // Queues this drone's anonymous detections of `raw` for broadcast, with the
-  // labels `resolved` gave them.
+  // labels `resolved` gave them (unlabelled ones only before k has placed
+  // anyone).
   void QueueOutgoing(const std::vector<Detection>& raw, const std::vector<Detection>& resolved);
   // With exactly two seen drones unplaced, both at once (JointInitializer).
   void TryJointInitialize(Time t);

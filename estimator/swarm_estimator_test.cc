@@ -967,15 +967,14 @@ TEST(AnonymousTest, MatchingRecoversIdentities) {
 }
 
 TEST(AnonymousTest, OwnDetectionsGoOutWithTheirLabels) {
-  // What drone 0 broadcasts of its anonymous detections: every one once, as
-  // it processed it, labelled by its ID matching (once it had placed the
-  // drones), never another observer's.
+  // What drone 0 broadcasts of its anonymous detections: each once, as it
+  // processed it, never another observer's; before it has placed anyone,
+  // unlabelled (it cannot judge them); after, only the ones its ID matching
+  // labelled, rightly.
   const SynthDrone d0 = LoopDrone0(), d1 = LoopDrone1(-60 * kDeg), d2 = LoopDrone2();
   SynthOptions so = WithSensors(Sensors::kBoth, 14.0);
   so.anonymous = true;
   const SwarmLog log = MakeLog({d0, d1, d2}, so);
-  const size_t own = std::count_if(log.detections.begin(), log.detections.end(),
-                                   [](const Detection& d) { return d.observer == 0; });
   for (const bool broadcast : {true, false}) {
     EstimatorOptions o;
     o.self = 0;
@@ -989,17 +988,21 @@ TEST(AnonymousTest, OwnDetectionsGoOutWithTheirLabels) {
       continue;
     }
     ASSERT_TRUE(est.IsInitialized(1) && est.IsInitialized(2));
-    EXPECT_GT(out.size(), own * 0.95);  // all but the last frame's
-    EXPECT_LE(out.size(), own);
-    size_t labelled = 0;
+    Time first = 1e9, last = 0;  // k's first and last placement
+    for (const InitEvent& e : est.TakeInitEvents()) first = std::min(first, e.t), last = e.t;
+    size_t own_later = 0, labelled = 0;
+    for (const Detection& d : log.detections) own_later += d.observer == 0 && d.t > last + 0.2;
     for (const Detection& d : out) {
       ASSERT_EQ(d.observer, 0);
-      if (d.target == kAnonymousDrone) continue;
+      if (d.target == kAnonymousDrone) {
+        EXPECT_LT(d.t, first + 0.2) << "unlabelled after k placed a drone";
+        continue;
+      }
       ++labelled;
       const SynthDrone& target = d.target == 1 ? d1 : d2;
       EXPECT_LT((d.p - TrueRelative(d0, target, d.t).p()).norm(), 0.2) << "at " << d.t;
     }
-    EXPECT_GT(labelled, out.size() / 2);
+    EXPECT_GT(labelled, own_later * 0.9);
     EXPECT_TRUE(est.TakeOutgoingDetections().empty());
   }
 }
