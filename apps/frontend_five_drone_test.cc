@@ -5,6 +5,7 @@
 // carries the label `long` and the sanitizer pass skips it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "apps/frontend_loop_util.h"
@@ -29,7 +30,13 @@ TEST(FrontendFiveDroneTest, WrongLabelRateAfterInitializationIsAtMostOnePercent)
   // Labels exist only from each observer's initialization on.
   const eval::LabelScore labels = eval::ScoreLabels(r.detection_labels, log.detection_truth);
   std::printf("%s", eval::FormatLabelScore(labels).c_str());
-  EXPECT_GT(labels.labelled, 50000u);
+  // Each detection is labelled once, by its observer (the labelled
+  // broadcast): most of the boxes of drones get a label.
+  const size_t of_drones =
+      std::count_if(log.detection_truth.begin(), log.detection_truth.end(),
+                    [](const DetectionTruth& t) { return t.drone != kAnonymousDrone; });
+  std::printf("%zu of %zu boxes of drones labelled\n", labels.labelled, of_drones);
+  EXPECT_GT(labels.labelled, 0.8 * of_drones);
   EXPECT_LE(labels.wrong_rate(), 0.01);
 }
 
