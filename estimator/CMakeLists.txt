@@ -10,6 +10,7 @@ add_library(swarmfuse_estimator
   joint_initializer.cc
   keyframe_policy.cc
   swarm_estimator.cc
+  swarm_estimator_placement.cc
   telemetry.cc
   vio_buffer.cc
   vio_jump.cc
