@@ -63,16 +63,20 @@ EstimatorFactory Fakes(Time throw_at) {
 }
 
 TEST(ReplayTest, AnEstimatorThatThrowsIsAnErrorWithDroneAndTime) {
-  ReplayOptions o;
-  o.threads = 2;
-  try {
-    Replay(TwoDrones(5), Fakes(2.0), o);
-    FAIL() << "expected a ReplayError";
-  } catch (const ReplayError& e) {
-    EXPECT_EQ(e.observer(), 1);
-    EXPECT_NEAR(e.t(), 2.0, 1e-9);
-    EXPECT_STREQ(e.what(),
-                 "the estimator of drone 1 failed at t = 2.000 s: singular information matrix");
+  for (const bool lockstep : {false, true}) {
+    SCOPED_TRACE(lockstep ? "lockstep (labelled broadcast)" : "in parallel");
+    ReplayOptions o;
+    o.threads = 2;
+    o.labelled_broadcast = lockstep;
+    try {
+      Replay(TwoDrones(5), Fakes(2.0), o);
+      FAIL() << "expected a ReplayError";
+    } catch (const ReplayError& e) {
+      EXPECT_EQ(e.observer(), 1);
+      EXPECT_NEAR(e.t(), 2.0, 1e-9);
+      EXPECT_STREQ(e.what(),
+                   "the estimator of drone 1 failed at t = 2.000 s: singular information matrix");
+    }
   }
 }
 
@@ -147,18 +151,6 @@ TEST(ReplayTest, LabelledBroadcastSendsTheObserversLabelsWhenItLabelledThem) {
       EXPECT_EQ(d.target, 1);
       EXPECT_NEAR(stamp, 0.11 + 0.1 * k, 1e-9);
     }
-  }
-}
-
-TEST(ReplayTest, LabelledBroadcastReportsAThrowWithDroneAndTime) {
-  ReplayOptions o;
-  o.labelled_broadcast = true;
-  try {
-    Replay(TwoDrones(5), Fakes(2.0), o);
-    FAIL() << "expected a ReplayError";
-  } catch (const ReplayError& e) {
-    EXPECT_EQ(e.observer(), 1);
-    EXPECT_NEAR(e.t(), 2.0, 1e-9);
   }
 }
 
