@@ -19,3 +19,8 @@ target_link_libraries(paired_benchmark PRIVATE swarmfuse_bench_windows)
 add_executable(frontend_benchmark frontend_benchmark.cc)
 target_link_libraries(frontend_benchmark PRIVATE swarmfuse_frontend swarmfuse_render swarmfuse_sim
   benchmark::benchmark)
+
+# The physical limit of one linear solve: Cholesky flops of the window's
+# normal equations against the measured time per linear solve.
+add_executable(limit_benchmark limit_benchmark.cc)
+target_link_libraries(limit_benchmark PRIVATE swarmfuse_bench_windows)

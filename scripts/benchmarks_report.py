@@ -403,11 +403,14 @@ def plot(res, path):
 
 
 LATENCY_HEADING = "## Compute latency in the real-time stream"
+# From build/benchmarks/limit_benchmark, kept like the latency section.
+LIMIT_HEADING = "## Physical limit of the linear solve"
 
 
 def kept_section(path, heading):
     """The section under `heading` of the page being replaced: it comes from
-    scripts/latency-table.sh, not from the benchmark JSON, so it is carried over."""
+    scripts/latency-table.sh or limit_benchmark, not from the benchmark JSON, so it
+    is carried over."""
     if not os.path.exists(path):
         return []
     with open(path) as f:
@@ -656,6 +659,7 @@ def main():
             if len(parts) == 3:
                 L.append(f"| {parts[0]} | {parts[1]} | {parts[2]} | {fmt(r['mean_ms'] * 1e6)} |")
         L.append("")
+    L.extend(kept_section(os.path.join(docs, "benchmarks.md"), LIMIT_HEADING))
     L.extend(kept_section(os.path.join(docs, "benchmarks.md"), LATENCY_HEADING))
     with open(os.path.join(docs, "benchmarks.md"), "w") as f:
         f.write("\n".join(L).rstrip() + "\n")
