@@ -17,6 +17,24 @@
 
 namespace swarmfuse {
 
+// The settings every initialization trial shares (AlignmentInitializer,
+// JointInitializer). Each trial fits alignments from a guess that may be far
+// off. A Cauchy scale of one whitened unit keeps a range or detection that
+// the guess does not yet explain from dominating, so trials converge to
+// their basin; 40 iterations let a distant start settle (trials that need
+// more are losers anyway: the lowest cost wins). A sighting within χ²(3) at
+// 99% of a trial is explained by it.
+constexpr double kTrialCauchyScale = 1.0;
+constexpr int kTrialMaxIterations = 40;
+constexpr double kSightingInlierChi2 = 11.34;
+
+// Pose P moved by the target's VIO motion between its keyframe and a
+// detection (DetectionObservation::target_delta): the detection's z is the
+// target at its own time. For an aligned pose, T∘V moved = T∘(V moved).
+inline Pose4 AtDetection(const Pose4& P, const Eigen::Vector3d& delta) {
+  return Pose4(P.p() + P.R() * delta, P.yaw());
+}
+
 class AlignmentCost : public ceres::CostFunction {
  public:
   // `base` has two 4-blocks; block `aligned_block` (0 or 1) is T∘V, the other

@@ -14,14 +14,6 @@
 namespace swarmfuse {
 namespace {
 
-// Each random-start trial is a 4-unknown fit from a guess that may be far off.
-// A Cauchy scale of one whitened unit keeps a range or detection that the
-// guess does not yet explain from dominating, so trials converge to their
-// basin; 40 iterations let a distant start settle (trials that need more
-// are losers anyway: the lowest cost wins).
-constexpr double kTrialCauchyScale = 1.0;
-constexpr int kTrialMaxIterations = 40;
-
 // (x[2] − z)/σ on the alignment [x, y, z, yaw]: a known height difference of
 // two VIO frames.
 struct AlignmentHeightPrior {
@@ -33,9 +25,6 @@ struct AlignmentHeightPrior {
   }
   double z, sigma;
 };
-
-// χ²(3) at 99%: a sighting within it of a trial is explained by it.
-constexpr double kSightingInlierChi2 = 11.34;
 
 // Largest distance between two of the poses' positions.
 double PositionSpan(const std::vector<Pose4>& poses) {
@@ -102,16 +91,12 @@ void AlignmentInitializer::GatherDetections(DroneId drone, const Keyframe& kf, c
     if (m.observer != drone && m.target != drone) continue;
     const DroneId other = m.observer == drone ? m.target : m.observer;
     if (!drones.IsInitialized(other) || !graph.HasVariable(kf.var.at(other))) continue;
-    // m.z is the target at the detection's own time: move the target's
-    // pose there with its VIO motion since its keyframe (target_delta),
-    // rather than at its keyframe (as the factors do, with the yaw).
-    auto at_detection = [&](const Pose4& P) {
-      return Pose4(P.p() + P.R() * m.target_delta, P.yaw());
-    };
+    // The target's pose at the detection's own time, rather than at its
+    // keyframe (as the factors do, with the yaw).
     const Pose4 P_other = c->Partner(graph, kf.var.at(other));
     const bool is_target = m.target == drone;
-    const Pose4 V_det = is_target ? at_detection(V) : V;
-    const Pose4 P_other_det = is_target ? P_other : at_detection(P_other);
+    const Pose4 V_det = is_target ? AtDetection(V, m.target_delta) : V;
+    const Pose4 P_other_det = is_target ? P_other : AtDetection(P_other, m.target_delta);
     c->costs.push_back(std::make_unique<AlignmentCost>(
         std::make_unique<DetectionFactor>(m.z, m.covariance, m.sensor_offset), is_target ? 1 : 0,
         V_det, P_other_det));

@@ -7,24 +7,13 @@
 #include <map>
 #include <set>
 
+#include "estimator/alignment_cost.h"
 #include "estimator/joint_alignment_cost.h"
 #include "factors/detection_factor.h"
 #include "factors/uwb_range_factor.h"
 
 namespace swarmfuse {
 namespace {
-
-// As in AlignmentInitializer's trials: one whitened unit of Cauchy scale,
-// 40 iterations, and χ²(3) at 99% for a sighting a fit explains.
-constexpr double kCauchyScale = 1.0;
-constexpr int kMaxIterations = 40;
-constexpr double kInlierChi2 = 11.34;
-
-// Moves a pose by the target's VIO motion between its keyframe and the
-// detection (DetectionObservation::target_delta).
-Pose4 AtDetection(const Pose4& P, const Eigen::Vector3d& delta) {
-  return Pose4(P.p() + P.R() * delta, P.yaw());
-}
 
 // Sightings this close in time are of one image of each drone's camera.
 constexpr double kSameFrameS = 0.03;
@@ -149,7 +138,7 @@ void JointInitializer::AddMeasurements(Problem* p, const AlignmentInitializer& s
       const auto po = pose_of(m.observer);
       auto pt = pose_of(m.target);
       if (!po || !pt) continue;
-      pt->pose = AtDetection(pt->pose, m.target_delta);  // T∘V moved = T∘(V moved)
+      pt->pose = AtDetection(pt->pose, m.target_delta);
       p->base.push_back(std::make_unique<JointAlignmentCost>(
           std::make_unique<DetectionFactor>(m.z, m.covariance, m.sensor_offset), *po, *pt));
       p->base_residuals += 3;
@@ -194,11 +183,11 @@ JointInitializer::Fit JointInitializer::Solve(const Problem& p, const Pose4& Ta,
   ceres::Problem problem(po);
   std::vector<ceres::ResidualBlockId> base_blocks;
   for (const auto& c : p.base) {
-    base_blocks.push_back(problem.AddResidualBlock(c.get(), new ceres::CauchyLoss(kCauchyScale),
-                                                   x[0].data(), x[1].data()));
+    base_blocks.push_back(problem.AddResidualBlock(
+        c.get(), new ceres::CauchyLoss(kTrialCauchyScale), x[0].data(), x[1].data()));
   }
   for (const auto& c : p.sightings) {
-    problem.AddResidualBlock(c.get(), new ceres::CauchyLoss(kCauchyScale), x[0].data(),
+    problem.AddResidualBlock(c.get(), new ceres::CauchyLoss(kTrialCauchyScale), x[0].data(),
                              x[1].data());
   }
   for (int i = 0; i < 2; ++i) {
@@ -207,7 +196,7 @@ JointInitializer::Fit JointInitializer::Solve(const Problem& p, const Pose4& Ta,
   }
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;  // 8 unknowns
-  so.max_num_iterations = kMaxIterations;
+  so.max_num_iterations = kTrialMaxIterations;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
@@ -231,9 +220,9 @@ std::pair<int, double> JointInitializer::Inliers(const Problem& p, const Fit& fi
     double r[3];
     if (!c->Evaluate(params, r, nullptr)) continue;
     const double chi2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    if (chi2 > kInlierChi2) continue;
+    if (chi2 > kSightingInlierChi2) continue;
     ++n;
-    cost += 0.5 * kCauchyScale * std::log1p(chi2 / kCauchyScale);  // as in the fit
+    cost += 0.5 * kTrialCauchyScale * std::log1p(chi2 / kTrialCauchyScale);  // as in the fit
   }
   return {n, cost};
 }
