@@ -413,6 +413,12 @@ void AddSolverOptions(std::vector<Option>* t) {
                       AtLeast(0), "Ceres gradient tolerance"));
   t->push_back(Scalar(s + "parameter_tolerance", SF_MEMBER(estimator.solver.parameter_tolerance),
                       AtLeast(0), "Ceres parameter tolerance"));
+  t->push_back(Scalar(s + "early_stop_decrease", SF_MEMBER(estimator.solver.early_stop_decrease),
+                      AtLeast(0),
+                      "a step lowering the cost by less than this fraction ends the solve "
+                      "(the step is kept; 0: off)"));
+  t->push_back(Scalar(s + "jacobi_scaling", SF_MEMBER(estimator.solver.jacobi_scaling), Any(),
+                      "Ceres' Jacobi scaling of the Jacobian columns"));
   t->push_back(Scalar(s + "reuse_problem", SF_MEMBER(estimator.solver.reuse_problem), Any(),
                       "keep the Ceres problem between solves (false: rebuilt each solve)"));
   const std::string m = "estimator.marginalization.";

@@ -98,6 +98,8 @@ EstimatorOptions PaperEstimatorOptions() {
   o.solver.reuse_problem = false;
   o.solver.max_iterations = 100;
   o.solver.function_tolerance = 1e-8;
+  o.solver.early_stop_decrease = 0;  // Ceres' own stopping rules, as the original
+  o.solver.jacobi_scaling = true;
   o.keyframes.max_interval_s = 0;
   o.keyframes.any_drone_motion = false;
   o.factors.use_intermediate_measurements = false;

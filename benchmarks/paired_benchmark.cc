@@ -141,6 +141,11 @@ void AddHeadline(int n, int m) {
   Add({"dogleg", proposed, v});
   v.solver_variant = "one_thread";
   Add({"one_thread", proposed, v});
+  // The two defaults of the fast solve, each turned back (A is the variant).
+  v.solver_variant = "no_early_stop";
+  Add({"early_stop", v, proposed});
+  v.solver_variant = "jacobi_scaling";
+  Add({"no_jacobi_scaling", v, proposed});
 }
 
 // The paper's hover pruning, exactly, in the paper-faithful pipeline and in

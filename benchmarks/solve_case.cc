@@ -69,6 +69,10 @@ SolverOptions SolveCase::Solver(const Window& w) const {
     so.trust_region = SolverOptions::TrustRegion::kDogleg;
   } else if (solver_variant == "one_thread") {
     so.num_threads = 1;
+  } else if (solver_variant == "no_early_stop") {
+    so.early_stop_decrease = 0;
+  } else if (solver_variant == "jacobi_scaling") {
+    so.jacobi_scaling = true;
   } else if (!solver_variant.empty()) {
     throw std::invalid_argument("unknown solver variant " + solver_variant);
   }

@@ -38,7 +38,8 @@ struct SolveCase {
   bool stacked = true;             // one block per variable pair (false: per measurement)
   std::string scenario = "bench";  // WindowLog's name
   // A change of the solver settings alone (same window): "" (none),
-  // "eigen_sparse", "cx_sparse", "dogleg" or "one_thread".
+  // "eigen_sparse", "cx_sparse", "dogleg", "one_thread", "no_early_stop"
+  // (early_stop_decrease 0) or "jacobi_scaling" (on).
   std::string solver_variant;
 
   std::string Name() const;

@@ -5,6 +5,9 @@
 namespace swarmfuse {
 
 double WrapAngle(double a) {
+  // Nearly every yaw is in range already, and remainder() costs ~20 ns: it
+  // was 2% of a window's solve. remainder() returns such an a unchanged.
+  if (a > -M_PI && a <= M_PI) return a;
   if (!std::isfinite(a)) return a;
   // remainder() maps to [−π, π]; fold −π onto π for a half-open range.
   double w = std::remainder(a, 2.0 * M_PI);

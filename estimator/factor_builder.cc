@@ -334,8 +334,8 @@ std::unique_ptr<ceres::CostFunction> FactorBuilder::StackCost(
     }
   }
   if (options_.jacobians == JacobianMode::kAnalytic) {
-    return std::make_unique<PairStackFactor>(first, ranges, detections, uwb_part_loss_,
-                                             detection_part_loss_);
+    return std::make_unique<PairStackFactor>(first, ranges, detections, options_.uwb_loss,
+                                             options_.detection_loss);
   }
   std::vector<StackedFactor::Part> parts;
   for (const auto& r : ranges) {

@@ -7,6 +7,9 @@
 
 #include <ceres/loss_function.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,6 +31,53 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(const LossOptions& options);
 
 // "none", "huber", "cauchy".
 std::string LossKindName(LossKind kind);
+// A loss as a value, evaluated inline: ρ(s), ρ'(s), ρ''(s) exactly as Ceres'
+// HuberLoss and CauchyLoss compute them, term for term, so results do not
+// change. Kernels that apply a loss per measurement inside one residual block
+// (PairStackFactor) use it: the virtual call and the generic robustify per
+// measurement were about a sixth of a window's solve.
+class InlineLoss {
+ public:
+  InlineLoss() = default;  // kNone
+  // Throws std::invalid_argument as MakeLoss does.
+  explicit InlineLoss(const LossOptions& options);
+
+  LossKind kind() const { return kind_; }
+  // The loss is its plain square at s (ρ = s, ρ' = 1): kNone everywhere, Huber
+  // in its quadratic part. Callers skip the reweighting there.
+  bool IsQuadraticAt(double s) const {
+    return kind_ == LossKind::kNone || (kind_ == LossKind::kHuber && s <= b_);
+  }
+  void Evaluate(double s, double rho[3]) const {
+    if (kind_ == LossKind::kHuber) {
+      if (s > b_) {
+        const double r = std::sqrt(s);
+        rho[0] = 2.0 * a_ * r - b_;
+        rho[1] = std::max(std::numeric_limits<double>::min(), a_ / r);
+        rho[2] = -rho[1] / (2.0 * s);
+      } else {
+        rho[0] = s;
+        rho[1] = 1.0;
+        rho[2] = 0.0;
+      }
+    } else if (kind_ == LossKind::kCauchy) {
+      const double sum = 1.0 + s * c_;
+      const double inv = 1.0 / sum;
+      rho[0] = b_ * std::log(sum);
+      rho[1] = std::max(std::numeric_limits<double>::min(), inv);
+      rho[2] = -c_ * (inv * inv);
+    } else {
+      rho[0] = s;
+      rho[1] = 1.0;
+      rho[2] = 0.0;
+    }
+  }
+
+ private:
+  LossKind kind_ = LossKind::kNone;
+  double a_ = 1.0, b_ = 1.0, c_ = 1.0;  // scale, scale², 1/scale²
+};
+
 // Case-insensitive; std::nullopt on an unknown name.
 std::optional<LossKind> LossKindFromString(std::string_view name);
 // As above, but throws std::invalid_argument naming the bad value and the

@@ -55,6 +55,26 @@ TEST(Loss, ParsesNames) {
   }
 }
 
+// Inline and Ceres' losses agree bit for bit, so stacks keep their results.
+TEST(InlineLoss, EqualsCeresLossExactly) {
+  for (LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
+    for (double scale : {0.5, 1.345, 2.0}) {
+      const LossOptions o{kind, scale};
+      const InlineLoss inline_loss(o);
+      const auto ceres_loss = MakeLoss(o);
+      for (double s : {0.0, 1e-9, 0.1, 0.25, 1.0, 1.809, 4.0, 37.5, 1e6}) {
+        double a[3], b[3] = {s, 1.0, 0.0};
+        inline_loss.Evaluate(s, a);
+        if (ceres_loss) ceres_loss->Evaluate(s, b);
+        for (int i = 0; i < 3; ++i) EXPECT_EQ(a[i], b[i]) << LossKindName(kind) << " s " << s;
+        EXPECT_EQ(inline_loss.IsQuadraticAt(s), a[0] == s && a[1] == 1.0 && a[2] == 0.0)
+            << LossKindName(kind) << " s " << s;
+      }
+    }
+  }
+  EXPECT_THROW(InlineLoss({LossKind::kCauchy, 0.0}), std::invalid_argument);
+}
+
 TEST(JacobianMode, ParsesNames) {
   EXPECT_EQ(ParseJacobianMode("analytic"), JacobianMode::kAnalytic);
   EXPECT_EQ(ParseJacobianMode("AutoDiff"), JacobianMode::kAutoDiff);

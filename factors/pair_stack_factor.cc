@@ -8,9 +8,8 @@ namespace swarmfuse {
 
 PairStackFactor::PairStackFactor(DroneId first, const std::vector<RangeObservation>& ranges,
                                  const std::vector<DetectionObservation>& detections,
-                                 std::shared_ptr<const ceres::LossFunction> range_loss,
-                                 std::shared_ptr<const ceres::LossFunction> detection_loss)
-    : range_loss_(std::move(range_loss)), detection_loss_(std::move(detection_loss)) {
+                                 const LossOptions& range_loss, const LossOptions& detection_loss)
+    : range_loss_(range_loss), detection_loss_(detection_loss) {
   if (ranges.empty() && detections.empty()) {
     throw std::invalid_argument("PairStackFactor: no measurements");
   }
@@ -39,7 +38,8 @@ bool PairStackFactor::Evaluate(double const* const* parameters, double* residual
   internal::CosSin(xb[3], &cb, &sb);
   double* Ja = jacobians ? jacobians[0] : nullptr;
   double* Jb = jacobians ? jacobians[1] : nullptr;
-  const std::vector<int32_t>& sizes = parameter_block_sizes();
+  const bool range_robust = range_loss_.kind() != LossKind::kNone;
+  const bool detection_robust = detection_loss_.kind() != LossKind::kNone;
   int row = 0;
   for (const RangeData& r : range_data_) {
     double* ja = Ja ? Ja + 4 * row : nullptr;
@@ -47,10 +47,7 @@ bool PairStackFactor::Evaluate(double const* const* parameters, double* residual
     internal::UwbRangeKernel(xa, xb, internal::RotateYaw(ca, sa, r.arm_a),
                              internal::RotateYaw(cb, sb, r.arm_b), r.corrected_range, r.inv_sigma,
                              residuals + row, ja, jb);
-    if (range_loss_) {
-      double* part[2] = {ja, jb};
-      RobustifyPart(*range_loss_, 1, sizes, residuals + row, jacobians ? part : nullptr);
-    }
+    if (range_robust) RobustifyPairPart<1>(range_loss_, residuals + row, ja, jb);
     row += 1;
   }
   for (const DetectionData& d : detection_data_) {
@@ -64,10 +61,7 @@ bool PairStackFactor::Evaluate(double const* const* parameters, double* residual
       internal::DetectionKernel(xa, xb, ca, sa, d.sqrt_information, d.target, residuals + row, ja,
                                 jb);
     }
-    if (detection_loss_) {
-      double* part[2] = {ja, jb};
-      RobustifyPart(*detection_loss_, 3, sizes, residuals + row, jacobians ? part : nullptr);
-    }
+    if (detection_robust) RobustifyPairPart<3>(detection_loss_, residuals + row, ja, jb);
     row += 3;
   }
   return true;

@@ -5,18 +5,18 @@
 // themselves, contiguously, so an evaluation computes the two yaws' sine and
 // cosine once and makes no virtual call or pointer chase per measurement.
 // Rows: the ranges (one each), then the detections (three each). Each part's
-// robust loss is applied inside the block as in StackedFactor (RobustifyPart),
-// so cost and gradient equal those of separate robustified blocks.
+// robust loss is applied inside the block as in StackedFactor (RobustifyPart,
+// here inline and unrolled: RobustifyPairPart), so cost and gradient equal
+// those of separate robustified blocks.
 #ifndef SWARMFUSE_FACTORS_PAIR_STACK_FACTOR_H_
 #define SWARMFUSE_FACTORS_PAIR_STACK_FACTOR_H_
 
 #include <ceres/cost_function.h>
-#include <ceres/loss_function.h>
 
-#include <memory>
 #include <vector>
 
 #include "factors/detection_factor.h"
+#include "factors/loss.h"
 #include "factors/uwb_range_factor.h"
 
 namespace swarmfuse {
@@ -25,13 +25,12 @@ class PairStackFactor final : public ceres::CostFunction {
  public:
   // The observations between drone `first`'s pose (x_a, block 0) and the
   // other drone's (x_b): a range whose i, or a detection whose observer, is
-  // not `first` is taken reversed. Losses may be null (plain squares).
-  // Throws std::invalid_argument on an invalid observation (e.g. σ ≤ 0) or
-  // when both lists are empty.
+  // not `first` is taken reversed. Each kind's loss applies per measurement
+  // (kNone: plain squares). Throws std::invalid_argument on an invalid
+  // observation (e.g. σ ≤ 0) or loss scale, or when both lists are empty.
   PairStackFactor(DroneId first, const std::vector<RangeObservation>& ranges,
                   const std::vector<DetectionObservation>& detections,
-                  std::shared_ptr<const ceres::LossFunction> range_loss,
-                  std::shared_ptr<const ceres::LossFunction> detection_loss);
+                  const LossOptions& range_loss, const LossOptions& detection_loss);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -56,7 +55,7 @@ class PairStackFactor final : public ceres::CostFunction {
 
   std::vector<RangeData> range_data_;
   std::vector<DetectionData> detection_data_;
-  std::shared_ptr<const ceres::LossFunction> range_loss_, detection_loss_;
+  InlineLoss range_loss_, detection_loss_;
 };
 
 }  // namespace swarmfuse

@@ -74,15 +74,15 @@ std::unique_ptr<StackedFactor> Generic(const Case& c,
 
 TEST(PairStackFactor, EqualsTheStackOfSingleFactors) {
   std::mt19937 rng(21);
-  std::shared_ptr<const ceres::LossFunction> cauchy = MakeLoss({LossKind::kCauchy, 2.0});
-  std::shared_ptr<const ceres::LossFunction> huber = MakeLoss({LossKind::kHuber, 2.0});
+  const LossOptions cauchy{LossKind::kCauchy, 2.0}, huber{LossKind::kHuber, 2.0};
   for (int k = 0; k < 100; ++k) {
     const Pose4 a = RandomPose(rng, k), b = RandomPose(rng, k + 1);
     const Case c = MakeCase(rng, a, b);
     for (bool robust : {false, true}) {
-      const auto rl = robust ? cauchy : nullptr, dl = robust ? huber : nullptr;
+      const LossOptions rl = robust ? cauchy : LossOptions{}, dl = robust ? huber : LossOptions{};
       const PairStackFactor f(0, c.ranges, c.detections, rl, dl);
-      const auto g = Generic(c, rl, dl);
+      // The generic stack with Ceres' own loss objects.
+      const auto g = Generic(c, MakeLoss(rl), MakeLoss(dl));
       ASSERT_EQ(f.num_residuals(), g->num_residuals());
       auto xa = Block(a), xb = Block(b);
       xa[0] += 0.1;
@@ -100,8 +100,7 @@ TEST(PairStackFactor, EqualsTheStackOfSingleFactors) {
 
 TEST(PairStackFactor, JacobiansMatchNumeric) {
   std::mt19937 rng(22);
-  std::shared_ptr<const ceres::LossFunction> cauchy = MakeLoss({LossKind::kCauchy, 2.0});
-  std::shared_ptr<const ceres::LossFunction> huber = MakeLoss({LossKind::kHuber, 2.0});
+  const LossOptions cauchy{LossKind::kCauchy, 2.0}, huber{LossKind::kHuber, 2.0};
   for (int k = 0; k < 100; ++k) {
     const Pose4 a = RandomPose(rng, k), b = RandomPose(rng, k + 1);
     const Case c = MakeCase(rng, a, b);
@@ -113,11 +112,11 @@ TEST(PairStackFactor, JacobiansMatchNumeric) {
 }
 
 TEST(PairStackFactor, RejectsEmptyAndInvalid) {
-  EXPECT_THROW(PairStackFactor(0, {}, {}, nullptr, nullptr), std::invalid_argument);
+  EXPECT_THROW(PairStackFactor(0, {}, {}, {}, {}), std::invalid_argument);
   RangeObservation r;
   r.j = 1;
   r.sigma_m = 0.0;
-  EXPECT_THROW(PairStackFactor(0, {r}, {}, nullptr, nullptr), std::invalid_argument);
+  EXPECT_THROW(PairStackFactor(0, {r}, {}, {}, {}), std::invalid_argument);
 }
 
 }  // namespace

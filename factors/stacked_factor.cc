@@ -41,16 +41,11 @@ void RobustifyPart(const ceres::LossFunction& loss, int m, const std::vector<int
                    double* r, double** jacobians) {
   double s = 0;
   for (int i = 0; i < m; ++i) s += r[i] * r[i];
-  // Near zero every loss is its own quadratic (relative error O(s/scale²)),
-  // and ρ(s)/s is lost to rounding: Cauchy's log(1 + s/c²) is exactly 0 for
-  // s below ~1e-16·c². So below |r| = 1e-4 (whitened) the part passes as is.
-  if (s < 1e-8) return;
+  if (s < kRobustMinSquaredNorm) return;
   double rho[3];
   loss.Evaluate(s, rho);
-  if (!(rho[0] > 0.0)) return;
-  if (rho[0] == s && rho[1] == 1.0) return;  // e.g. Huber inside its quadratic part
-  const double w = std::sqrt(rho[0] / s);
-  const double dw = (rho[1] * s - rho[0]) / (2.0 * s * s * w);
+  double w, dw;
+  if (!RobustWeights(s, rho, &w, &dw)) return;
   for (int i = 0; i < m; ++i) r[i] *= w;
   if (!jacobians) return;
   // With r̃ = w·r already applied, 2w'·r·(rᵀJ) = (2w'/w)·r̃·(rᵀJ).

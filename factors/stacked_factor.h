@@ -23,9 +23,12 @@
 #include <ceres/cost_function.h>
 #include <ceres/loss_function.h>
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
+
+#include "factors/loss.h"
 
 namespace swarmfuse {
 
@@ -62,6 +65,53 @@ class StackedFactor final : public ceres::CostFunction {
 // Exposed for tests.
 void RobustifyPart(const ceres::LossFunction& loss, int m, const std::vector<int32_t>& sizes,
                    double* r, double** jacobians);
+
+// Near zero every loss is its own quadratic (relative error O(s/scale²)), and
+// ρ(s)/s is lost to rounding: Cauchy's log(1 + s/c²) is exactly 0 for s below
+// ~1e-16·c². So below |r| = 1e-4 (whitened) a part passes as is.
+inline constexpr double kRobustMinSquaredNorm = 1e-8;
+
+// The weights of a part with s = ‖r‖² and loss values ρ: w = √(ρ/s) and
+// dw = w'(s). false where the part passes unchanged.
+inline bool RobustWeights(double s, const double rho[3], double* w, double* dw) {
+  if (!(rho[0] > 0.0)) return false;
+  if (rho[0] == s && rho[1] == 1.0) return false;  // e.g. Huber inside its quadratic part
+  *w = std::sqrt(rho[0] / s);
+  *dw = (rho[1] * s - rho[0]) / (2.0 * s * s * *w);
+  return true;
+}
+
+// RobustifyPart of an M-row part on two 4-parameter blocks (ja, jb: row-major
+// M × 4, or null), with the loss inline: the same arithmetic, unrolled.
+template <int M>
+inline void RobustifyPairPart(const InlineLoss& loss, double* r, double* ja, double* jb) {
+  double s = 0;
+  for (int i = 0; i < M; ++i) s += r[i] * r[i];
+  if (s < kRobustMinSquaredNorm || loss.IsQuadraticAt(s)) return;
+  double rho[3];
+  loss.Evaluate(s, rho);
+  double w, dw;
+  if (!RobustWeights(s, rho, &w, &dw)) return;
+  for (int i = 0; i < M; ++i) r[i] *= w;
+  for (double* J : {ja, jb}) {
+    if (!J) continue;
+    if constexpr (M == 1) {  // a plain rescale, (w + 2w's)·J
+      const double f = w + 2.0 * dw * s;
+      for (int c = 0; c < 4; ++c) J[c] *= f;
+    } else {  // w·J + 2w'·r·(rᵀJ), with r = r̃/w
+      const double k = 2.0 * dw / w;
+      double rtj[4];
+      for (int c = 0; c < 4; ++c) {
+        double acc = 0;
+        for (int i = 0; i < M; ++i) acc += r[i] * J[i * 4 + c];
+        rtj[c] = acc / w;
+      }
+      for (int i = 0; i < M; ++i) {
+        for (int c = 0; c < 4; ++c) J[i * 4 + c] = w * J[i * 4 + c] + k * r[i] * rtj[c];
+      }
+    }
+  }
+}
 
 }  // namespace swarmfuse
 

@@ -68,6 +68,17 @@ struct SolverOptions {
   double function_tolerance = 1e-6;
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
+  // A successful step that lowers the cost by less than this fraction of it
+  // ends the solve (0: off). A window warm-started from the last solve is
+  // near its minimum: on the benchmark windows the second step lowered the
+  // cost by 0.5–3% of what the first did, and cost as much. Ceres' own
+  // function_tolerance cannot say this: it rejects the step that meets it.
+  // Measured (docs/benchmarks.md): solves 2.4× faster for +1.0% RMSE.
+  double early_stop_decrease = 0.01;
+  // Ceres' Jacobi scaling of the Jacobian's columns before the linear solve.
+  // The 4-DoF states (m, rad) are well scaled without it: same RMSE, and 5%
+  // of the solve saved.
+  bool jacobi_scaling = false;
   // false rebuilds the Ceres problem on every solve (the original system's
   // behaviour, kept for benchmarking against it).
   bool reuse_problem = true;

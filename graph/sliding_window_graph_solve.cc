@@ -43,6 +43,27 @@ void SlidingWindowGraph::WrapYaws() {
   for (auto& [k, v] : variables_) v->value[3] = WrapAngle(v->value[3]);
 }
 
+namespace {
+
+// Ends a solve after a successful step that lowered the cost by less than
+// `fraction` of it (SolverOptions::early_stop_decrease).
+class EarlyStop final : public ceres::IterationCallback {
+ public:
+  explicit EarlyStop(double fraction) : fraction_(fraction) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    const double before = s.cost + s.cost_change;
+    if (s.iteration > 0 && s.step_is_successful && s.cost_change < fraction_ * before) {
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double fraction_;
+};
+
+}  // namespace
+
 SolveReport SlidingWindowGraph::Solve(const SolverOptions& options) {
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -67,8 +88,11 @@ SolveReport SlidingWindowGraph::Solve(const SolverOptions& options) {
   so.function_tolerance = options.function_tolerance;
   so.gradient_tolerance = options.gradient_tolerance;
   so.parameter_tolerance = options.parameter_tolerance;
+  so.jacobi_scaling = options.jacobi_scaling;
   so.minimizer_progress_to_stdout = false;
   so.logging_type = ceres::SILENT;
+  EarlyStop early_stop(options.early_stop_decrease);
+  if (options.early_stop_decrease > 0) so.callbacks.push_back(&early_stop);
   return Solve(so, options.reuse_problem);
 }
 

@@ -40,6 +40,7 @@ SolverOptions Tight() {
   o.function_tolerance = 1e-14;
   o.gradient_tolerance = 1e-14;
   o.parameter_tolerance = 1e-14;
+  o.early_stop_decrease = 0;  // converge fully
   o.num_threads = 1;
   return o;
 }
@@ -212,6 +213,25 @@ void BuildConflicted(SlidingWindowGraph* g) {
   g->AddFactor(FactorKind::kUwb, Range(2.0, 0.05), nullptr, {kB, kD});
   g->AddFactor(FactorKind::kUwb, Range(3.5, 0.05), MakeLoss({LossKind::kCauchy, 2.0}), {kC, kD});
   g->AddFactor(FactorKind::kPosePrior, Prior(Pose4(1.5, 1.0, 1.2, 0.7), 0.2), nullptr, {kB});
+}
+
+// The early stop keeps the step that meets it (Ceres' function tolerance
+// would reject it) and ends the solve there.
+TEST(SlidingWindowGraphTest, EarlyStopKeepsTheStepThatEndsTheSolve) {
+  SlidingWindowGraph full, early;
+  BuildConflicted(&full);
+  BuildConflicted(&early);
+  SolverOptions a = Tight(), b = Tight();
+  b.early_stop_decrease = 0.99;  // any successful step is the last
+  const SolveReport ra = full.Solve(a), rb = early.Solve(b);
+  ASSERT_TRUE(ra.usable);
+  ASSERT_TRUE(rb.usable);
+  EXPECT_GT(ra.iterations, 1);
+  EXPECT_EQ(rb.iterations, 1);
+  EXPECT_LT(rb.final_cost, rb.initial_cost);
+  EXPECT_GE(rb.final_cost, ra.final_cost);
+  // The graph holds the kept step: its cost is the solve's final cost.
+  EXPECT_NEAR(early.TotalCost(), rb.final_cost, 1e-9 * (1 + rb.final_cost));
 }
 
 TEST(SlidingWindowGraphTest, ReuseProblemAndRebuildGiveTheSameAnswer) {

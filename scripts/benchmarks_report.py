@@ -17,7 +17,9 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import paired_report  # noqa: E402
 
-TARGET_MS = 10.0
+TARGET_MS = 4.0  # proposed, 5 x 100, quiet 2-core machine (issue 15)
+# Keyframe rate while flying (td1 0.2 m at about 1 m/s; docs/experiments.md).
+KEYFRAMES_PER_S = 5.0
 PAPER_TX2_PRUNED_MS = 169.6
 PAPER_TX2_UNPRUNED_MS = 686.6
 
@@ -293,7 +295,50 @@ def growth_section(res):
                              (r["iterations"] + 1)) if r else "–")
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     out.extend(lines)
+    out.append("")
+    out.append("Median solve time per free variable (µs), pruning off:")
+    out.append("")
+    lines = ["| n \\ m | " + " | ".join(str(m) for m in ms) + " |", "|---|" + "---|" * len(ms)]
+    for n in ns:
+        cells = []
+        for m in ms:
+            r = res.proposed(n, m, "off")
+            cells.append(fmt(1e3 * r["median_ms"] / r["variables"]) if r and r["variables"]
+                         else "–")
+        lines.append(f"| {n} | " + " | ".join(cells) + " |")
+    out.extend(lines)
+    out.append("")
+    out.extend(realtime_lines(res, ns, ms))
     return "\n".join(out)
+
+
+def realtime_lines(res, ns, ms):
+    """The largest swarm whose solve keeps up with the keyframes, per window."""
+    out = [f"**Real time on this machine.** While drones fly, keyframes come up to "
+           f"{KEYFRAMES_PER_S:g} a second, so a solve (2 Ceres threads) must end within "
+           f"{1e3 / KEYFRAMES_PER_S:.0f} ms. The largest n of the grid whose p90 solve "
+           "does, per window size (pruning on):", ""]
+    out.append("| keyframes m | largest n with p90 ≤ "
+               f"{1e3 / KEYFRAMES_PER_S:.0f} ms | its median / p90 ms | next n: median / p90 ms |")
+    out.append("|---|---|---|---|")
+    for m in ms:
+        fits = [n for n in ns if res.proposed(n, m, "on") and
+                res.proposed(n, m, "on")["p90_ms"] <= 1e3 / KEYFRAMES_PER_S]
+        best = max(fits) if fits else None
+        over = [n for n in ns if best is None or n > best]
+        cell = "–"
+        if best is not None:
+            r = res.proposed(best, m, "on")
+            cell = f"{fmt(r['median_ms'])} / {fmt(r['p90_ms'])}"
+        nxt = "none in the grid"
+        if over and res.proposed(over[0], m, "on"):
+            r = res.proposed(over[0], m, "on")
+            nxt = f"n = {over[0]}: {fmt(r['median_ms'])} / {fmt(r['p90_ms'])}"
+        out.append(f"| {m} | {best if best is not None else 'none'} | {cell} | {nxt} |")
+    out.append("")
+    out.append("The frontend (detector and trackers) needs the drone's CPU too "
+               "(docs/frontend.md), so on a 2-core drone these are upper bounds.")
+    return out
 
 
 def other_tables(res):
@@ -510,6 +555,11 @@ def main():
              "preprocessing (building the reduced program and the sparse structure, "
              "ordering), trust-region bookkeeping and, when the problem is rebuilt, its "
              "construction.")
+    L.append("- **Proposed solver settings** (`solver:proposed`): Levenberg–Marquardt, the "
+             "Ceres problem kept between solves, ≤ 10 iterations, no Jacobi scaling, and the "
+             "early stop: a step that lowers the cost by less than 1% of it ends the solve "
+             "and is kept (`estimator.solver.early_stop_decrease`; Ceres' function tolerance "
+             "would reject it). Warm-started, the benchmark windows then take one step.")
     L.append("- **Paper-faithful** (the in-run baseline that ratios are taken against) is the "
              "original's implementation on the same log and measurements: autodiff residuals, "
              "drop marginalization, no pruning, the paper's solver settings (the problem "
@@ -585,8 +635,8 @@ def main():
         L.append("Wall-time medians, log-log axes; colour: the drone count n (left) or the "
                  "window size m (right). Solid circles: pruning on; dashed squares: pruning off; "
                  "dotted crosses: paper-faithful. Bars run from the fastest to the p90 of the "
-                 "timed repetitions of each solve; the dash-dotted grey line is the 10 ms target "
-                 "(set for 5 drones × 100 keyframes).")
+                 f"timed repetitions of each solve; the dash-dotted grey line is the {TARGET_MS:g} ms "
+                 "target (set for 5 drones × 100 keyframes).")
         L.append("")
     L.append("## Solve time, proposed configuration")
     L.append("")

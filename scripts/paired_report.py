@@ -27,6 +27,8 @@ WHAT = {
     "cx_sparse": "CX_SPARSE vs SUITE_SPARSE",
     "dogleg": "Dogleg vs Levenberg-Marquardt",
     "one_thread": "1 vs 2 Ceres threads",
+    "early_stop": "early stop (1%) vs Ceres' stopping rules alone",
+    "no_jacobi_scaling": "without vs with Jacobi scaling",
     "paper_pruning_in_paper_faithful": "paper's pruning, paper-faithful pipeline",
     "paper_pruning_in_proposed": "paper's pruning, proposed pipeline",
     "pruning_in_proposed": "swarmfuse's pruning, proposed pipeline",
