@@ -78,6 +78,22 @@ class InlineLoss {
   double a_ = 1.0, b_ = 1.0, c_ = 1.0;  // scale, scale², 1/scale²
 };
 
+// Near zero every loss is its own quadratic (relative error O(s/scale²)), and
+// ρ(s)/s is lost to rounding: Cauchy's log(1 + s/c²) is exactly 0 for s below
+// ~1e-16·c². So below |r| = 1e-4 (whitened) a part passes as is.
+inline constexpr double kRobustMinSquaredNorm = 1e-8;
+
+// The in-block weights of a part (factors/stacked_factor.h) with s = ‖r‖²
+// and loss values ρ: w = √(ρ/s) and dw = w'(s). false where the part passes
+// unchanged.
+inline bool RobustWeights(double s, const double rho[3], double* w, double* dw) {
+  if (!(rho[0] > 0.0)) return false;
+  if (rho[0] == s && rho[1] == 1.0) return false;  // e.g. Huber inside its quadratic part
+  *w = std::sqrt(rho[0] / s);
+  *dw = (rho[1] * s - rho[0]) / (2.0 * s * s * *w);
+  return true;
+}
+
 // Case-insensitive; std::nullopt on an unknown name.
 std::optional<LossKind> LossKindFromString(std::string_view name);
 // As above, but throws std::invalid_argument naming the bad value and the

@@ -46,8 +46,7 @@ bool PairStackFactor::Evaluate(double const* const* parameters, double* residual
     double* jb = Jb ? Jb + 4 * row : nullptr;
     internal::UwbRangeKernel(xa, xb, internal::RotateYaw(ca, sa, r.arm_a),
                              internal::RotateYaw(cb, sb, r.arm_b), r.corrected_range, r.inv_sigma,
-                             residuals + row, ja, jb);
-    if (range_robust) RobustifyPairPart<1>(range_loss_, residuals + row, ja, jb);
+                             residuals + row, ja, jb, range_robust ? &range_loss_ : nullptr);
     row += 1;
   }
   for (const DetectionData& d : detection_data_) {

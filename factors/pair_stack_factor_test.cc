@@ -111,6 +111,32 @@ TEST(PairStackFactor, JacobiansMatchNumeric) {
   }
 }
 
+// The range kernel applies the stack's loss itself (so that it never reads
+// its Jacobian back); bit for bit what the kernel then RobustifyPairPart<1>
+// give, outliers and inliers alike.
+TEST(PairStackFactor, RangeKernelLossEqualsRobustifyPartBitwise) {
+  std::mt19937 rng(23);
+  std::normal_distribution<double> e(0.0, 3.0);  // whitened errors of up to ~10σ
+  const InlineLoss cauchy({LossKind::kCauchy, 2.0});
+  for (int k = 0; k < 200; ++k) {
+    const Pose4 a = RandomPose(rng, k), b = RandomPose(rng, k + 1);
+    const Vector4 xa = a.ToVector(), xb = b.ToVector();
+    const Eigen::Vector3d arm_a(0.1, -0.05, 0.02), arm_b(-0.03, 0.08, 0.0);
+    const double range = (a.p() + a.R() * arm_a - b.p() - b.R() * arm_b).norm() + 0.1 * e(rng);
+    double r1, r2, ja1[4], jb1[4], ja2[4], jb2[4];
+    const Eigen::Vector3d ra = internal::RotateYaw(std::cos(xa[3]), std::sin(xa[3]), arm_a);
+    const Eigen::Vector3d rb = internal::RotateYaw(std::cos(xb[3]), std::sin(xb[3]), arm_b);
+    internal::UwbRangeKernel(xa.data(), xb.data(), ra, rb, range, 10.0, &r1, ja1, jb1, &cauchy);
+    internal::UwbRangeKernel(xa.data(), xb.data(), ra, rb, range, 10.0, &r2, ja2, jb2);
+    RobustifyPairPart<1>(cauchy, &r2, ja2, jb2);
+    EXPECT_EQ(r1, r2);
+    for (int c = 0; c < 4; ++c) {
+      EXPECT_EQ(ja1[c], ja2[c]);
+      EXPECT_EQ(jb1[c], jb2[c]);
+    }
+  }
+}
+
 TEST(PairStackFactor, RejectsEmptyAndInvalid) {
   EXPECT_THROW(PairStackFactor(0, {}, {}, {}, {}), std::invalid_argument);
   RangeObservation r;

@@ -66,21 +66,6 @@ class StackedFactor final : public ceres::CostFunction {
 void RobustifyPart(const ceres::LossFunction& loss, int m, const std::vector<int32_t>& sizes,
                    double* r, double** jacobians);
 
-// Near zero every loss is its own quadratic (relative error O(s/scale²)), and
-// ρ(s)/s is lost to rounding: Cauchy's log(1 + s/c²) is exactly 0 for s below
-// ~1e-16·c². So below |r| = 1e-4 (whitened) a part passes as is.
-inline constexpr double kRobustMinSquaredNorm = 1e-8;
-
-// The weights of a part with s = ‖r‖² and loss values ρ: w = √(ρ/s) and
-// dw = w'(s). false where the part passes unchanged.
-inline bool RobustWeights(double s, const double rho[3], double* w, double* dw) {
-  if (!(rho[0] > 0.0)) return false;
-  if (rho[0] == s && rho[1] == 1.0) return false;  // e.g. Huber inside its quadratic part
-  *w = std::sqrt(rho[0] / s);
-  *dw = (rho[1] * s - rho[0]) / (2.0 * s * s * *w);
-  return true;
-}
-
 // RobustifyPart of an M-row part on two 4-parameter blocks (ja, jb: row-major
 // M × 4, or null), with the loss inline: the same arithmetic, unrolled.
 template <int M>

@@ -28,6 +28,7 @@
 #include "core/observations.h"
 #include "core/pose4.h"
 #include "factors/jacobian_mode.h"
+#include "factors/loss.h"
 #include "factors/scalar_math.h"
 
 namespace swarmfuse {
@@ -54,28 +55,49 @@ namespace internal {
 // the one implementation behind UwbRangeFactor and measurement stacks.
 inline void UwbRangeKernel(const double* xi, const double* xj, const Eigen::Vector3d& ai,
                            const Eigen::Vector3d& aj, double corrected_range, double inv_sigma,
-                           double* r, double* Ji, double* Jj) {
-  const Eigen::Vector3d d(xi[0] + ai[0] - xj[0] - aj[0], xi[1] + ai[1] - xj[1] - aj[1],
-                          xi[2] + ai[2] - xj[2] - aj[2]);
-  const double sq = d.squaredNorm();
+                           double* r, double* Ji, double* Jj, const InlineLoss* loss = nullptr) {
+  // Scalars, not an Eigen vector: its vectorized squaredNorm reloaded two
+  // scalar stores as one packet, a store-forwarding stall that was a fifth
+  // of PairStackFactor::Evaluate.
+  const double d0 = xi[0] + ai[0] - xj[0] - aj[0];
+  const double d1 = xi[1] + ai[1] - xj[1] - aj[1];
+  const double d2 = xi[2] + ai[2] - xj[2] - aj[2];
+  const double sq = d0 * d0 + d1 * d1 + d2 * d2;
   const double n = std::sqrt(sq);
   r[0] = (n - corrected_range) * inv_sigma;
+  // The in-block loss of a stack (RobustifyPairPart<1>, same arithmetic):
+  // applied here, before the Jacobian is written, so it is not read back.
+  double f = 1.0;
+  bool scaled = false;
+  if (loss) {
+    const double s = r[0] * r[0];
+    double rho[3], w, dw;
+    if (s >= kRobustMinSquaredNorm && !loss->IsQuadraticAt(s)) {
+      loss->Evaluate(s, rho);
+      if (RobustWeights(s, rho, &w, &dw)) {
+        r[0] *= w;
+        f = w + 2.0 * dw * s;
+        scaled = true;
+      }
+    }
+  }
   if (!Ji && !Jj) return;
   // g = u/σ; the zero subgradient when the antennas coincide.
   const double k = sq < kCoincidentM * kCoincidentM ? 0.0 : inv_sigma / n;
-  const double g0 = d[0] * k, g1 = d[1] * k, g2 = d[2] * k;
+  const double g0 = d0 * k, g1 = d1 * k, g2 = d2 * k;
   // R'(ψ)·a = (−(R a)_y, (R a)_x, 0).
-  if (Ji) {
-    Ji[0] = g0;
-    Ji[1] = g1;
-    Ji[2] = g2;
-    Ji[3] = -g0 * ai[1] + g1 * ai[0];
+  // Computed whole, then stored: nothing stored is read back.
+  double ji[4] = {g0, g1, g2, -g0 * ai[1] + g1 * ai[0]};
+  double jj[4] = {-g0, -g1, -g2, g0 * aj[1] - g1 * aj[0]};
+  if (scaled) {
+    for (int c = 0; c < 4; ++c) {
+      ji[c] *= f;
+      jj[c] *= f;
+    }
   }
-  if (Jj) {
-    Jj[0] = -g0;
-    Jj[1] = -g1;
-    Jj[2] = -g2;
-    Jj[3] = g0 * aj[1] - g1 * aj[0];
+  for (int c = 0; c < 4; ++c) {
+    if (Ji) Ji[c] = ji[c];
+    if (Jj) Jj[c] = jj[c];
   }
 }
 
