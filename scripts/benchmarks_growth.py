@@ -63,46 +63,36 @@ def growth_section(res):
                    f"{fmt(slope(*zip(*rn)) if len(rn) > 1 else float('nan'))} |")
     # Time per residual block: flat means the cost follows the problem size.
     out.append("")
-    out.append("Median solve time per residual block (µs), pruning off:")
-    out.append("")
-    lines = ["| n \\ m | " + " | ".join(str(m) for m in ms) + " |", "|---|" + "---|" * len(ms)]
-    for n in ns:
-        cells = []
-        for m in ms:
-            r = res.proposed(n, m, "off")
-            cells.append(fmt(1e3 * r["median_ms"] / r["residual_blocks"]) if r else "–")
-        lines.append(f"| {n} | " + " | ".join(cells) + " |")
-    out.extend(lines)
+    out.extend(per_cell_table(res, ns, ms, "Median solve time per residual block (µs), pruning off:",
+                              lambda r: 1e3 * r["median_ms"] / r["residual_blocks"]))
     # Per residual block and per evaluation pass (iterations + 1): removes the
     # iteration count, which varies from window to window.
     out.append("")
-    out.append("Median CPU time per residual block and per evaluation pass "
-               "(µs; passes = iterations + 1), pruning off:")
+    out.extend(per_cell_table(
+        res, ns, ms, "Median CPU time per residual block and per evaluation pass "
+        "(µs; passes = iterations + 1), pruning off:",
+        lambda r: 1e3 * r["cpu_median_ms"] / r["residual_blocks"] / (r["iterations"] + 1)))
     out.append("")
-    lines = ["| n \\ m | " + " | ".join(str(m) for m in ms) + " |", "|---|" + "---|" * len(ms)]
-    for n in ns:
-        cells = []
-        for m in ms:
-            r = res.proposed(n, m, "off")
-            cells.append(fmt(1e3 * r["cpu_median_ms"] / r["residual_blocks"] /
-                             (r["iterations"] + 1)) if r else "–")
-        lines.append(f"| {n} | " + " | ".join(cells) + " |")
-    out.extend(lines)
-    out.append("")
-    out.append("Median solve time per free variable (µs), pruning off:")
-    out.append("")
-    lines = ["| n \\ m | " + " | ".join(str(m) for m in ms) + " |", "|---|" + "---|" * len(ms)]
-    for n in ns:
-        cells = []
-        for m in ms:
-            r = res.proposed(n, m, "off")
-            cells.append(fmt(1e3 * r["median_ms"] / r["variables"]) if r and r["variables"]
-                         else "–")
-        lines.append(f"| {n} | " + " | ".join(cells) + " |")
-    out.extend(lines)
+    out.extend(per_cell_table(res, ns, ms, "Median solve time per free variable (µs), pruning off:",
+                              lambda r: 1e3 * r["median_ms"] / r["variables"]
+                              if r["variables"] else None))
     out.append("")
     out.extend(realtime_lines(res, ns, ms))
     return "\n".join(out)
+
+
+def per_cell_table(res, ns, ms, title, value):
+    """`title`, then an n × m table of value(cell) over the pruning-off cells."""
+    lines = [title, "", "| n \\ m | " + " | ".join(str(m) for m in ms) + " |",
+             "|---|" + "---|" * len(ms)]
+    for n in ns:
+        cells = []
+        for m in ms:
+            r = res.proposed(n, m, "off")
+            v = value(r) if r else None
+            cells.append(fmt(v) if v is not None else "–")
+        lines.append(f"| {n} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def realtime_lines(res, ns, ms):
