@@ -49,24 +49,18 @@ class InlineLoss {
     return kind_ == LossKind::kNone || (kind_ == LossKind::kHuber && s <= b_);
   }
   void Evaluate(double s, double rho[3]) const {
-    if (kind_ == LossKind::kHuber) {
-      if (s > b_) {
-        const double r = std::sqrt(s);
-        rho[0] = 2.0 * a_ * r - b_;
-        rho[1] = std::max(std::numeric_limits<double>::min(), a_ / r);
-        rho[2] = -rho[1] / (2.0 * s);
-      } else {
-        rho[0] = s;
-        rho[1] = 1.0;
-        rho[2] = 0.0;
-      }
-    } else if (kind_ == LossKind::kCauchy) {
+    if (kind_ == LossKind::kCauchy) {
       const double sum = 1.0 + s * c_;
       const double inv = 1.0 / sum;
       rho[0] = b_ * std::log(sum);
       rho[1] = std::max(std::numeric_limits<double>::min(), inv);
       rho[2] = -c_ * (inv * inv);
-    } else {
+    } else if (kind_ == LossKind::kHuber && s > b_) {
+      const double r = std::sqrt(s);
+      rho[0] = 2.0 * a_ * r - b_;
+      rho[1] = std::max(std::numeric_limits<double>::min(), a_ / r);
+      rho[2] = -rho[1] / (2.0 * s);
+    } else {  // kNone, or Huber's quadratic part
       rho[0] = s;
       rho[1] = 1.0;
       rho[2] = 0.0;
@@ -92,6 +86,19 @@ inline bool RobustWeights(double s, const double rho[3], double* w, double* dw) 
   *w = std::sqrt(rho[0] / s);
   *dw = (rho[1] * s - rho[0]) / (2.0 * s * s * *w);
   return true;
+}
+
+// The weights of an M-row part r under `loss`: s = ‖r‖², then RobustWeights.
+// false where the part passes unchanged (near zero, or where the loss is
+// quadratic). Shared by RobustifyPairPart and the range kernel.
+template <int M>
+inline bool PartWeights(const InlineLoss& loss, const double* r, double* s, double* w, double* dw) {
+  *s = 0;
+  for (int i = 0; i < M; ++i) *s += r[i] * r[i];
+  if (*s < kRobustMinSquaredNorm || loss.IsQuadraticAt(*s)) return false;
+  double rho[3];
+  loss.Evaluate(*s, rho);
+  return RobustWeights(*s, rho, w, dw);
 }
 
 // Case-insensitive; std::nullopt on an unknown name.

@@ -70,13 +70,8 @@ void RobustifyPart(const ceres::LossFunction& loss, int m, const std::vector<int
 // M × 4, or null), with the loss inline: the same arithmetic, unrolled.
 template <int M>
 inline void RobustifyPairPart(const InlineLoss& loss, double* r, double* ja, double* jb) {
-  double s = 0;
-  for (int i = 0; i < M; ++i) s += r[i] * r[i];
-  if (s < kRobustMinSquaredNorm || loss.IsQuadraticAt(s)) return;
-  double rho[3];
-  loss.Evaluate(s, rho);
-  double w, dw;
-  if (!RobustWeights(s, rho, &w, &dw)) return;
+  double s, w, dw;
+  if (!PartWeights<M>(loss, r, &s, &w, &dw)) return;
   for (int i = 0; i < M; ++i) r[i] *= w;
   for (double* J : {ja, jb}) {
     if (!J) continue;

@@ -69,17 +69,11 @@ inline void UwbRangeKernel(const double* xi, const double* xj, const Eigen::Vect
   // applied here, before the Jacobian is written, so it is not read back.
   double f = 1.0;
   bool scaled = false;
-  if (loss) {
-    const double s = r[0] * r[0];
-    double rho[3], w, dw;
-    if (s >= kRobustMinSquaredNorm && !loss->IsQuadraticAt(s)) {
-      loss->Evaluate(s, rho);
-      if (RobustWeights(s, rho, &w, &dw)) {
-        r[0] *= w;
-        f = w + 2.0 * dw * s;
-        scaled = true;
-      }
-    }
+  double s, w, dw;
+  if (loss && PartWeights<1>(*loss, r, &s, &w, &dw)) {
+    r[0] *= w;
+    f = w + 2.0 * dw * s;
+    scaled = true;
   }
   if (!Ji && !Jj) return;
   // g = u/σ; the zero subgradient when the antennas coincide.

@@ -20,16 +20,18 @@ for scenario in five_drone_formation three_drone; do
   for seed in 91 92; do
     log="$OUT/$scenario-$seed/log"
     [ -d "$log" ] || "$SF" simulate --scenario "$scenario" --seed "$seed" --out "$log" >/dev/null
-    for stop in 0.01 0; do
+    for stop in default 0; do
       label="early stop"
       [ "$stop" = 0 ] && label="no early stop"
       row="| $scenario | $seed | $label |"
       timing=""
       for f in 0 1 10 50; do
         res="$OUT/$scenario-$seed/stop$stop-F$f"
-        printf 'estimator:\n  compute_slowdown: %s\n  solver:\n    early_stop_decrease: %s\n' \
-          "$f" "$stop" >"$OUT/F$f-stop$stop.yaml"
-        "$SF" run --log "$log" --config "$OUT/F$f-stop$stop.yaml" --out "$res" --force >/dev/null 2>&1
+        cfg="$OUT/F$f-stop$stop.yaml"
+        printf 'estimator:\n  compute_slowdown: %s\n' "$f" >"$cfg"
+        # "default" keeps the preset's early stop; 0 turns it off.
+        [ "$stop" = 0 ] && printf '  solver:\n    early_stop_decrease: 0\n' >>"$cfg"
+        "$SF" run --log "$log" --config "$cfg" --out "$res" --force >/dev/null 2>&1
         "$SF" eval --log "$log" --results "$res" --json "$res/eval.json" >/dev/null
         rmse=$(/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print('%.3f m' % j['rmse_pos_m'])" "$res/eval.json")
         row+=" $rmse |"
