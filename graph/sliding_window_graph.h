@@ -74,7 +74,8 @@ struct SolverOptions {
   // cost by 0.5–3% of what the first did, and cost as much. Ceres' own
   // function_tolerance cannot say this: it rejects the step that meets it.
   // Measured on seeds used for nothing else (docs/experiments.md): RMSE
-  // +1.56% on average, replay solves 1.8–3.8× faster.
+  // +1.57% on average; ×1.87 faster on the benchmark window (interleaved
+  // pairs, docs/benchmarks.md).
   double early_stop_decrease = 0.01;
   // Ceres' Jacobi scaling of the Jacobian's columns before the linear solve.
   // The 4-DoF states (m, rad) are well scaled without it: same RMSE, and 5%
