@@ -45,7 +45,9 @@ struct InitializationOptions {
   // counts when the drone's own VIO positions in the window span at least
   // yaw_free_below_m: a drone that barely moves has a yaw that ranges cannot
   // see (it trades off with the translation), so trials that differ only
-  // there are the same answer, not an ambiguity.
+  // there are the same answer, not an ambiguity. Nor is a trial on the z
+  // mirror of one counted, while the mirror test is on and the drone has no
+  // height reference: it is placed, flagged z-ambiguous, and tested after.
   double ambiguity_ratio = 1.3;
   double distinct_position_m = 0.5;
   double distinct_yaw_rad = 15.0 * M_PI / 180.0;
@@ -288,6 +290,10 @@ class AlignmentInitializer {
   std::optional<double> KnownZ(DroneId drone) const;
   // The drone's VIO poses at its keyframes in the window.
   static std::vector<Pose4> WindowVio(DroneId drone, const Window& window);
+  // T with the drone reflected through k's mean height in the window (a z
+  // offset, as TestMirror's hypothesis); V_window is the drone's WindowVio.
+  Pose4 MirrorAlignment(const Pose4& T, const std::vector<Pose4>& V_window,
+                        const Window& window) const;
   // The best trial and each trial distinct from those before it with a cost
   // within ambiguity_ratio of the best: more than one means ambiguous.
   std::vector<size_t> Hypotheses(DroneId drone, const std::vector<Trial>& trials,

@@ -1517,7 +1517,7 @@ std::optional<RelativeEstimate> HeightSensorRun(const SwarmLog& log, bool use_he
 }
 
 TEST(InitObservabilityTest, HeightSensorResolvesTheMirrorWithoutAnOracle) {
-  std::vector<std::optional<Pose4>> without;
+  std::vector<Pose4> without;
   for (double z1 : {0.5, 2.9}) {
     SynthDrone d0, d1;
     const SwarmLog log = MirrorLog(z1, &d0, &d1);
@@ -1535,30 +1535,27 @@ TEST(InitObservabilityTest, HeightSensorResolvesTheMirrorWithoutAnOracle) {
     EXPECT_NEAR(with->p().z(), truth.p().z(), 0.1) << z1;
     EXPECT_LT(PosError(*with, truth), 0.2) << z1;
     const std::optional<RelativeEstimate> bare = HeightSensorRun(log, /*use_height=*/false);
-    // Without the sensor nothing tells the sides apart: flagged, on either.
-    if (bare) EXPECT_TRUE(bare->z_ambiguous) << z1;
-    without.push_back(bare ? std::optional<Pose4>(bare->pose) : std::nullopt);
+    // Without the sensor nothing tells the sides apart: placed on either
+    // (the mirror does not hold the placement back: it is flagged), flagged.
+    ASSERT_TRUE(bare.has_value()) << "drone 1 at " << z1 << " m: the mirror held it back";
+    EXPECT_TRUE(bare->z_ambiguous) << z1;
+    without.push_back(bare->pose);
   }
   // Without the sensor the two logs are one and the same to the estimator:
-  // it makes the same of both, nothing (the mirror left ambiguous; so in the
-  // sanitizer build) or one answer, on the wrong side for one of them.
-  ASSERT_EQ(without[0].has_value(), without[1].has_value());
-  if (!without[0]) {
-    std::printf("without height: drone 1 not initialized in either log\n");
-    return;
-  }
-  std::printf("the same without height: z %.3f and %.3f\n", without[0]->p().z(),
-              without[1]->p().z());
-  EXPECT_NEAR(without[0]->p().z(), without[1]->p().z(), 1e-6);
+  // it makes the same of both, on the wrong side for one of them.
+  std::printf("the same without height: z %.3f and %.3f\n", without[0].p().z(), without[1].p().z());
+  EXPECT_NEAR(without[0].p().z(), without[1].p().z(), 1e-6);
 }
 
 TEST(InitObservabilityTest, AClimbPlacesBothMirrorLogsOnTheirSide) {
   // Drone 1 flies level 1.2 m above or below drone 0 (one log and its
   // mirror: the same ranges, at MURP's 1 Hz and σ 9 cm), then climbs 1 m at
-  // 40–45 s. Level, the initializer sees two distinct minima and waits; the
-  // climb tells them apart: each log ends on its own side, unflagged. (The
-  // flip of a drone placed on the wrong side is tested end to end, in
+  // 40–45 s. Level, the two logs are one to the initializer: it places
+  // drone 1 on one side, flagged, in both, so on the wrong side in one; the
+  // climb tells them apart and the mirror test flips that one: each log ends
+  // on its own side, unflagged. (End to end, with three drones:
   // EndToEndTest.HeightChangeLeavesNoWrongSideUnflagged.)
+  int all_flips = 0;
   for (double z1 : {0.5, 2.9}) {
     const SynthDrone d0 = LevelDrone0(), d1 = LevelDrone1([z1](Time t) {
                                            return z1 + std::clamp((t - 40.0) / 5.0, 0.0, 1.0);
@@ -1583,7 +1580,10 @@ TEST(InitObservabilityTest, AClimbPlacesBothMirrorLogsOnTheirSide) {
         z1, init_t, pred[0].pose.p().z(), truth.p().z(), pred[0].z_ambiguous, flips);
     EXPECT_NEAR(pred[0].pose.p().z(), truth.p().z(), 0.3) << z1;
     EXPECT_FALSE(pred[0].z_ambiguous) << z1;
+    EXPECT_LT(init_t, 40.0) << z1;  // placed before the climb
+    all_flips += flips;
   }
+  EXPECT_GE(all_flips, 1);
 }
 
 }  // namespace

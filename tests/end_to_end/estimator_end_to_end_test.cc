@@ -257,8 +257,8 @@ void ExpectVioJumpRepaired(double jump_m, bool reset) {
 // with 1 Hz ranges, on a side of the z mirror by chance until drone 3 climbs
 // at 57 s. Whatever side each pair lands on, no estimate left unflagged is
 // off by a mirror (2.5 m here): every one within 1 m in z. (`swarmfuse run`
-// on seeds 2 and 5: 3 and 2 flips after the climb; unflagged z RMSE 0.142
-// and 0.150 m, none off by 1 m; flagged 1.97 and 2.09 m.)
+// on seeds 2 and 5: 3 flips each after the climb; unflagged z RMSE 0.138
+// and 0.164 m, none off by 1 m; flagged 1.98 and 2.01 m.)
 TEST(EndToEndTest, HeightChangeLeavesNoWrongSideUnflagged) {
   for (uint64_t seed : {2, 5}) {
     const SwarmLog log = sim::Simulate(
