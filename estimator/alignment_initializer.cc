@@ -360,16 +360,14 @@ bool AlignmentInitializer::Distinct(const Pose4& a, const Pose4& b,
   return pd > options_.distinct_position_m || (yaw_counts && yaw_d > options_.distinct_yaw_rad);
 }
 
-Pose4 AlignmentInitializer::MirrorAlignment(const Pose4& T, const std::vector<Pose4>& V_window,
-                                            const Window& window) const {
+std::optional<double> AlignmentInitializer::MirrorZ(const std::vector<Pose4>& V_window,
+                                                    const Window& window) const {
   const std::vector<Pose4> K = WindowVio(self_, window);
-  if (V_window.empty() || K.empty()) return T;
-  double z = 0, plane = 0;
-  for (const Pose4& V : V_window) z += (T * V).p().z();
+  if (V_window.empty() || K.empty()) return std::nullopt;
+  double vio_z = 0, plane = 0;
+  for (const Pose4& V : V_window) vio_z += V.p().z();
   for (const Pose4& V : K) plane += V.p().z();
-  z /= static_cast<double>(V_window.size());
-  plane /= static_cast<double>(K.size());
-  return Pose4(T.p() + Eigen::Vector3d(0, 0, 2 * (plane - z)), T.yaw());
+  return 2 * (plane / static_cast<double>(K.size()) - vio_z / static_cast<double>(V_window.size()));
 }
 
 std::vector<size_t> AlignmentInitializer::Hypotheses(DroneId drone,
@@ -381,9 +379,14 @@ std::vector<size_t> AlignmentInitializer::Hypotheses(DroneId drone,
   // hypothesis when the mirror test is on: that ambiguity is flagged and
   // resolved after the placement (TestMirror). Counting it would refuse
   // every placement the mirror is exact for (MURP's level antenna rings).
-  const bool mirror_tested = options_.mirror_check_interval_s >= 0 && !KnownZ(drone);
-  std::vector<Pose4> counted = {trials[0].T};
-  if (mirror_tested) counted.push_back(MirrorAlignment(trials[0].T, V_window, window));
+  std::optional<double> mirror_z;
+  if (options_.mirror_check_interval_s >= 0 && !KnownZ(drone)) mirror_z = MirrorZ(V_window, window);
+  std::vector<Pose4> counted;
+  const auto count = [&](const Pose4& T) {
+    counted.push_back(T);
+    if (mirror_z) counted.push_back(Pose4(T.p().x(), T.p().y(), *mirror_z - T.p().z(), T.yaw()));
+  };
+  count(trials[0].T);
   std::vector<size_t> out = {0};
   for (size_t i = 1; i < trials.size(); ++i) {
     if (!(trials[i].cost < options_.ambiguity_ratio * trials[0].cost)) break;
@@ -392,8 +395,7 @@ std::vector<size_t> AlignmentInitializer::Hypotheses(DroneId drone,
       is_new = is_new && Distinct(trials[i].T, T, V_window, yaw_counts);
     if (!is_new) continue;
     out.push_back(i);
-    counted.push_back(trials[i].T);
-    if (mirror_tested) counted.push_back(MirrorAlignment(trials[i].T, V_window, window));
+    count(trials[i].T);
   }
   return out;
 }

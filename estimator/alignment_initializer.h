@@ -290,10 +290,11 @@ class AlignmentInitializer {
   std::optional<double> KnownZ(DroneId drone) const;
   // The drone's VIO poses at its keyframes in the window.
   static std::vector<Pose4> WindowVio(DroneId drone, const Window& window);
-  // T with the drone reflected through k's mean height in the window (a z
-  // offset, as TestMirror's hypothesis); V_window is the drone's WindowVio.
-  Pose4 MirrorAlignment(const Pose4& T, const std::vector<Pose4>& V_window,
-                        const Window& window) const;
+  // The z mirror of an alignment T, the drone (its WindowVio V_window)
+  // reflected through k's mean height in the window as TestMirror's
+  // hypothesis is: T.z ↦ MirrorZ − T.z (a yaw leaves z alone). nullopt
+  // without keyframes of both.
+  std::optional<double> MirrorZ(const std::vector<Pose4>& V_window, const Window& window) const;
   // The best trial and each trial distinct from those before it with a cost
   // within ambiguity_ratio of the best: more than one means ambiguous.
   std::vector<size_t> Hypotheses(DroneId drone, const std::vector<Trial>& trials,
