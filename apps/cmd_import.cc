@@ -166,6 +166,12 @@ void AddMiluvImport(CLI::App* cmd, int& exit_code) {
   sub->add_option("--tags", a->tags, "Tag lever arms (default: config/uwb/tags.yaml)");
   sub->add_flag("--range-raw", a->options.raw_range,
                 "Use the uncalibrated range_raw instead of the calibrated range");
+  sub->add_flag("!--no-anchors", a->options.anchors,
+                "Drop the ranges to the fixed anchors (default: the anchors are one node of the "
+                "log, meta.anchors)");
+  sub->add_option("--anchor-constellation", a->options.anchor_constellation,
+                  "Constellation of config/uwb/anchors.yaml surveyed for the sequence")
+      ->capture_default_str();
   AddVioOptions(sub, a->options.vio, a->drift_pct);
   sub->callback([a, &exit_code]() {
     Run(a->common, "import miluv", exit_code, [&](const importers::ProgressFn& progress) {

@@ -50,7 +50,7 @@ double Percentile(const std::vector<double>& v, double q) {
 // The per-node state a run needs, built from the options.
 struct NodeSetup {
   SwarmLog log;
-  std::vector<BroadcastMessage> own;   // this drone's messages, by stamp
+  std::vector<BroadcastMessage> own;   // this drone's and the anchors' messages, by stamp
   std::vector<BroadcastMessage> send;  // ... of them, those broadcast as they are
   bool labelled_broadcast = false;     // anonymous detections go out labelled
   Time t0 = 0, t1 = 0;                 // the log's first and last stamp
@@ -66,7 +66,7 @@ NodeSetup Prepare(const NodeOptions& o) {
   if (std::find(drones.begin(), drones.end(), o.drone) == drones.end()) {
     throw ConfigError(fmt::format("--drone {}: not a drone of {}", o.drone, o.log_dir.string()));
   }
-  for (DroneId d : drones) {
+  for (DroneId d : NodeIds(s.log.meta)) {
     if (d > transport::kMaxWireDroneId) {
       throw ConfigError(fmt::format("{}: drone id {} does not fit the broadcast (0..{})",
                                     o.log_dir.string(), d, transport::kMaxWireDroneId));
@@ -80,7 +80,14 @@ NodeSetup Prepare(const NodeOptions& o) {
   // With labelled broadcast, the estimator sends its anonymous detections
   // once it has labelled them (NodeLoop::Tick), not as measured.
   s.labelled_broadcast = LabelledBroadcast(o.config, s.log);
+  const auto& anchors = s.log.meta.anchors;
   for (const auto& m : all) {
+    // Anchors are infrastructure every node knows: nobody sends their
+    // constant VIO and height, each node feeds them to itself.
+    if (std::find(anchors.begin(), anchors.end(), m.sender) != anchors.end()) {
+      s.own.push_back(m);
+      continue;
+    }
     if (m.sender != o.drone) continue;
     s.own.push_back(m);
     const auto* d = std::get_if<Detection>(&m.payload);
@@ -291,7 +298,7 @@ int RunNode(const NodeOptions& o, const std::atomic<bool>& stop) {
   }
   std::unique_ptr<RelativeEstimatorInterface> est = MakeEstimatorFactory(s.log, config)(o.drone);
   transport::DecodeContext ctx;
-  ctx.drones = {s.log.meta.drones.begin(), s.log.meta.drones.end()};
+  ctx.drones = NodeIds(s.log.meta);  // a range to an anchor is a peer's too
   ctx.self = o.drone;
   std::optional<transport::LogClock> clock;
   transport::Inbox inbox(ctx, InboxOptionsFor(o));

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -54,6 +55,11 @@ enum class DetectionFrame { kYawAlignedBody, kCamera };
 
 struct LogMeta {
   std::vector<DroneId> drones;
+  // Fixed UWB anchors: one node per constellation whose antennas are the
+  // anchors, in a frame of its own. Its VIO is a constant pose, so an
+  // estimator treats it as a drone that never moves; it runs no estimator and
+  // is not scored. Disjoint from `drones`.
+  std::vector<DroneId> anchors;
   // UWB antenna lever arms in each drone's body frame. A drone without an
   // entry has one antenna at its origin.
   std::map<DroneId, std::vector<Eigen::Vector3d>> antennas;
@@ -64,6 +70,13 @@ struct LogMeta {
   NoiseFigures noise;
   Provenance provenance;
 };
+
+// Every id a stream row may carry: the drones and the anchors.
+inline std::set<DroneId> NodeIds(const LogMeta& meta) {
+  std::set<DroneId> ids(meta.drones.begin(), meta.drones.end());
+  ids.insert(meta.anchors.begin(), meta.anchors.end());
+  return ids;
+}
 
 struct SwarmLog {
   LogMeta meta;

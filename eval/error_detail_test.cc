@@ -58,6 +58,23 @@ TEST(ScoredSamplesTest, SelectsWhatEvaluateScores) {
   }
 }
 
+// An anchor node is estimated (its estimates are in the run) but not scored,
+// by ScoredSamples as by Evaluate.
+TEST(ScoredSamplesTest, AnAnchorIsNotScored) {
+  SwarmLog log = testing::MakeTruthLog();
+  const ReplayResult run = testing::MakeRun(log);
+  log.meta.drones = {0, 1};
+  log.meta.anchors = {2};
+  const EvalReport report = Evaluate(log, run);
+  const auto samples = ScoredSamples(log, run);
+  ASSERT_FALSE(samples.empty());
+  for (const ScoredSample& s : samples) ASSERT_TRUE(s.observer != 2 && s.target != 2);
+  const EvalDetail d = EvaluateDetail(samples, log.meta.drones, 1.0);
+  ASSERT_EQ(report.pairs.size(), 2u);
+  EXPECT_EQ(d.realtime.ape_pos_m.n, report.realtime.n);
+  EXPECT_NEAR(d.realtime.ape_pos_m.rmse, report.realtime.rmse_pos_m, 1e-12);
+}
+
 // The relative pose moves along x at 1 m/s (truth), sampled at 100 Hz.
 std::vector<ScoredSample> Line(double scale, double yaw_deg_per_s) {
   std::vector<ScoredSample> s;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <tuple>
 #include <utility>
@@ -67,7 +68,15 @@ std::vector<ScoredSample> ScoredSamples(const SwarmLog& log, const ReplayResult&
     throw std::invalid_argument("the log has no groundtruth.csv: nothing to evaluate against");
   }
   const GroundTruth gt(log, options.max_gt_gap_s);
-  return Select(result, options, &gt);
+  std::vector<ScoredSample> samples = Select(result, options, &gt);
+  // Anchors are estimated but not scored, as in Evaluate.
+  const std::set<DroneId> anchors(log.meta.anchors.begin(), log.meta.anchors.end());
+  samples.erase(std::remove_if(samples.begin(), samples.end(),
+                               [&](const ScoredSample& s) {
+                                 return anchors.count(s.observer) || anchors.count(s.target);
+                               }),
+                samples.end());
+  return samples;
 }
 
 std::vector<ScoredSample> UnscoredSamples(const ReplayResult& result, const EvalOptions& options) {

@@ -30,7 +30,8 @@ std::string_view StreamName(RelativeEstimate::Kind kind);
 
 // The estimates Evaluate scores, by the same rule: from the pair's first
 // initialization plus options.settle_s on, where the truth of both drones
-// brackets t. Sorted by (observer, target, kind, t), ties in result order.
+// brackets t, of the log's drones (its anchors are not scored). Sorted by
+// (observer, target, kind, t), ties in result order.
 // Throws std::invalid_argument when the log has no ground truth.
 // (Evaluate keeps its own loop for now; eval_detail_test checks that both
 // select the same samples.)

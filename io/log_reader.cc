@@ -542,7 +542,7 @@ SwarmLog LoadLog(const fs::path& dir, const ReadOptions& options, IssueSink& sin
       sink.Warning(std::move(issue));
     }
     if (ctx.meta) {
-      ctx.drones.emplace(ctx.meta->drones.begin(), ctx.meta->drones.end());
+      ctx.drones.emplace(NodeIds(*ctx.meta));
       log.meta = *ctx.meta;
     }
   } else {

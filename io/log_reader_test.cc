@@ -1,5 +1,6 @@
 #include "io/log_reader.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -352,6 +353,35 @@ TEST(ReadLogTest, MetaWarningsForUnknownKeys) {
   EXPECT_EQ(report.warnings[0].column, "colour");
   EXPECT_GT(report.warnings[0].line, 1);
   ASSERT_TRUE(report.summary);
+}
+
+// An anchor node's rows read like a drone's; an id that is both is refused.
+TEST(ReadLogTest, AnchorsAreNodesThatAreNotDrones) {
+  const fs::path dir = FreshDir("meta_anchors");
+  SwarmLog log = MakeFullLog();
+  const DroneId anchor = 7;
+  log.meta.anchors = {anchor};
+  log.meta.antennas[anchor] = {Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(-1, 2, 3)};
+  VioSample v = log.vio.front();
+  v.drone = anchor;
+  log.vio.insert(log.vio.begin() + 1, v);
+  WriteLog(log, dir);
+  const SwarmLog back = ReadLog(dir);
+  EXPECT_EQ(back.meta.anchors, (std::vector<DroneId>{anchor}));
+  EXPECT_EQ(back.meta.drones, log.meta.drones);
+  EXPECT_EQ(back.meta.antennas.at(anchor).size(), 2u);
+  EXPECT_EQ(back.vio.size(), log.vio.size());
+
+  std::string meta = *ReadFileText(dir / "meta.yaml");
+  const std::string line = "anchors: [7]";
+  ASSERT_NE(meta.find(line), std::string::npos) << meta;
+  meta.replace(meta.find(line), line.size(), fmt::format("anchors: [{}]", log.meta.drones[0]));
+  WriteText(dir / "meta.yaml", meta);
+  const ValidationReport report = ValidateLog(dir);
+  ASSERT_FALSE(report.ok());
+  EXPECT_EQ(report.errors[0].line, 3);
+  EXPECT_NE(report.errors[0].message.find("listed twice"), std::string::npos)
+      << FormatIssue(report.errors[0]);
 }
 
 }  // namespace

@@ -41,7 +41,8 @@ class Line {
 
   Line& Id(const char* column, DroneId id, bool allow_anonymous = false) {
     if (!drones_.count(id) && !(allow_anonymous && id == kAnonymousDrone)) {
-      throw LogError({file_, line_, column, fmt::format("drone id {} is not in meta.drones", id)});
+      throw LogError({file_, line_, column,
+                      fmt::format("drone id {} is not in meta.drones or meta.anchors", id)});
     }
     return Int(id);
   }
@@ -255,7 +256,7 @@ void WriteLog(const SwarmLog& log, const fs::path& dir) {
   // Format everything first so a bad log leaves no half-written directory.
   std::string meta, vio, uwb, dets, gt, det_truth, heights;
   try {
-    const std::set<DroneId> drones(log.meta.drones.begin(), log.meta.drones.end());
+    const std::set<DroneId> drones = NodeIds(log.meta);
     meta = FormatMetaYaml(log.meta);
     vio = FormatVio(log.vio, drones);
     uwb = FormatUwb(log.uwb, drones);

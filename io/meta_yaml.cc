@@ -67,7 +67,7 @@ class MetaParser {
   static constexpr const char* kLimitNote =
       " (beyond the plausibility limits of docs/log-format.md: a corrupt value?)";
 
-  void ParseDrones(const YamlField& drones, LogMeta& meta, std::set<DroneId>& ids);
+  void ParseDrones(const YamlField& drones, std::vector<DroneId>& out, std::set<DroneId>& ids);
   void ParseProvenance(const YamlField& f, LogMeta& meta);
   void ParseAntennas(const YamlField& f, LogMeta& meta, const std::set<DroneId>& ids);
   void ParseCalibration(const YamlField& f, LogMeta& meta, const std::set<DroneId>& ids);
@@ -91,7 +91,8 @@ bool MetaParser::Quaternion(const YamlField& f, Eigen::Quaterniond& out) {
   return true;
 }
 
-void MetaParser::ParseDrones(const YamlField& drones, LogMeta& meta, std::set<DroneId>& ids) {
+void MetaParser::ParseDrones(const YamlField& drones, std::vector<DroneId>& out,
+                             std::set<DroneId>& ids) {
   for (size_t i = 0; i < drones.size(); ++i) {
     int id = 0;
     if (!drones[i].Read(&id)) continue;
@@ -100,15 +101,15 @@ void MetaParser::ParseDrones(const YamlField& drones, LogMeta& meta, std::set<Dr
     } else if (!ids.insert(id).second) {
       drones[i].Error(fmt::format("drone id {} is listed twice", id));
     } else {
-      meta.drones.push_back(id);
+      out.push_back(id);
     }
   }
 }
 
 std::optional<LogMeta> MetaParser::Parse(const YamlField& root) {
   if (!IsMap(root)) return std::nullopt;
-  root.ExpectMap({"format_version", "drones", "detection_frame", "provenance", "antennas",
-                  "range_calibration", "camera", "noise"},
+  root.ExpectMap({"format_version", "drones", "anchors", "detection_frame", "provenance",
+                  "antennas", "range_calibration", "camera", "noise"},
                  /*unknown_is_error=*/false);
   LogMeta meta;
   int v = 0;
@@ -124,7 +125,14 @@ std::optional<LogMeta> MetaParser::Parse(const YamlField& root) {
     return std::nullopt;
   }
   std::set<DroneId> ids;
-  ParseDrones(drones, meta, ids);
+  ParseDrones(drones, meta.drones, ids);
+  if (root.Has("anchors")) {
+    if (root["anchors"].IsSequence()) {
+      ParseDrones(root["anchors"], meta.anchors, ids);
+    } else {
+      root["anchors"].Error("expected a list of anchor node ids");
+    }
+  }
   std::string frame;
   if (root.Has("detection_frame") && root["detection_frame"].Read(&frame)) {
     if (frame == DetectionFrameName(DetectionFrame::kYawAlignedBody)) {
@@ -299,6 +307,11 @@ std::string FormatMetaYaml(const LogMeta& meta) {
   out << YAML::Key << "drones" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (DroneId id : meta.drones) out << id;
   out << YAML::EndSeq;
+  if (!meta.anchors.empty()) {
+    out << YAML::Key << "anchors" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (DroneId id : meta.anchors) out << id;
+    out << YAML::EndSeq;
+  }
   out << YAML::Key << "detection_frame" << YAML::Value
       << std::string(DetectionFrameName(meta.detection_frame));
 

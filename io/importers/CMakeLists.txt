@@ -5,6 +5,7 @@ add_library(swarmfuse_importers
   dataset_paths.cc
   import_report.cc
   import_util.cc
+  miluv_config.cc
   miluv_importer.cc
   mrclam_importer.cc
   murp_importer.cc

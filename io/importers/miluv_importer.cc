@@ -17,6 +17,7 @@
 #include "io/csv_reader.h"
 #include "io/importers/dataset_paths.h"
 #include "io/importers/import_util.h"
+#include "io/importers/miluv_config.h"
 #include "io/importers/stream_cleaning.h"
 #include "io/importers/table_reader.h"
 #include "io/importers/truth_check.h"
@@ -27,125 +28,11 @@ namespace swarmfuse::importers {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Tag {
-  DroneId drone;
-  int antenna;  // index into the drone's antennas, by increasing tag id
-};
-
-struct TagConfig {
-  std::map<int, Tag> tags;                               // tag id → drone, antenna
-  std::map<DroneId, std::vector<Eigen::Vector3d>> arms;  // per drone, by antenna index
-  std::map<DroneId, std::string> names;                  // 1 → "ifo001"
-};
-
-int YamlLine(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
-
-// "ifo001" → 1.
-std::optional<DroneId> DroneIdFromName(const std::string& name) {
-  static const std::regex re("ifo0*([0-9]+)");
-  std::smatch m;
-  int id = 0;
-  // A number too large for an id is not a drone name (found by fuzz_import_miluv).
-  if (!std::regex_match(name, m, re) || !io::ParseInt(m[1].str(), id)) return std::nullopt;
-  return static_cast<DroneId>(id);
-}
-
-// "[0.13189, -0.17245, -0.05249]" → vector.
-bool ParseVector(const std::string& s, Eigen::Vector3d& v) {
-  std::string t;
-  for (char c : s) t += (c == '[' || c == ']' || c == ',') ? ' ' : c;
-  std::istringstream in(t);
-  in >> v.x() >> v.y() >> v.z();
-  std::string rest;
-  return !in.fail() && !(in >> rest) && v.allFinite();
-}
-
-// A map key's text; a list or map used as a key (`? [a]`) is an error naming
-// the file and line (found by fuzz_import_miluv).
-std::string KeyText(const YAML::Node& key, const std::string& file, const std::string& field) {
-  if (!key.IsScalar()) {
-    throw io::LogError({file, YamlLine(key), field, "expected a name or number as the key"});
-  }
-  return key.as<std::string>();
-}
-
-TagConfig ReadTags(const fs::path& path) {
-  const std::string file = path.string();
-  if (!fs::exists(path)) throw io::LogError({file, 0, "", "tag file does not exist"});
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw io::LogError({file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});
-  }
-  if (!root.IsMap()) throw io::LogError({file, 0, "", "expected a map of drone name → tags"});
-  TagConfig c;
-  for (const auto& drone : root) {
-    const std::string name = KeyText(drone.first, file, "");
-    const std::optional<DroneId> id = DroneIdFromName(name);
-    if (!id) {
-      throw io::LogError({file, YamlLine(drone.first), name, "expected a drone name like ifo001"});
-    }
-    if (!drone.second.IsMap()) {
-      throw io::LogError({file, YamlLine(drone.second), name, "expected a map of tag id → arm"});
-    }
-    std::map<int, Eigen::Vector3d> by_tag;
-    for (const auto& tag : drone.second) {
-      const std::string tag_text = KeyText(tag.first, file, name);
-      const std::string key = name + "." + tag_text;
-      int tag_id;
-      if (!io::ParseInt(tag_text, tag_id)) {
-        throw io::LogError({file, YamlLine(tag.first), key, "tag id must be an integer"});
-      }
-      Eigen::Vector3d arm;
-      if (!tag.second.IsScalar() || !ParseVector(tag.second.as<std::string>(), arm)) {
-        throw io::LogError({file, YamlLine(tag.second), key, "expected a lever arm \"[x, y, z]\""});
-      }
-      // The log format bounds lever arms; refuse here, where the file and line are known.
-      if (arm.cwiseAbs().maxCoeff() > io::kMaxLeverArmM) {
-        throw io::LogError({file, YamlLine(tag.second), key,
-                            fmt::format("lever arm component beyond ±{:g} m (a corrupt value?)",
-                                        io::kMaxLeverArmM)});
-      }
-      if (c.tags.count(tag_id)) {
-        throw io::LogError({file, YamlLine(tag.first), key, "tag id listed twice"});
-      }
-      by_tag[tag_id] = arm;
-      c.tags[tag_id] = Tag{*id, 0};
-    }
-    int index = 0;
-    for (const auto& [tag_id, arm] : by_tag) {
-      c.tags[tag_id].antenna = index++;
-      c.arms[*id].push_back(arm);
-    }
-    c.names[*id] = name;
-  }
-  return c;
-}
-
-// Anchor ids of every constellation in anchors.yaml (empty when absent).
-std::set<int> ReadAnchorIds(const fs::path& path) {
-  std::set<int> ids;
-  if (!fs::exists(path)) return ids;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::Exception& e) {
-    throw io::LogError({path.string(), e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});
-  }
-  if (!root.IsMap()) return ids;
-  for (const auto& constellation : root) {
-    if (!constellation.second.IsMap()) continue;
-    for (const auto& anchor : constellation.second) {
-      int id;
-      if (anchor.first.IsScalar() && io::ParseInt(anchor.first.as<std::string>(), id)) {
-        ids.insert(id);
-      }
-    }
-  }
-  return ids;
-}
+using miluv::DroneIdFromName;
+using miluv::ReadAnchorIds;
+using miluv::ReadConstellation;
+using miluv::ReadTags;
+using miluv::TagConfig;
 
 void ReadMocap(const fs::path& path, DroneId drone, std::vector<GroundTruthSample>& out,
                StreamStats& stats) {
@@ -194,8 +81,8 @@ void CheckRangeLimits(const TableReader& r, const UwbRange& u, int crange, int c
 }
 
 void ReadUwbRanges(const fs::path& path, const TagConfig& tags, const std::set<int>& anchors,
-                   bool raw_range, std::vector<UwbRange>& out, StreamStats& stats,
-                   UwbCounts& counts) {
+                   const std::map<int, int>& anchor_antenna, bool raw_range,
+                   std::vector<UwbRange>& out, StreamStats& stats, UwbCounts& counts) {
   TableReader r(path);
   const int crange = r.Require(raw_range ? "range_raw" : "range");
   const int cfrom = r.Require("from_id"), cto = r.Require("to_id");
@@ -206,21 +93,32 @@ void ReadUwbRanges(const fs::path& path, const TagConfig& tags, const std::set<i
     ++stats.read;
     const int from_id = r.Int(cfrom), to_id = r.Int(cto);
     const auto from = tags.tags.find(from_id), to = tags.tags.find(to_id);
-    if (from == tags.tags.end() || to == tags.tags.end()) {
+    UwbRange u;
+    if (from == tags.tags.end() && to != tags.tags.end() && anchor_antenna.count(from_id)) {
+      u.from = kMiluvAnchorNode;
+      u.from_antenna = anchor_antenna.at(from_id);
+      u.to = to->second.drone;
+      u.to_antenna = to->second.antenna;
+    } else if (to == tags.tags.end() && from != tags.tags.end() && anchor_antenna.count(to_id)) {
+      u.to = kMiluvAnchorNode;
+      u.to_antenna = anchor_antenna.at(to_id);
+      u.from = from->second.drone;
+      u.from_antenna = from->second.antenna;
+    } else if (from == tags.tags.end() || to == tags.tags.end()) {
       const int other = from == tags.tags.end() ? from_id : to_id;
       ++(anchors.count(other) || anchors.empty() ? counts.anchor : counts.unknown_id);
       continue;
+    } else {
+      if (from->second.drone == to->second.drone) {
+        ++counts.same_drone;
+        continue;
+      }
+      u.from = from->second.drone;
+      u.to = to->second.drone;
+      u.from_antenna = from->second.antenna;
+      u.to_antenna = to->second.antenna;
     }
-    if (from->second.drone == to->second.drone) {
-      ++counts.same_drone;
-      continue;
-    }
-    UwbRange u;
     u.t = r.Stamp(ct);
-    u.from = from->second.drone;
-    u.to = to->second.drone;
-    u.from_antenna = from->second.antenna;
-    u.to_antenna = to->second.antenna;
     u.range_m = r.OptionalDouble(crange, kUnknown);
     if (std::isnan(u.range_m)) {
       ++counts.non_finite;
@@ -358,15 +256,17 @@ std::vector<DroneId> FindDrones(const fs::path& seq, const TagConfig& tags,
 // Reads every drone's mocap.csv, uwb_range.csv and height.csv into the log
 // and cleans them.
 void ReadStreams(const MiluvOptions& o, const fs::path& seq, const TagConfig& tags,
-                 const std::set<int>& anchors, const std::vector<DroneId>& drones, SwarmLog& log,
-                 StreamStats& gt_stats, StreamStats& uwb_stats, StreamStats& height_stats,
+                 const std::set<int>& anchors, const std::map<int, int>& anchor_antenna,
+                 const std::vector<DroneId>& drones, SwarmLog& log, StreamStats& gt_stats,
+                 StreamStats& uwb_stats, StreamStats& height_stats,
                  std::vector<std::string>& no_height) {
   UwbCounts counts;
   for (size_t i = 0; i < drones.size(); ++i) {
     const fs::path dir = seq / tags.names.at(drones[i]);
     Progress(o, 0.5 * i / drones.size(), "reading " + tags.names.at(drones[i]));
     ReadMocap(dir / "mocap.csv", drones[i], log.groundtruth, gt_stats);
-    ReadUwbRanges(dir / "uwb_range.csv", tags, anchors, o.raw_range, log.uwb, uwb_stats, counts);
+    ReadUwbRanges(dir / "uwb_range.csv", tags, anchors, anchor_antenna, o.raw_range, log.uwb,
+                  uwb_stats, counts);
     if (!ReadHeights(dir / "height.csv", drones[i], log.heights, height_stats)) {
       no_height.push_back(tags.names.at(drones[i]));
     }
@@ -379,7 +279,9 @@ void ReadStreams(const MiluvOptions& o, const fs::path& seq, const TagConfig& ta
   DropJitteredGroundTruth(log.groundtruth, kMocapMinPeriodFraction, gt_stats);
   // Each two-way range is logged by both drones, so half are exact duplicates.
   CleanUwb(log.uwb, uwb_stats);
-  uwb_stats.dropped["to/from fixed anchors (excluded)"] = counts.anchor;
+  uwb_stats.dropped[anchor_antenna.empty() ? "to/from fixed anchors (excluded)"
+                                           : "to/from anchors not in the constellation"] =
+      counts.anchor;
   uwb_stats.dropped["unknown tag id"] = counts.unknown_id;
   uwb_stats.dropped["between tags of one drone"] = counts.same_drone;
   uwb_stats.dropped["no range value"] = counts.non_finite;
@@ -426,11 +328,40 @@ void FillMeta(const MiluvOptions& o, const std::vector<DroneId>& drones, const T
     ids += fmt::format("{}{}={}", ids.empty() ? "" : ", ", id, tags.names.at(id));
   p.notes = fmt::format(
       "Drones {}. UWB: {} two-way ranges between drone tags (antennas = tags by increasing id, "
-      "lever arms from tags.yaml); fixed anchors excluded; uwb_passive.csv not imported. Height: "
+      "lever arms from tags.yaml); {}; uwb_passive.csv not imported. Height: "
       "height.csv (readings below 0.3 m dropped). "
       "Ground truth: mocap.csv. VIO: synthetic, seed {}, k {:.4f} m/sqrt(m), yaw {} deg/sqrt(min).",
-      ids, o.raw_range ? "uncalibrated 'range_raw'" : "calibrated 'range'", o.vio.seed,
-      drift.pos_drift_m_per_sqrt_m, drift.yaw_drift_deg_per_sqrt_min);
+      ids, o.raw_range ? "uncalibrated 'range_raw'" : "calibrated 'range'",
+      o.anchors ? fmt::format("fixed anchors of constellation {} as node {} (antennas = anchors "
+                              "by increasing id, at their anchors.yaml positions)",
+                              o.anchor_constellation, kMiluvAnchorNode)
+                : "fixed anchors excluded",
+      o.vio.seed, drift.pos_drift_m_per_sqrt_m, drift.yaw_drift_deg_per_sqrt_min);
+}
+
+// The anchors as one node (kMiluvAnchorNode) that never moves: its frame is
+// the mocap frame of anchors.yaml, its antennas the anchors. Its VIO and truth
+// are that frame's identity, at the stamps of `clock`'s VIO; its height rows
+// put its origin on the floor (the mocap frame's z = 0), which gives the
+// estimator the anchors' height above the drones' height sensors' floor.
+void AddAnchorNode(const std::map<int, Eigen::Vector3d>& anchor_pos, DroneId clock, SwarmLog& log) {
+  log.meta.anchors = {kMiluvAnchorNode};
+  for (const auto& [id, p] : anchor_pos) log.meta.antennas[kMiluvAnchorNode].push_back(p);
+  std::vector<VioSample> fixed;
+  for (const VioSample& v : log.vio) {
+    if (v.drone != clock) continue;
+    VioSample a;
+    a.t = v.t;
+    a.drone = kMiluvAnchorNode;
+    fixed.push_back(a);
+    log.groundtruth.push_back(GroundTruthSample{a.t, a.drone, a.p, a.q});
+    log.heights.push_back(HeightSample{v.t, kMiluvAnchorNode, 0.0, kHeightStdM});
+  }
+  log.vio.insert(log.vio.end(), fixed.begin(), fixed.end());
+  const auto by_time = [](const auto& a, const auto& b) { return a.t < b.t; };
+  std::stable_sort(log.vio.begin(), log.vio.end(), by_time);
+  std::stable_sort(log.groundtruth.begin(), log.groundtruth.end(), by_time);
+  std::stable_sort(log.heights.begin(), log.heights.end(), by_time);
 }
 
 // Drone names (only the imported drones) and the per-stream counts.
@@ -483,9 +414,24 @@ void AddNotes(const MiluvOptions& o, const SwarmLog& log, const PassiveCheck& pa
   for (const UwbRange& u : log.uwb) {
     if (!std::isnan(u.std_m)) std_col.push_back(u.std_m);
   }
-  report.notes.push_back(
-      fmt::format("UWB {} − true antenna distance [m]: {}", o.raw_range ? "range_raw" : "range",
-                  FormatErrorStats(ComputeErrorStats(UwbRangeErrors(log, truth)))));
+  std::vector<double> drone_errors, anchor_errors;
+  for (const UwbRange& u : log.uwb) {
+    const bool anchor = u.from == kMiluvAnchorNode || u.to == kMiluvAnchorNode;
+    if (const auto e = UwbRangeError(log, truth, u))
+      (anchor ? anchor_errors : drone_errors).push_back(*e);
+  }
+  const char* column = o.raw_range ? "range_raw" : "range";
+  report.notes.push_back(fmt::format("UWB {} − true antenna distance, drone–drone [m]: {}", column,
+                                     FormatErrorStats(ComputeErrorStats(drone_errors))));
+  if (!anchor_errors.empty()) {
+    report.notes.push_back(fmt::format(
+        "UWB {} − true antenna distance, drone–anchor [m]: {}; the anchors are node {}, "
+        "constellation {} of anchors.yaml ({} anchors), with a constant pose and height 0 "
+        "(the mocap frame's floor) at drone {}'s VIO stamps",
+        column, FormatErrorStats(ComputeErrorStats(anchor_errors)), kMiluvAnchorNode,
+        o.anchor_constellation, log.meta.antennas.at(kMiluvAnchorNode).size(),
+        log.meta.drones.front()));
+  }
   if (!std_col.empty()) {
     report.notes.push_back(fmt::format("UWB 'std' column (used as std_m): median {:.3f} m",
                                        ComputeErrorStats(std_col).median));
@@ -527,7 +473,15 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
   StreamStats uwb_stats{"uwb_range.csv"};
   StreamStats height_stats{"height.csv"};
   std::vector<std::string> no_height;
-  ReadStreams(o, seq, tags, anchors, drones, log, gt_stats, uwb_stats, height_stats, no_height);
+  std::map<int, Eigen::Vector3d> anchor_pos;
+  std::map<int, int> anchor_antenna;
+  if (o.anchors) {
+    anchor_pos =
+        ReadConstellation(root / "config" / "uwb" / "anchors.yaml", o.anchor_constellation);
+    for (const auto& [id, p] : anchor_pos) anchor_antenna.emplace(id, anchor_antenna.size());
+  }
+  ReadStreams(o, seq, tags, anchors, anchor_antenna, drones, log, gt_stats, uwb_stats, height_stats,
+              no_height);
 
   Progress(o, 0.6, "checking uwb_passive.csv");
   const PassiveCheck passive = CheckPassiveFiles(seq, tags, drones, log.uwb);
@@ -540,6 +494,7 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
 
   FillMeta(o, drones, tags, vio_info, report.sequence, log.meta);
   FillReportStreams(drones, tags, log, gt_stats, uwb_stats, height_stats, report);
+  if (!anchor_pos.empty()) AddAnchorNode(anchor_pos, drones.front(), log);
   AddNotes(o, log, passive, vio_info, report);
   if (!no_height.empty()) {
     report.notes.push_back(fmt::format("no height.csv for {}: no height stream of those drones",

@@ -28,8 +28,18 @@ struct MiluvOptions {
   VioSynthesisOptions vio;
   // Keep only the first this many seconds; 0 keeps everything.
   double max_duration_s = 0.0;
+  // The ranges to the fixed anchors of config/uwb/anchors.yaml, with the
+  // anchors as one node (kMiluvAnchorNode, LogMeta::anchors) whose antennas
+  // are the anchors at their surveyed positions.
+  bool anchors = true;
+  // The constellation of anchors.yaml surveyed for the sequence ("0" for
+  // cirObstacles_3_random_0, per the MiLUV devkit).
+  std::string anchor_constellation = "0";
   ProgressFn progress;
 };
+
+// The node id of the anchors (MiLUV's drone ids are 1–3, its anchor ids 0–5).
+inline constexpr DroneId kMiluvAnchorNode = 100;
 
 // Reads the sequence. Throws io::LogError (file, line, column) on malformed
 // input and std::runtime_error on missing directories.

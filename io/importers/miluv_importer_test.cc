@@ -28,10 +28,12 @@ TEST(MiluvImporterTest, ImportsCirObstacles) {
   SWARMFUSE_REQUIRE_DATASET(src, "miluv/cirObstacles_3_random_0");
   MiluvOptions o;
   o.src = src;
+  o.anchors = false;
   const ImportResult r = ImportMiluv(o);
   const SwarmLog& log = r.log;
 
   EXPECT_EQ(log.meta.drones, (std::vector<DroneId>{1, 2, 3}));
+  EXPECT_TRUE(log.meta.anchors.empty());
   EXPECT_EQ(r.report.drone_names.at(2), "ifo002");
   ASSERT_EQ(log.meta.antennas.size(), 3u);
   for (const auto& [id, arms] : log.meta.antennas) EXPECT_EQ(arms.size(), 2u) << id;
@@ -190,6 +192,7 @@ class MiluvSyntheticTest : public ::testing::Test {
 TEST_F(MiluvSyntheticTest, SortsDeduplicatesAndCounts) {
   MiluvOptions o;
   o.src = root_ / "seq";
+  o.anchors = false;
   const ImportResult r = ImportMiluv(o);
   const StreamStats& gt = Stream(r.report, "mocap");
   EXPECT_EQ(gt.read, 18u);
@@ -230,6 +233,7 @@ TEST_F(MiluvSyntheticTest, ReadsHeightsAndDropsThoseBelowTheMinimumRange) {
   Write("seq/ifo001/height.csv", "timestamp,range\n0.1,0.29\n0.3,1.0\n0.2,0.9\n0.4,\n");
   MiluvOptions o;
   o.src = root_ / "seq";
+  o.anchors = false;
   const ImportResult r = ImportMiluv(o);
   const StreamStats& h = Stream(r.report, "height");
   EXPECT_EQ(h.read, 4u);
@@ -277,4 +281,81 @@ TEST_F(MiluvSyntheticTest, ImplausibleRangeNamesFileLineAndColumn) {
 }
 
 }  // namespace
+TEST(MiluvImporterTest, ImportsTheAnchorsAsOneFixedNode) {
+  SWARMFUSE_REQUIRE_DATASET(src, "miluv/cirObstacles_3_random_0");
+  MiluvOptions o;
+  o.src = src;
+  const ImportResult r = ImportMiluv(o);
+  const SwarmLog& log = r.log;
+  EXPECT_EQ(log.meta.drones, (std::vector<DroneId>{1, 2, 3}));
+  ASSERT_EQ(log.meta.anchors, (std::vector<DroneId>{kMiluvAnchorNode}));
+  const auto& anchors = log.meta.antennas.at(kMiluvAnchorNode);
+  ASSERT_EQ(anchors.size(), 6u);
+  EXPECT_NEAR(anchors[0].x(), 3.273827392578125, 1e-12);  // constellation "0", anchor 0
+  EXPECT_NEAR(anchors[5].y(), 3.65854248046875, 1e-12);
+
+  // The anchor ranges reach their anchor: a wrong antenna index would be off
+  // by metres (the anchors are 3-7 m apart).
+  std::vector<double> errors;
+  const TruthTrack truth(log.groundtruth, 0.1);
+  for (const UwbRange& u : log.uwb) {
+    if (u.from != kMiluvAnchorNode && u.to != kMiluvAnchorNode) continue;
+    if (const auto e = UwbRangeError(log, truth, u)) errors.push_back(*e);
+  }
+  const ErrorStats e = ComputeErrorStats(errors);
+  EXPECT_GT(e.count, 150u);
+  EXPECT_LT(std::abs(e.median), 0.1);
+  EXPECT_LT(e.robust_sigma, 0.2);
+
+  // A node that never moves, on the floor of the anchors' (mocap) frame.
+  size_t vio = 0;
+  for (const VioSample& v : log.vio) {
+    if (v.drone != kMiluvAnchorNode) continue;
+    ++vio;
+    ASSERT_EQ(v.p, Eigen::Vector3d::Zero());
+    ASSERT_EQ(v.q.coeffs(), Eigen::Quaterniond::Identity().coeffs());
+  }
+  EXPECT_GT(vio, 5000u);
+  for (const HeightSample& h : log.heights) {
+    if (h.drone == kMiluvAnchorNode) ASSERT_EQ(h.range_m, 0.0);
+  }
+}
+
+TEST_F(MiluvSyntheticTest, AnAnchorRangeJoinsTheAnchorNode) {
+  Write("config/uwb/anchors.yaml", "\"0\":\n  \"0\": \"[0, 0, 2]\"\n  \"4\": \"[1, 0, 2]\"\n");
+  MiluvOptions o;
+  o.src = root_ / "seq";
+  const ImportResult r = ImportMiluv(o);
+  ASSERT_EQ(r.log.meta.anchors, (std::vector<DroneId>{kMiluvAnchorNode}));
+  ASSERT_EQ(r.log.meta.antennas.at(kMiluvAnchorNode).size(), 2u);
+  ASSERT_EQ(r.log.uwb.size(), 5u);
+  const UwbRange& u = r.log.uwb[0];  // "5.0,10,0" at 0.1 s
+  EXPECT_EQ(u.t, 0.1);
+  EXPECT_EQ(u.from, 1);
+  EXPECT_EQ(u.from_antenna, 0);
+  EXPECT_EQ(u.to, kMiluvAnchorNode);
+  EXPECT_EQ(u.to_antenna, 0);
+  // The log holds the node and reads back; its rows are not drones'.
+  const fs::path out = root_ / "log";
+  io::WriteLog(r.log, out);
+  const SwarmLog back = io::ReadLog(out);
+  EXPECT_EQ(back.meta.anchors, r.log.meta.anchors);
+  EXPECT_EQ(back.meta.drones, (std::vector<DroneId>{1, 2}));
+  EXPECT_EQ(back.uwb.size(), 5u);
+}
+
+TEST_F(MiluvSyntheticTest, AConstellationTheFileLacksIsAnError) {
+  MiluvOptions o;
+  o.src = root_ / "seq";
+  o.anchor_constellation = "2b";
+  try {
+    ImportMiluv(o);
+    FAIL() << "expected a LogError";
+  } catch (const io::LogError& e) {
+    EXPECT_NE(e.issue().file.find("anchors.yaml"), std::string::npos) << e.issue().file;
+    EXPECT_EQ(e.issue().column, "2b");
+    EXPECT_NE(std::string(e.what()).find("no anchor constellation"), std::string::npos);
+  }
+}
+
 }  // namespace swarmfuse::importers

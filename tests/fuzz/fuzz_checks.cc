@@ -72,7 +72,7 @@ namespace {
 
 // A log that reads must hold only what the reader promises.
 Violation CheckLogInvariants(const SwarmLog& log) {
-  std::set<DroneId> ids(log.meta.drones.begin(), log.meta.drones.end());
+  const std::set<DroneId> ids = NodeIds(log.meta);
   Time t_min = INFINITY, t_max = -INFINITY;
   const auto stamp = [&](Time t) -> Violation {
     if (!(std::abs(t) <= io::kMaxAbsTimeS)) return fmt::format("stamp {} accepted", t);
