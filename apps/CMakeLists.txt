@@ -60,6 +60,7 @@ add_executable(swarmfuse
   cmd_demo.cc
   cmd_results.cc
   cmd_import.cc
+  cmd_oracle_ranges.cc
   cmd_experiment.cc
   cmd_node.cc
   cmd_swarm.cc

@@ -25,6 +25,7 @@ void AddExportCommand(CLI::App& app, int& exit_code);
 void AddRenderCommand(CLI::App& app, int& exit_code);
 void AddDetectCommand(CLI::App& app, int& exit_code);
 void AddFrontendEvalCommand(CLI::App& app, int& exit_code);
+void AddOracleRangesCommand(CLI::App& app, int& exit_code);
 
 // The link flags of `node` and `swarm` (apps/node.h), defined in cmd_node.cc.
 struct LinkFlags;

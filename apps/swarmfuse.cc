@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   swarmfuse::apps::AddRenderCommand(app, exit_code);
   swarmfuse::apps::AddDetectCommand(app, exit_code);
   swarmfuse::apps::AddFrontendEvalCommand(app, exit_code);
+  swarmfuse::apps::AddOracleRangesCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -34,6 +34,11 @@ add_test(NAME results_command
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/results_test.sh $<TARGET_FILE:swarmfuse>)
 set_tests_properties(results_command PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# `swarmfuse oracle-ranges` on a simulated log: exact and inliers copies, and the refusals.
+add_test(NAME oracle_ranges_command
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/oracle_ranges_test.sh $<TARGET_FILE:swarmfuse>)
+set_tests_properties(oracle_ranges_command PROPERTIES TIMEOUT 120)
+
 # The installed CMake package, used by a project outside this tree (tests/consumer).
 add_test(NAME cmake_package_consumer
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_GENERATOR}
@@ -42,4 +47,5 @@ set_tests_properties(cmake_package_consumer PROPERTIES TIMEOUT 600)
 
 # The script tests drive the swarmfuse CLI (label `cli`); both passes run them.
 set_tests_properties(notebook_strategies outputs_export_evo outputs_rosbag_roundtrip
-  version_command results_command cmake_package_consumer PROPERTIES LABELS cli)
+  version_command results_command oracle_ranges_command cmake_package_consumer
+  PROPERTIES LABELS cli)

@@ -10,6 +10,7 @@ add_library(swarmfuse_importers
   mrclam_importer.cc
   murp_importer.cc
   odometry.cc
+  range_oracle.cc
   table_reader.cc
   truth_check.cc
   vio_synthesis.cc
@@ -20,7 +21,7 @@ target_link_libraries(swarmfuse_importers
 
 swarmfuse_test(importers_test
   SOURCES antenna_fit_test.cc dataset_paths_test.cc miluv_importer_test.cc mrclam_importer_test.cc
-          murp_importer_test.cc odometry_test.cc stream_cleaning_test.cc table_reader_test.cc
+          murp_importer_test.cc odometry_test.cc range_oracle_test.cc stream_cleaning_test.cc table_reader_test.cc
   LIBS swarmfuse_importers fmt::fmt)
 if(TARGET importers_test)  # absent with SWARMFUSE_BUILD_TESTS=OFF
   target_compile_definitions(importers_test PRIVATE SWARMFUSE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
