@@ -474,6 +474,10 @@ void AddFactorOptions(std::vector<Option>* t) {
                       "matching gave, when it gave it; the others use that label and do not match "
                       "them again (replay in lockstep, one thread)"));
   AddLoss(t, e + "uwb_loss", SF_MEMBER(estimator.factors.uwb_loss), "ranges");
+  t->push_back(Scalar(e + "uwb_loss_long_only", SF_MEMBER(estimator.factors.uwb_loss_long_only),
+                      Any(),
+                      "the range loss only where a range is longer than predicted (a blocked "
+                      "path lengthens a UWB range, never shortens it); needs stack_measurements"));
   AddLoss(t, e + "detection_loss", SF_MEMBER(estimator.factors.detection_loss), "detections");
   const std::string h = e + "height_";
   t->push_back(Scalar(e + "use_height", SF_MEMBER(estimator.factors.height.use), Any(),

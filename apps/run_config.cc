@@ -95,6 +95,7 @@ EstimatorOptions PaperEstimatorOptions() {
   o.init.ambiguity_ratio = 1.0;
   o.factors.jacobians = JacobianMode::kAutoDiff;
   o.factors.stack_measurements = false;
+  o.factors.uwb_loss_long_only = false;
   o.solver.reuse_problem = false;
   o.solver.max_iterations = 100;
   o.solver.function_tolerance = 1e-8;

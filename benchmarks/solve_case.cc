@@ -52,6 +52,8 @@ EstimatorOptions SolveCase::Options() const {
   }
   if (paper) return o;
   o.factors.stack_measurements = stacked;
+  // One block per range takes a Ceres loss, on both sides of the residual.
+  if (!stacked) o.factors.uwb_loss_long_only = false;
   o.factors.jacobians = jacobians;
   o.marginalization.strategy = marginalization;
   return o;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <stdexcept>
 
 #include "factors/stacked_factor.h"
 
@@ -61,6 +62,12 @@ FactorBuilder::FactorBuilder(DroneId self, FactorOptions options,
       uwb_part_loss_(MakeLoss(options_.uwb_loss)),
       detection_part_loss_(MakeLoss(options_.detection_loss)) {
   ValidateVioNoiseOptions(options_.vio_noise);
+  if (options_.uwb_loss_long_only && !options_.stack_measurements &&
+      options_.uwb_loss.kind != LossKind::kNone) {
+    throw std::invalid_argument(
+        "estimator.uwb_loss_long_only needs estimator.stack_measurements: a range's own "
+        "Ceres block takes its loss on both sides (a Ceres loss cannot see the residual's sign)");
+  }
   graph_.OnFactorRemoved([this](FactorId, const FactorInfo& info) {
     for (MeasurementId m : *info.measurements) rows_.erase(m);
   });
@@ -335,11 +342,12 @@ std::unique_ptr<ceres::CostFunction> FactorBuilder::StackCost(
   }
   if (options_.jacobians == JacobianMode::kAnalytic) {
     return std::make_unique<PairStackFactor>(first, ranges, detections, options_.uwb_loss,
-                                             options_.detection_loss);
+                                             options_.detection_loss, options_.uwb_loss_long_only);
   }
   std::vector<StackedFactor::Part> parts;
   for (const auto& r : ranges) {
-    parts.push_back({MakeUwbRangeCost(r, options_.jacobians), uwb_part_loss_, r.i != first});
+    parts.push_back({MakeUwbRangeCost(r, options_.jacobians), uwb_part_loss_, r.i != first,
+                     options_.uwb_loss_long_only});
   }
   for (const auto& d : detections) {
     parts.push_back(

@@ -60,6 +60,11 @@ struct FactorOptions {
 
   double uwb_sigma_m = 0.1;  // when a range carries no std
   LossOptions uwb_loss{LossKind::kCauchy, 2.0};
+  // The range loss only where a range is longer than predicted: a blocked
+  // path lengthens a UWB range and never shortens it, so a short one is not
+  // an outlier. Needs stack_measurements (a range's own Ceres block would take
+  // a Ceres loss, which cannot see the residual's sign).
+  bool uwb_loss_long_only = true;
   LossOptions detection_loss{LossKind::kHuber, 2.0};
   double uwb_gate_m = 0.6;            // after initialization; ≤ 0 disables
   double detection_gate_chi2 = 30.0;  // 3-DoF Mahalanobis²; ≤ 0 disables

@@ -129,12 +129,27 @@ TEST(FactorBuilderTest, GatesOutliersAndStacksTheRestIntoOneFactor) {
 TEST(FactorBuilderTest, OneBlockPerMeasurementWithoutStacking) {
   FactorOptions o;
   o.stack_measurements = false;
+  o.uwb_loss_long_only = false;
   Fixture f(o);
   f.builder.MoveOnto(f.kf, {Range(1.0, 4.02), Range(1.25, 4.23)}, {});
   f.window.keyframes().push_back(f.kf);
   f.builder.AddFactors(f.window.back(), /*gate=*/true);
   EXPECT_EQ(f.graph.NumFactors(FactorKind::kUwb), 2u);
   EXPECT_EQ(f.window.back().unpruned.residuals, 2);
+}
+
+// A long-only range loss needs a stack, which robustifies in-block: a range's
+// own block would take the Ceres loss on both sides, silently.
+TEST(FactorBuilderTest, LongOnlyRangeLossNeedsStacks) {
+  FactorOptions o;
+  o.uwb_loss_long_only = true;
+  EXPECT_NO_THROW(Fixture{o});
+  o.jacobians = JacobianMode::kAutoDiff;  // StackedFactor: in-block, like PairStackFactor
+  EXPECT_NO_THROW(Fixture{o});
+  o.stack_measurements = false;
+  EXPECT_THROW(Fixture{o}, std::invalid_argument);
+  o.uwb_loss = {LossKind::kNone, 1.0};  // no loss: nothing to take on one side
+  EXPECT_NO_THROW(Fixture{o});
 }
 
 }  // namespace

@@ -1333,6 +1333,7 @@ TEST(StackingTest, SameEstimateAsOneBlockPerMeasurement) {
     EstimatorOptions o;
     o.self = 0;
     o.factors.stack_measurements = config != kSingle;
+    o.factors.uwb_loss_long_only = false;  // a single block's Ceres loss takes both sides
     if (config == kStackedAutodiff) o.factors.jacobians = JacobianMode::kAutoDiff;
     SwarmEstimator est(o);
     Driver drv(&est, log);

@@ -8,8 +8,11 @@ namespace swarmfuse {
 
 PairStackFactor::PairStackFactor(DroneId first, const std::vector<RangeObservation>& ranges,
                                  const std::vector<DetectionObservation>& detections,
-                                 const LossOptions& range_loss, const LossOptions& detection_loss)
-    : range_loss_(range_loss), detection_loss_(detection_loss) {
+                                 const LossOptions& range_loss, const LossOptions& detection_loss,
+                                 bool range_loss_long_only)
+    : range_loss_(range_loss),
+      detection_loss_(detection_loss),
+      range_loss_long_only_(range_loss_long_only) {
   if (ranges.empty() && detections.empty()) {
     throw std::invalid_argument("PairStackFactor: no measurements");
   }
@@ -46,7 +49,8 @@ bool PairStackFactor::Evaluate(double const* const* parameters, double* residual
     double* jb = Jb ? Jb + 4 * row : nullptr;
     internal::UwbRangeKernel(xa, xb, internal::RotateYaw(ca, sa, r.arm_a),
                              internal::RotateYaw(cb, sb, r.arm_b), r.corrected_range, r.inv_sigma,
-                             residuals + row, ja, jb, range_robust ? &range_loss_ : nullptr);
+                             residuals + row, ja, jb, range_robust ? &range_loss_ : nullptr,
+                             range_loss_long_only_);
     row += 1;
   }
   for (const DetectionData& d : detection_data_) {

@@ -26,11 +26,13 @@ class PairStackFactor final : public ceres::CostFunction {
   // The observations between drone `first`'s pose (x_a, block 0) and the
   // other drone's (x_b): a range whose i, or a detection whose observer, is
   // not `first` is taken reversed. Each kind's loss applies per measurement
-  // (kNone: plain squares). Throws std::invalid_argument on an invalid
+  // (kNone: plain squares); with range_loss_long_only, the range loss only
+  // where a range is longer than predicted. Throws std::invalid_argument on an invalid
   // observation (e.g. σ ≤ 0) or loss scale, or when both lists are empty.
   PairStackFactor(DroneId first, const std::vector<RangeObservation>& ranges,
                   const std::vector<DetectionObservation>& detections,
-                  const LossOptions& range_loss, const LossOptions& detection_loss);
+                  const LossOptions& range_loss, const LossOptions& detection_loss,
+                  bool range_loss_long_only = false);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -56,6 +58,7 @@ class PairStackFactor final : public ceres::CostFunction {
   std::vector<RangeData> range_data_;
   std::vector<DetectionData> detection_data_;
   InlineLoss range_loss_, detection_loss_;
+  bool range_loss_long_only_;  // UwbRangeKernel's long_only
 };
 
 }  // namespace swarmfuse

@@ -61,10 +61,11 @@ Case MakeCase(std::mt19937& rng, const Pose4& a, const Pose4& b) {
 // The same measurements as a StackedFactor of the single factors.
 std::unique_ptr<StackedFactor> Generic(const Case& c,
                                        const std::shared_ptr<const ceres::LossFunction>& rl,
-                                       const std::shared_ptr<const ceres::LossFunction>& dl) {
+                                       const std::shared_ptr<const ceres::LossFunction>& dl,
+                                       bool range_loss_long_only = false) {
   std::vector<StackedFactor::Part> parts;
   for (const auto& r : c.ranges) {
-    parts.push_back({std::make_shared<UwbRangeFactor>(r), rl, r.i != 0});
+    parts.push_back({std::make_shared<UwbRangeFactor>(r), rl, r.i != 0, range_loss_long_only});
   }
   for (const auto& d : c.detections) {
     parts.push_back({std::make_shared<DetectionFactor>(d), dl, d.observer != 0});
@@ -78,11 +79,12 @@ TEST(PairStackFactor, EqualsTheStackOfSingleFactors) {
   for (int k = 0; k < 100; ++k) {
     const Pose4 a = RandomPose(rng, k), b = RandomPose(rng, k + 1);
     const Case c = MakeCase(rng, a, b);
-    for (bool robust : {false, true}) {
+    for (int variant = 0; variant < 3; ++variant) {
+      const bool robust = variant > 0, long_only = variant == 2;
       const LossOptions rl = robust ? cauchy : LossOptions{}, dl = robust ? huber : LossOptions{};
-      const PairStackFactor f(0, c.ranges, c.detections, rl, dl);
+      const PairStackFactor f(0, c.ranges, c.detections, rl, dl, long_only);
       // The generic stack with Ceres' own loss objects.
-      const auto g = Generic(c, MakeLoss(rl), MakeLoss(dl));
+      const auto g = Generic(c, MakeLoss(rl), MakeLoss(dl), long_only);
       ASSERT_EQ(f.num_residuals(), g->num_residuals());
       auto xa = Block(a), xb = Block(b);
       xa[0] += 0.1;
@@ -134,6 +136,48 @@ TEST(PairStackFactor, RangeKernelLossEqualsRobustifyPartBitwise) {
       EXPECT_EQ(ja1[c], ja2[c]);
       EXPECT_EQ(jb1[c], jb2[c]);
     }
+  }
+}
+
+// long_only: a range longer than predicted gets the loss, bit for bit as
+// with it on both sides; a shorter one stays the plain square.
+TEST(PairStackFactor, LongOnlyLossRobustifiesOnlyLongerRanges) {
+  std::mt19937 rng(24);
+  std::normal_distribution<double> e(0.0, 3.0);
+  const InlineLoss cauchy({LossKind::kCauchy, 2.0});
+  int longer = 0, shorter = 0;
+  for (int k = 0; k < 200; ++k) {
+    const Pose4 a = RandomPose(rng, k), b = RandomPose(rng, k + 1);
+    const Vector4 xa = a.ToVector(), xb = b.ToVector();
+    const Eigen::Vector3d ra =
+        internal::RotateYaw(std::cos(xa[3]), std::sin(xa[3]), Eigen::Vector3d(0.1, 0, 0));
+    const Eigen::Vector3d rb =
+        internal::RotateYaw(std::cos(xb[3]), std::sin(xb[3]), Eigen::Vector3d(0, 0.1, 0));
+    const double error = 0.1 * e(rng);
+    const double range = (xa.head<3>() + ra - xb.head<3>() - rb).norm() + error;
+    double r1, r2, ja1[4], jb1[4], ja2[4], jb2[4];
+    internal::UwbRangeKernel(xa.data(), xb.data(), ra, rb, range, 10.0, &r1, ja1, jb1, &cauchy,
+                             /*long_only=*/true);
+    const bool is_longer = error > 0;
+    internal::UwbRangeKernel(xa.data(), xb.data(), ra, rb, range, 10.0, &r2, ja2, jb2,
+                             is_longer ? &cauchy : nullptr);
+    (is_longer ? longer : shorter)++;
+    EXPECT_EQ(r1, r2);
+    for (int c = 0; c < 4; ++c) {
+      EXPECT_EQ(ja1[c], ja2[c]);
+      EXPECT_EQ(jb1[c], jb2[c]);
+    }
+  }
+  EXPECT_GT(longer, 50);
+  EXPECT_GT(shorter, 50);
+  // Its Jacobians, with a long and a short outlier in the stack.
+  for (int k = 0; k < 50; ++k) {
+    const Pose4 a = RandomPose(rng, k), b = RandomPose(rng, k + 1);
+    Case c = MakeCase(rng, a, b);
+    c.ranges[2].range_m -= 2.0;  // 20σ short
+    const PairStackFactor f(0, c.ranges, c.detections, {LossKind::kCauchy, 2.0},
+                            {LossKind::kHuber, 2.0}, /*range_loss_long_only=*/true);
+    EXPECT_CORRECT_COST_JACOBIANS(f, std::vector<std::vector<double>>({Block(a), Block(b)}), 1e-6);
   }
 }
 

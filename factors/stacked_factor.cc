@@ -113,7 +113,7 @@ bool StackedFactor::Evaluate(double const* const* parameters, double* residuals,
       params = swapped;
     }
     if (!parts_[p].cost->Evaluate(params, residuals + r0, part_jac)) return false;
-    if (parts_[p].loss) {
+    if (parts_[p].loss && !(parts_[p].loss_negative_only && m == 1 && residuals[r0] > 0.0)) {
       RobustifyPart(*parts_[p].loss, m, parts_[p].cost->parameter_block_sizes(), residuals + r0,
                     part_jac);
     }

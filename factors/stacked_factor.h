@@ -40,6 +40,9 @@ class StackedFactor final : public ceres::CostFunction {
     // The part takes the stack's two blocks in the other order, e.g. a
     // detection of a by b in the stack of (a, b).
     bool reversed = false;
+    // A one-row part whose residual is positive passes unrobustified: a UWB
+    // range's loss on its longer-than-predicted side only (UwbRangeKernel).
+    bool loss_negative_only = false;
   };
 
   // Every part must take the stack's parameter blocks (those of the first

@@ -53,9 +53,13 @@ namespace internal {
 // The residual r = (‖d‖ − d̃)/σ, d = p_i + R(ψ_i)a_i − p_j − R(ψ_j)a_j, and its
 // 1×4 Jacobians (each may be null), given ai = R(ψ_i)a_i and aj = R(ψ_j)a_j:
 // the one implementation behind UwbRangeFactor and measurement stacks.
+// `long_only`: the loss applies only to a range longer than predicted (r < 0),
+// the non-line-of-sight side; a shorter one stays quadratic. Both sides are
+// r² to first order at r = 0, so the switch is smooth there.
 inline void UwbRangeKernel(const double* xi, const double* xj, const Eigen::Vector3d& ai,
                            const Eigen::Vector3d& aj, double corrected_range, double inv_sigma,
-                           double* r, double* Ji, double* Jj, const InlineLoss* loss = nullptr) {
+                           double* r, double* Ji, double* Jj, const InlineLoss* loss = nullptr,
+                           bool long_only = false) {
   // Scalars, not an Eigen vector: its vectorized squaredNorm reloaded two
   // scalar stores as one packet, a store-forwarding stall that was a fifth
   // of PairStackFactor::Evaluate.
@@ -70,7 +74,7 @@ inline void UwbRangeKernel(const double* xi, const double* xj, const Eigen::Vect
   double f = 1.0;
   bool scaled = false;
   double s, w, dw;
-  if (loss && PartWeights<1>(*loss, r, &s, &w, &dw)) {
+  if (loss && !(long_only && r[0] > 0.0) && PartWeights<1>(*loss, r, &s, &w, &dw)) {
     r[0] *= w;
     f = w + 2.0 * dw * s;
     scaled = true;
