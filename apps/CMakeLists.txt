@@ -99,6 +99,11 @@ if(SWARMFUSE_BUILD_TESTS)
 endif()
 swarmfuse_test(run_config_test SOURCES run_config_test.cc options_table_test.cc
   LIBS swarmfuse_app_support)
+swarmfuse_test(real_data_test SOURCES real_data_test.cc
+  LIBS swarmfuse_app_support swarmfuse_importers)
+if(TARGET real_data_test)  # absent with SWARMFUSE_BUILD_TESTS=OFF
+  target_compile_definitions(real_data_test PRIVATE SWARMFUSE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # Runs real node processes (this build's swarmfuse) over loopback DDS, and in
 # network namespaces when root; each swarm on its own discovery tag. The
