@@ -476,6 +476,11 @@ ImportResult ImportMiluv(const MiluvOptions& o) {
   std::map<int, Eigen::Vector3d> anchor_pos;
   std::map<int, int> anchor_antenna;
   if (o.anchors) {
+    if (std::count(drones.begin(), drones.end(), kMiluvAnchorNode)) {
+      throw std::runtime_error(
+          fmt::format("MiLUV: drone {} has the anchor node's id; import it with --no-anchors",
+                      kMiluvAnchorNode));
+    }
     anchor_pos =
         ReadConstellation(root / "config" / "uwb" / "anchors.yaml", o.anchor_constellation);
     for (const auto& [id, p] : anchor_pos) anchor_antenna.emplace(id, anchor_antenna.size());
