@@ -4,7 +4,6 @@
 // the copy's provenance says so, and none of its figures is a result.
 #include <fmt/core.h>
 
-#include <map>
 #include <string>
 
 #include "apps/commands.h"
@@ -27,15 +26,20 @@ void AddOracleRangesCommand(CLI::App& app, int& exit_code) {
                                  "diagnostic, docs/datasets.md)");
   cmd->add_option("--log", a->log, "Log directory with groundtruth.csv")->required();
   cmd->add_option("--out", a->out, "Log directory to write")->required();
-  const std::map<std::string, importers::RangeOracleMode> modes = {
-      {"exact", importers::RangeOracleMode::kExact},
-      {"gauss", importers::RangeOracleMode::kGauss},
-      {"inliers", importers::RangeOracleMode::kInliers}};
-  cmd->add_option("--mode", a->oracle.mode,
-                  "exact: the true antenna distance; gauss: the truth + N(0, value²); inliers: "
-                  "the log's ranges within value of the truth")
-      ->required()
-      ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
+  cmd->add_option_function<std::string>(
+         "--mode",
+         [a](const std::string& name) {
+           const auto mode = importers::RangeOracleModeFromName(name);
+           if (!mode) {
+             throw CLI::ValidationError("--mode",
+                                        fmt::format("unknown mode '{}' (expected one of: {})", name,
+                                                    importers::RangeOracleModeNames()));
+           }
+           a->oracle.mode = *mode;
+         },
+         "exact: the true antenna distance; gauss: the truth + N(0, value²); inliers: the log's "
+         "ranges within value of the truth")
+      ->required();
   cmd->add_option("--value", a->oracle.value, "gauss: σ [m]; inliers: the largest error kept [m]");
   cmd->add_option("--seed", a->oracle.seed, "Seed of the gauss noise")->capture_default_str();
   cmd->add_flag("--force", a->force, "Write into --out even if it is not empty");

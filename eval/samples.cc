@@ -69,11 +69,11 @@ std::vector<ScoredSample> ScoredSamples(const SwarmLog& log, const ReplayResult&
   }
   const GroundTruth gt(log, options.max_gt_gap_s);
   std::vector<ScoredSample> samples = Select(result, options, &gt);
-  // Anchors are estimated but not scored, as in Evaluate.
-  const std::set<DroneId> anchors(log.meta.anchors.begin(), log.meta.anchors.end());
+  // Evaluate's pairs: those of the log's drones (an anchor is estimated, not scored).
+  const std::set<DroneId> drones(log.meta.drones.begin(), log.meta.drones.end());
   samples.erase(std::remove_if(samples.begin(), samples.end(),
                                [&](const ScoredSample& s) {
-                                 return anchors.count(s.observer) || anchors.count(s.target);
+                                 return !drones.count(s.observer) || !drones.count(s.target);
                                }),
                 samples.end());
   return samples;

@@ -36,6 +36,15 @@ std::string KeyText(const YAML::Node& key, const std::string& file, const std::s
   return key.as<std::string>();
 }
 
+// The file's YAML; a syntax error is an io::LogError at its line.
+YAML::Node LoadYaml(const std::string& file) {
+  try {
+    return YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw io::LogError({file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});
+  }
+}
+
 }  // namespace
 
 std::optional<DroneId> DroneIdFromName(const std::string& name) {
@@ -50,12 +59,7 @@ std::optional<DroneId> DroneIdFromName(const std::string& name) {
 TagConfig ReadTags(const fs::path& path) {
   const std::string file = path.string();
   if (!fs::exists(path)) throw io::LogError({file, 0, "", "tag file does not exist"});
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw io::LogError({file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});
-  }
+  const YAML::Node root = LoadYaml(file);
   if (!root.IsMap()) throw io::LogError({file, 0, "", "expected a map of drone name → tags"});
   TagConfig c;
   for (const auto& drone : root) {
@@ -104,12 +108,7 @@ TagConfig ReadTags(const fs::path& path) {
 std::set<int> ReadAnchorIds(const fs::path& path) {
   std::set<int> ids;
   if (!fs::exists(path)) return ids;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::Exception& e) {
-    throw io::LogError({path.string(), e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});
-  }
+  const YAML::Node root = LoadYaml(path.string());
   if (!root.IsMap()) return ids;
   for (const auto& constellation : root) {
     if (!constellation.second.IsMap()) continue;
@@ -127,12 +126,7 @@ std::map<int, Eigen::Vector3d> ReadConstellation(const fs::path& path, const std
   std::map<int, Eigen::Vector3d> out;
   if (!fs::exists(path)) return out;
   const std::string file = path.string();
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw io::LogError({file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", e.msg});
-  }
+  const YAML::Node root = LoadYaml(file);
   const YAML::Node c = root.IsMap() ? root[name] : YAML::Node();
   if (!c || !c.IsMap()) {
     throw io::LogError({file, 0, name,

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -32,6 +33,7 @@ using miluv::DroneIdFromName;
 using miluv::ReadAnchorIds;
 using miluv::ReadConstellation;
 using miluv::ReadTags;
+using miluv::Tag;
 using miluv::TagConfig;
 
 void ReadMocap(const fs::path& path, DroneId drone, std::vector<GroundTruthSample>& out,
@@ -80,6 +82,17 @@ void CheckRangeLimits(const TableReader& r, const UwbRange& u, int crange, int c
   }
 }
 
+// The node and antenna of a uwb_range.csv id: a drone's tag, or an anchor of
+// the constellation on kMiluvAnchorNode; nullopt for any other id.
+std::optional<Tag> Endpoint(const TagConfig& tags, const std::map<int, int>& anchor_antenna,
+                            int id) {
+  if (const auto t = tags.tags.find(id); t != tags.tags.end()) return t->second;
+  if (const auto a = anchor_antenna.find(id); a != anchor_antenna.end()) {
+    return Tag{kMiluvAnchorNode, a->second};
+  }
+  return std::nullopt;
+}
+
 void ReadUwbRanges(const fs::path& path, const TagConfig& tags, const std::set<int>& anchors,
                    const std::map<int, int>& anchor_antenna, bool raw_range,
                    std::vector<UwbRange>& out, StreamStats& stats, UwbCounts& counts) {
@@ -92,32 +105,22 @@ void ReadUwbRanges(const fs::path& path, const TagConfig& tags, const std::set<i
   while (r.Next()) {
     ++stats.read;
     const int from_id = r.Int(cfrom), to_id = r.Int(cto);
-    const auto from = tags.tags.find(from_id), to = tags.tags.find(to_id);
-    UwbRange u;
-    if (from == tags.tags.end() && to != tags.tags.end() && anchor_antenna.count(from_id)) {
-      u.from = kMiluvAnchorNode;
-      u.from_antenna = anchor_antenna.at(from_id);
-      u.to = to->second.drone;
-      u.to_antenna = to->second.antenna;
-    } else if (to == tags.tags.end() && from != tags.tags.end() && anchor_antenna.count(to_id)) {
-      u.to = kMiluvAnchorNode;
-      u.to_antenna = anchor_antenna.at(to_id);
-      u.from = from->second.drone;
-      u.from_antenna = from->second.antenna;
-    } else if (from == tags.tags.end() || to == tags.tags.end()) {
-      const int other = from == tags.tags.end() ? from_id : to_id;
+    const std::optional<Tag> from = Endpoint(tags, anchor_antenna, from_id);
+    const std::optional<Tag> to = Endpoint(tags, anchor_antenna, to_id);
+    if (!from || !to) {
+      const int other = tags.tags.count(from_id) ? to_id : from_id;
       ++(anchors.count(other) || anchors.empty() ? counts.anchor : counts.unknown_id);
       continue;
-    } else {
-      if (from->second.drone == to->second.drone) {
-        ++counts.same_drone;
-        continue;
-      }
-      u.from = from->second.drone;
-      u.to = to->second.drone;
-      u.from_antenna = from->second.antenna;
-      u.to_antenna = to->second.antenna;
     }
+    if (from->drone == to->drone) {  // two tags of one drone, or two anchors
+      ++(from->drone == kMiluvAnchorNode ? counts.anchor : counts.same_drone);
+      continue;
+    }
+    UwbRange u;
+    u.from = from->drone;
+    u.to = to->drone;
+    u.from_antenna = from->antenna;
+    u.to_antenna = to->antenna;
     u.t = r.Stamp(ct);
     u.range_m = r.OptionalDouble(crange, kUnknown);
     if (std::isnan(u.range_m)) {

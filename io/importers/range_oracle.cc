@@ -6,20 +6,30 @@
 #include <random>
 #include <stdexcept>
 
+#include "core/enum_names.h"
 #include "io/importers/truth_check.h"
 
 namespace swarmfuse::importers {
 
+namespace {
+
+constexpr EnumName<RangeOracleMode> kModeNames[] = {{RangeOracleMode::kExact, "exact"},
+                                                    {RangeOracleMode::kGauss, "gauss"},
+                                                    {RangeOracleMode::kInliers, "inliers"}};
+
+}  // namespace
+
+std::string RangeOracleModeName(RangeOracleMode mode) { return EnumToName(kModeNames, mode); }
+
+std::optional<RangeOracleMode> RangeOracleModeFromName(std::string_view name) {
+  return EnumFromName(kModeNames, name);
+}
+
+std::string RangeOracleModeNames() { return EnumNameList(kModeNames); }
+
 std::string DescribeRangeOracle(const RangeOracleOptions& o) {
-  switch (o.mode) {
-    case RangeOracleMode::kExact:
-      return "exact";
-    case RangeOracleMode::kGauss:
-      return fmt::format("gauss {:g}", o.value);
-    case RangeOracleMode::kInliers:
-      return fmt::format("inliers {:g}", o.value);
-  }
-  return "?";
+  const std::string name = RangeOracleModeName(o.mode);
+  return o.mode == RangeOracleMode::kExact ? name : fmt::format("{} {:g}", name, o.value);
 }
 
 RangeOracleCounts RewriteRangesFromTruth(SwarmLog& log, const RangeOracleOptions& o) {
@@ -28,8 +38,7 @@ RangeOracleCounts RewriteRangesFromTruth(SwarmLog& log, const RangeOracleOptions
   }
   if (o.mode != RangeOracleMode::kExact && !(std::isfinite(o.value) && o.value > 0)) {
     throw std::invalid_argument(fmt::format("value: the {} mode needs a value > 0 (m), got {}",
-                                            o.mode == RangeOracleMode::kGauss ? "gauss" : "inliers",
-                                            o.value));
+                                            RangeOracleModeName(o.mode), o.value));
   }
   const TruthTrack truth(log.groundtruth, o.max_truth_gap_s);
   std::mt19937 rng(o.seed);

@@ -7,7 +7,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "core/swarm_log.h"
 
@@ -36,6 +38,12 @@ struct RangeOracleCounts {
 // Rewrites log.uwb in place. Throws std::invalid_argument naming the option
 // when the log has no ground truth or `value` does not suit the mode.
 RangeOracleCounts RewriteRangesFromTruth(SwarmLog& log, const RangeOracleOptions& options);
+
+// "exact", "gauss", "inliers"; and back, case-insensitively (nullopt if none).
+std::string RangeOracleModeName(RangeOracleMode mode);
+std::optional<RangeOracleMode> RangeOracleModeFromName(std::string_view name);
+// "exact, gauss, inliers".
+std::string RangeOracleModeNames();
 
 // "exact", "gauss 0.1", "inliers 0.25".
 std::string DescribeRangeOracle(const RangeOracleOptions& options);
